@@ -1,0 +1,246 @@
+"""The TOML model file: read, validate, write (round-trips exactly).
+
+Format (see ``docs/model-format.md``)::
+
+    name = "table1"
+
+    [orbit]                 # exactly one of rate_rad_s, period_s, radius_km, altitude_km
+    altitude_km = 400.0
+    planet = "earth"        # optional, default earth
+
+    [[body]]                # B0 first, then outboard; N+1 of them
+    name = "B0"
+    mass_kg = 300.0
+    inertia_kg_m2 = [1000.0, 10000.0, 12000.0]   # principal I11, I22, I33 or a 3x3 tensor
+    l_m = [0.75, 0.0, 0.0]  # to the outboard hinge, body frame
+    # c_m = [...]           # from the inboard hinge to the mass centre (not for B0)
+
+    [[hinge]]               # N of them; hinge n joins body n-1 and body n
+    stiffness_N_m_per_rad = 0.0
+    damping_N_m_s_per_rad = 0.0
+
+    [initial]
+    phi_deg = [2.5, 2.5, 2.5, 2.5, 2.5]
+    dphi_dtheta = [0.0, 0.0, 0.0, 0.0, 0.0]
+    angles = "relative"     # or "absolute" (from the local vertical)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import tomli_w
+
+from ..errors import ModelError
+from ..model import ORBIT_KINDS, Body, Hinge, InitialState, Orbit, Spacecraft
+from ..planets import PLANETS
+
+_TOP = {"name", "orbit", "body", "hinge", "initial"}
+_ORBIT = set(ORBIT_KINDS) | {"planet"}
+_BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m"}
+_HINGE = {"stiffness_N_m_per_rad", "damping_N_m_s_per_rad"}
+_INITIAL = {"phi_deg", "phi_rad", "dphi_dtheta", "angles"}
+
+
+def _check_keys(table: dict, allowed: set[str], where: str) -> None:
+    for key in table:
+        if key not in allowed:
+            raise ModelError(f"{where}{key}", table[key],
+                             f"unknown field; allowed: {', '.join(sorted(allowed))}")
+
+
+def _require(table: dict, key: str, where: str) -> Any:
+    if key not in table:
+        raise ModelError(f"{where}{key}", None, "missing required field")
+    return table[key]
+
+
+def _number_list(value: Any, field: str, count: int) -> list[float]:
+    if not isinstance(value, list) or len(value) != count:
+        raise ModelError(field, value, f"must be a list of {count} numbers (one per body)")
+    out = []
+    for k, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise ModelError(f"{field}[{k}]", v, "must be a finite number")
+        out.append(float(v))
+    return out
+
+
+def from_dict(data: dict) -> Spacecraft:
+    """Build a :class:`Spacecraft` from the parsed TOML document (raises ModelError)."""
+    _check_keys(data, _TOP, "")
+    orbit_t = _require(data, "orbit", "")
+    if not isinstance(orbit_t, dict):
+        raise ModelError("orbit", orbit_t, "must be a table")
+    _check_keys(orbit_t, _ORBIT, "orbit.")
+    given = [k for k in ORBIT_KINDS if k in orbit_t]
+    if len(given) != 1:
+        raise ModelError("orbit", {k: orbit_t[k] for k in given} or None,
+                         f"give exactly one of {', '.join(ORBIT_KINDS)}")
+    planet_name = orbit_t.get("planet", "earth")
+    if planet_name not in PLANETS:
+        raise ModelError("orbit.planet", planet_name, f"must be one of {', '.join(PLANETS)}")
+    value = orbit_t[given[0]]
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ModelError(f"orbit.{given[0]}", value, "must be a number")
+    orbit = Orbit(given[0], value, PLANETS[planet_name])
+
+    bodies_t = _require(data, "body", "")
+    if not isinstance(bodies_t, list) or not bodies_t:
+        raise ModelError("body", bodies_t, "need at least one [[body]] table")
+    bodies = []
+    for k, bt in enumerate(bodies_t):
+        where = f"body[{k}]."
+        _check_keys(bt, _BODY, where)
+        name = bt.get("name", f"B{k}")
+        mass = _require(bt, "mass_kg", where)
+        inertia = _require(bt, "inertia_kg_m2", where)
+        if k == 0 and "c_m" in bt and any(float(x) != 0.0 for x in bt["c_m"]):
+            raise ModelError(f"{where}c_m", bt["c_m"], "B0 has no inboard hinge; omit c_m")
+        if k > 0 and "c_m" not in bt:
+            raise ModelError(f"{where}c_m", None, "missing required field (outboard body)")
+        if k < len(bodies_t) - 1 and "l_m" not in bt:
+            raise ModelError(f"{where}l_m", None,
+                             "missing required field (every body but the last has one)")
+        bodies.append(Body(name, mass, inertia, l=bt.get("l_m", (0.0, 0.0, 0.0)),
+                           c=bt.get("c_m", (0.0, 0.0, 0.0))))
+
+    hinges_t = data.get("hinge", [])
+    if not isinstance(hinges_t, list):
+        raise ModelError("hinge", hinges_t, "must be an array of [[hinge]] tables")
+    if len(hinges_t) != len(bodies) - 1:
+        raise ModelError("hinge", len(hinges_t),
+                         f"a chain of {len(bodies)} bodies needs exactly {len(bodies) - 1} "
+                         "[[hinge]] tables")
+    hinges = []
+    for k, ht in enumerate(hinges_t):
+        _check_keys(ht, _HINGE, f"hinge[{k}].")
+        try:
+            hinges.append(Hinge(ht.get("stiffness_N_m_per_rad", 0.0),
+                                ht.get("damping_N_m_s_per_rad", 0.0)))
+        except ModelError as err:
+            raise ModelError(f"hinge[{k}].{err.field.split('.')[-1]}", err.value,
+                             err.rule) from None
+
+    initial = None
+    if "initial" in data:
+        it = data["initial"]
+        _check_keys(it, _INITIAL, "initial.")
+        n = len(bodies)
+        if "phi_deg" in it and "phi_rad" in it:
+            raise ModelError("initial", "phi_deg and phi_rad", "give the angles once")
+        if "phi_rad" in it:
+            phi_rad = _number_list(it["phi_rad"], "initial.phi_rad", n)
+        else:
+            phi_rad = [math.radians(x) for x in
+                       _number_list(it.get("phi_deg", [0.0] * n), "initial.phi_deg", n)]
+        rate = _number_list(it.get("dphi_dtheta", [0.0] * n), "initial.dphi_dtheta", n)
+        angles = it.get("angles", "relative")
+        if angles not in ("relative", "absolute"):
+            raise ModelError("initial.angles", angles, "must be 'relative' or 'absolute'")
+        initial = InitialState(tuple(phi_rad), tuple(rate), angles == "absolute")
+    name = data.get("name", "spacecraft")
+    if not isinstance(name, str):
+        raise ModelError("name", name, "must be a string")
+    return Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name)
+
+
+def loads(text: str, source: str = "<string>") -> Spacecraft:
+    """Parse a model from TOML text; errors name ``source``."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ModelError("toml", None, f"not valid TOML: {err}", source) from None
+    try:
+        return from_dict(data)
+    except ModelError as err:
+        raise err.with_source(source) from None
+
+
+def load(path: str | os.PathLike) -> Spacecraft:
+    """Read a model file.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        A TOML model file (format in ``docs/model-format.md``).
+
+    Returns
+    -------
+    Spacecraft
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ModelError("file", str(path), f"cannot be read ({err.strerror})") from None
+    return loads(text, str(path))
+
+
+def _inertia_out(inertia: tuple) -> list:
+    arr = np.array(inertia)
+    if np.count_nonzero(arr - np.diag(np.diag(arr))) == 0:
+        return [float(x) for x in np.diag(arr)]
+    return [[float(x) for x in row] for row in arr]
+
+
+def to_dict(sc: Spacecraft) -> dict:
+    """The TOML document of a spacecraft (inverse of :func:`from_dict`)."""
+    doc: dict[str, Any] = {"name": sc.name}
+    orbit: dict[str, Any] = {sc.orbit.kind: sc.orbit.value}
+    if sc.orbit.planet.name != "earth":
+        orbit["planet"] = sc.orbit.planet.name
+    doc["orbit"] = orbit
+    bodies = []
+    for k, b in enumerate(sc.bodies):
+        bt: dict[str, Any] = {"name": b.name, "mass_kg": b.mass,
+                              "inertia_kg_m2": _inertia_out(b.inertia)}
+        if k < sc.n_bodies - 1 or any(b.l):
+            bt["l_m"] = list(b.l)
+        if k > 0:
+            bt["c_m"] = list(b.c)
+        bodies.append(bt)
+    doc["body"] = bodies
+    if sc.hinges:
+        doc["hinge"] = [{"stiffness_N_m_per_rad": h.stiffness,
+                         "damping_N_m_s_per_rad": h.damping} for h in sc.hinges]
+    if sc.initial is not None:
+        deg = [math.degrees(x) for x in sc.initial.phi]
+        exact_deg = all(math.radians(d) == r for d, r in zip(deg, sc.initial.phi, strict=True))
+        # Degrees where they convert back bit for bit, radians otherwise: exact round trip.
+        doc["initial"] = {
+            "phi_deg" if exact_deg else "phi_rad": deg if exact_deg else list(sc.initial.phi),
+            "dphi_dtheta": list(sc.initial.dphi_dtheta),
+            "angles": "absolute" if sc.initial.absolute else "relative",
+        }
+    return doc
+
+
+def dumps(sc: Spacecraft) -> str:
+    """TOML text of a spacecraft."""
+    return tomli_w.dumps(to_dict(sc))
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` completely or not at all (temporary file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save(sc: Spacecraft, path: str | os.PathLike) -> None:
+    """Write a model file atomically."""
+    atomic_write_bytes(path, dumps(sc).encode("utf-8"))

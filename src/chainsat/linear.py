@@ -1,0 +1,181 @@
+"""Linearization of the planar equations about an equilibrium: M, C, G, K and the inputs.
+
+The linear model is built from the first-principles equations (:mod:`chainsat.dynamics.exact`)
+in the paper's relative angles phi, so that about phi = 0 with mass centres on the local
+vertical it is Eq. (57a), ``M phi'' + 3 Omega^2 K phi = G_E + G_H``, extended with hinge
+dampers (C), the gyroscopic matrix (G, zero on the vertical, Eq. 44) and hinge springs.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+from .dynamics import exact
+from .errors import NonEquilibriumWarning, UnstableConfigurationWarning
+from .model import Spacecraft
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """Second-order linear model ``M x'' + (C + G) x' + K x = B u`` in relative angles.
+
+    Attributes
+    ----------
+    body_names : list of str
+    omega : float
+        Orbital rate, rad/s.
+    phi_eq : (n,) array
+        Equilibrium relative angles about which the model is linear, rad.
+    M : (n, n) mass matrix, kg m^2 (the paper's I'^33 at phi_eq, Eq. 46).
+    C : (n, n) hinge damping, N m s/rad.
+    G : (n, n) gyroscopic matrix 2 Omega T^T P' T, antisymmetric, N m s/rad.
+    K : (n, n) total stiffness, N m/rad: gravity gradient (3 Omega^2 K_paper) plus springs.
+    K_gravity : (n, n) gravity-gradient part of K.
+    B : (n, n + n - 1) input matrix for u = [G_E^0..G_E^N, G_H^01..G_H^(N-1,N)], N m.
+    masses, I33, cm_vectors : arrays for the modal energy shares (optional).
+    """
+
+    body_names: list[str]
+    omega: float
+    phi_eq: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    G: np.ndarray
+    K: np.ndarray
+    K_gravity: np.ndarray
+    B: np.ndarray
+    masses: np.ndarray | None = None
+    I33: np.ndarray | None = None
+    cm_vectors: np.ndarray | None = None
+
+    @property
+    def n(self) -> int:
+        """Number of degrees of freedom (bodies)."""
+        return self.M.shape[0]
+
+    @property
+    def K_paper(self) -> np.ndarray:
+        """The paper's dimensionless-rate stiffness K of Eqs. (55), (57a): K_gravity / (3 Omega^2)."""
+        return self.K_gravity / (3.0 * self.omega**2)
+
+    @property
+    def input_names(self) -> list[str]:
+        """Names of the inputs u: body torques then hinge torques."""
+        names = [f"G_E[{b}]" for b in self.body_names]
+        names += [f"G_H[{self.body_names[k - 1]}-{self.body_names[k]}]"
+                  for k in range(1, self.n)]
+        return names
+
+    def is_statically_stable(self) -> bool:
+        """True if K is positive definite."""
+        return bool(np.linalg.eigvalsh(0.5 * (self.K + self.K.T))[0] > 0.0)
+
+    def modes(self):  # noqa: ANN201 - returns ModalResult (import cycle)
+        """Modal analysis; see :func:`chainsat.modal.modes`."""
+        from .modal import modes
+
+        return modes(self, self.masses, self.I33, self.cm_vectors)
+
+    def state_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """First-order (A, B) for the state x = [phi, dphi/dt] (SI units)."""
+        n = self.n
+        Minv = np.linalg.inv(self.M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-Minv @ self.K, -Minv @ (self.C + self.G)]])
+        Bs = np.vstack([np.zeros_like(self.B), Minv @ self.B])
+        return A, Bs
+
+
+def _gravity_phi(model: exact.PlanarModel, T: np.ndarray, phi: np.ndarray,
+                 k: np.ndarray) -> np.ndarray:
+    return T.T @ exact.gravity_torque_gradient(model, T @ phi) + k * phi
+
+
+def equilibrium(sc: Spacecraft, guess: np.ndarray | None = None) -> np.ndarray:
+    """Relative angles of an equilibrium of the chain in the orbiting frame (rad).
+
+    Solves T^T dV/dtheta + k phi = 0 from ``guess`` (default phi = 0).
+    Raises ``RuntimeError`` if the solver fails.
+    """
+    arrays = sc.arrays
+    model = exact.PlanarModel.from_arrays(arrays)
+    T = exact.relative_to_absolute(arrays.n)
+    x0 = np.zeros(arrays.n) if guess is None else np.asarray(guess, float)
+
+    def jac(phi: np.ndarray) -> np.ndarray:
+        return T.T @ exact.potential_hessian(model, T @ phi) @ T + np.diag(arrays.k)
+
+    sol = optimize.root(_gravity_phi, x0, args=(model, T, arrays.k), jac=jac, method="hybr",
+                        options={"xtol": 1e-14})
+    if not sol.success:
+        raise RuntimeError(f"equilibrium search failed: {sol.message}")
+    return sol.x
+
+
+def _torque_scale(sc: Spacecraft) -> float:
+    arrays = sc.arrays
+    return 3.0 * arrays.omega**2 * float(np.max(arrays.I33) + np.sum(arrays.m) * (
+        np.sum(np.abs(arrays.l)) + np.sum(np.abs(arrays.c))) ** 2)
+
+
+def linearize(sc: Spacecraft, phi: np.ndarray | None = None, warn: bool = True) -> LinearModel:
+    """Linear model of the planar chain about an equilibrium.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+    phi : (n,) array, optional
+        Relative angles (rad) to linearize about. By default phi = 0 if that is an equilibrium;
+        otherwise the equilibrium found from phi = 0, with a :class:`NonEquilibriumWarning`.
+    warn : bool
+        Emit warnings for non-equilibrium and unstable configurations.
+
+    Returns
+    -------
+    LinearModel
+    """
+    arrays = sc.arrays
+    n = arrays.n
+    model = exact.PlanarModel.from_arrays(arrays)
+    T = exact.relative_to_absolute(n)
+    if phi is None:
+        residual = _gravity_phi(model, T, np.zeros(n), arrays.k)
+        if np.max(np.abs(residual)) > 1e-12 * _torque_scale(sc):
+            phi_eq = equilibrium(sc)
+            if warn:
+                warnings.warn(
+                    "phi = 0 is not an equilibrium (mass centres off the local vertical; "
+                    f"residual gravity torques {np.array2string(residual, precision=3)} N m); "
+                    "linearizing about the equilibrium phi_deg = "
+                    f"{np.array2string(np.degrees(phi_eq), precision=4)} instead.",
+                    NonEquilibriumWarning, stacklevel=2)
+        else:
+            phi_eq = np.zeros(n)
+    else:
+        phi_eq = np.asarray(phi, dtype=float)
+    theta = T @ phi_eq
+    terms = exact.planar_terms(model, theta, np.zeros(n))
+    M = T.T @ terms.M @ T
+    G = T.T @ terms.gyro @ T
+    K_grav = T.T @ exact.potential_hessian(model, theta) @ T
+    K = K_grav + np.diag(arrays.k)
+    C = np.diag(arrays.d)
+    B = np.hstack([T.T, np.eye(n)[:, 1:]])
+    lin = LinearModel(sc.body_names, arrays.omega, phi_eq, 0.5 * (M + M.T), C,
+                      0.5 * (G - G.T), 0.5 * (K + K.T), 0.5 * (K_grav + K_grav.T), B,
+                      masses=np.array(arrays.m), I33=np.array(arrays.I33),
+                      cm_vectors=exact.mass_centre_vectors(arrays.m, arrays.l, arrays.c))
+    if warn and not lin.is_statically_stable():
+        ev, vec = np.linalg.eigh(lin.K)
+        worst = vec[:, 0] / vec[np.argmax(np.abs(vec[:, 0])), 0]
+        warnings.warn(
+            f"stiffness K is not positive definite (lowest eigenvalue {ev[0]:.4g} N m/rad): "
+            "the configuration is statically unstable about the local vertical along "
+            f"phi ~ {np.array2string(worst, precision=3)}; unless gyroscopic coupling or "
+            "control stabilizes it, the chain will tumble away from this attitude.",
+            UnstableConfigurationWarning, stacklevel=2)
+    return lin

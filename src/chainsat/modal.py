@@ -1,0 +1,232 @@
+"""Modal analysis of the linear model: frequencies, shapes, energy shares, stability."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from .linear import LinearModel
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Modes of ``M x'' + (C + G) x' + K x = 0``, lowest first.
+
+    Attributes
+    ----------
+    body_names : list of str
+    omega : float
+        Orbital rate, rad/s.
+    eigenvalues : (n,) array
+        omega_k^2 / Omega^2 from the undamped problem K x = w^2 M x (negative: unstable).
+    shapes : (n, n) array
+        Mode shapes in relative angles phi, one column per mode, largest entry +1.
+    shapes_absolute : (n, n) array
+        The same in absolute angles phi_0p from the local vertical.
+    energy_share : (n_modes, n_bodies) array
+        Each body's share of the mode's kinetic energy (rows sum to 1).
+    damped_cycles_per_orbit, damping_ratio : (n,) arrays
+        From the full quadratic eigenproblem with C and G (equal to the undamped ones and 0
+        when there are no dampers and G = 0).
+    """
+
+    body_names: list[str]
+    omega: float
+    eigenvalues: np.ndarray
+    shapes: np.ndarray
+    shapes_absolute: np.ndarray
+    energy_share: np.ndarray
+    damped_cycles_per_orbit: np.ndarray
+    damping_ratio: np.ndarray
+    stable: bool
+
+    @property
+    def cycles_per_orbit(self) -> np.ndarray:
+        """Natural frequencies omega_k / Omega (cycles per orbit); NaN for unstable modes."""
+        with np.errstate(invalid="ignore"):
+            return np.where(self.eigenvalues >= 0, np.sqrt(np.abs(self.eigenvalues)), np.nan)
+
+    @property
+    def rad_per_s(self) -> np.ndarray:
+        """Natural frequencies in rad/s."""
+        return self.cycles_per_orbit * self.omega
+
+    @property
+    def period_s(self) -> np.ndarray:
+        """Natural periods in s."""
+        return 2.0 * np.pi / self.rad_per_s
+
+    @property
+    def unstable_modes(self) -> list[int]:
+        """Indices of modes with omega^2 < 0 (divergent)."""
+        return [k for k, e in enumerate(self.eigenvalues) if e < 0]
+
+    @property
+    def growth_rate_per_orbit(self) -> np.ndarray:
+        """e-folding rate of divergent modes, 1/rad of orbit (zero for stable modes)."""
+        return np.sqrt(np.clip(-self.eigenvalues, 0.0, None))
+
+    def verdict(self) -> str:
+        """One-line stability verdict."""
+        if self.stable:
+            return "stable: K is positive definite, every mode oscillates about the vertical"
+        names = ", ".join(f"mode {k + 1} (dominated by {self.dominant_body(k)})"
+                          for k in self.unstable_modes)
+        return f"UNSTABLE: K is not positive definite; divergent {names}"
+
+    def dominant_body(self, k: int) -> str:
+        """Name of the body with the largest kinetic-energy share in mode ``k``."""
+        return self.body_names[int(np.argmax(self.energy_share[k]))]
+
+    def to_pandas(self):  # noqa: ANN201 - pandas is imported lazily
+        """A DataFrame, one row per mode: frequencies, period, damping and energy shares."""
+        import pandas as pd
+
+        data = {
+            "cycles_per_orbit": self.cycles_per_orbit,
+            "rad_per_s": self.rad_per_s,
+            "period_s": self.period_s,
+            "damped_cycles_per_orbit": self.damped_cycles_per_orbit,
+            "damping_ratio": self.damping_ratio,
+        }
+        for j, name in enumerate(self.body_names):
+            data[f"energy_share[{name}]"] = self.energy_share[:, j]
+        return pd.DataFrame(data, index=pd.RangeIndex(1, len(self.eigenvalues) + 1, name="mode"))
+
+    def to_xarray(self):  # noqa: ANN201
+        """An xarray Dataset with dimensions (mode, body)."""
+        import xarray as xr
+
+        mode = np.arange(1, len(self.eigenvalues) + 1)
+        return xr.Dataset(
+            {
+                "cycles_per_orbit": ("mode", self.cycles_per_orbit),
+                "rad_per_s": ("mode", self.rad_per_s, {"units": "rad/s"}),
+                "period_s": ("mode", self.period_s, {"units": "s"}),
+                "damping_ratio": ("mode", self.damping_ratio),
+                "shape_relative": (("body", "mode"), self.shapes),
+                "shape_absolute": (("body", "mode"), self.shapes_absolute),
+                "energy_share": (("mode", "body"), self.energy_share),
+            },
+            coords={"mode": mode, "body": self.body_names},
+            attrs={"orbital_rate_rad_s": self.omega, "stable": int(self.stable)},
+        )
+
+    def to_dict(self) -> dict:
+        """Plain-Python form (for JSON)."""
+        def clean(a: np.ndarray) -> list:
+            return [None if not np.isfinite(x) else float(x) for x in np.ravel(a)]
+
+        return {
+            "bodies": list(self.body_names),
+            "orbital_rate_rad_s": self.omega,
+            "stable": self.stable,
+            "verdict": self.verdict(),
+            "modes": [
+                {
+                    "mode": k + 1,
+                    "cycles_per_orbit": clean(self.cycles_per_orbit[k:k + 1])[0],
+                    "rad_per_s": clean(self.rad_per_s[k:k + 1])[0],
+                    "period_s": clean(self.period_s[k:k + 1])[0],
+                    "omega2_over_Omega2": float(self.eigenvalues[k]),
+                    "damped_cycles_per_orbit": clean(self.damped_cycles_per_orbit[k:k + 1])[0],
+                    "damping_ratio": clean(self.damping_ratio[k:k + 1])[0],
+                    "shape_relative": clean(self.shapes[:, k]),
+                    "shape_absolute": clean(self.shapes_absolute[:, k]),
+                    "energy_share": clean(self.energy_share[k]),
+                    "dominant_body": self.dominant_body(k),
+                }
+                for k in range(len(self.eigenvalues))
+            ],
+        }
+
+    def plot(self, ax=None):  # noqa: ANN001, ANN201
+        """Bar chart of the mode shapes in absolute angles, one group per mode."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 3.5))
+        n = len(self.body_names)
+        width = 0.8 / n
+        for j, name in enumerate(self.body_names):
+            x = np.arange(len(self.eigenvalues)) + j * width
+            ax.bar(x, self.shapes_absolute[j], width, label=name)
+        labels = [f"{f:.4f}" for f in self.cycles_per_orbit]
+        ax.set_xticks(np.arange(len(labels)) + 0.4 - width / 2, labels)
+        ax.set_xlabel("mode frequency, cycles per orbit")
+        ax.set_ylabel("absolute angle (normalized)")
+        ax.legend(fontsize="small")
+        return ax
+
+
+def _normalize(vectors: np.ndarray) -> np.ndarray:
+    idx = np.argmax(np.abs(vectors), axis=0)
+    return vectors / vectors[idx, np.arange(vectors.shape[1])]
+
+
+def kinetic_energy_shares(lin: LinearModel, shapes_abs: np.ndarray, m: np.ndarray,
+                          I33: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Per-body kinetic energy of each mode (rows sum to 1).
+
+    Body p's energy for absolute rates w is 1/2 m_p |sum_k v_pk w_k|^2 + 1/2 I33_p w_p^2,
+    with e_p = sum_k R(theta_k) v_pk (about the vertical, R = identity).
+    """
+    trans = np.einsum("pka,km->mpa", v, shapes_abs)
+    energy = 0.5 * m[None, :] * np.sum(trans**2, axis=-1) + 0.5 * I33[None, :] * shapes_abs.T**2
+    return energy / energy.sum(axis=1, keepdims=True)
+
+
+def modes(lin: LinearModel, m: np.ndarray | None = None, I33: np.ndarray | None = None,
+          v: np.ndarray | None = None) -> ModalResult:
+    """Modal analysis of a linear model.
+
+    Natural frequencies in cycles per orbit are sqrt(eig(K, M)) / Omega; with the paper's
+    notation, ``M phi'' + 3 Omega^2 K_paper phi = 0`` gives (w/Omega)^2 = 3 eig(K_paper, M).
+
+    Parameters
+    ----------
+    lin : LinearModel
+    m, I33, v : arrays, optional
+        Masses, moments and mass-centre vectors for the energy shares; taken from the
+        linear model's spacecraft when it was made by :func:`chainsat.linearize`.
+    """
+    evals, vecs = sla.eigh(lin.K, lin.M)
+    order = np.argsort(evals)
+    evals, vecs = evals[order], vecs[:, order]
+    shapes = _normalize(vecs)
+    n = lin.n
+    T = np.tril(np.ones((n, n)))
+    shapes_abs = T @ shapes
+    if m is None or I33 is None or v is None:
+        energy = np.full((n, n), np.nan)
+    else:
+        theta = T @ lin.phi_eq
+        # rotate v into the equilibrium attitude: body k's vector turns with theta_k
+        cs, sn = np.cos(theta), np.sin(theta)
+        vr = np.stack([cs[None, :] * v[..., 0] - sn[None, :] * v[..., 1],
+                       sn[None, :] * v[..., 0] + cs[None, :] * v[..., 1]], axis=-1)
+        energy = kinetic_energy_shares(lin, shapes_abs, m, I33, vr)
+    A, _ = lin.state_matrices()
+    lam = np.linalg.eigvals(A)
+    lam = lam[np.imag(lam) >= -1e-14 * max(1.0, np.max(np.abs(lam)))]
+    lam = lam[np.argsort(np.abs(lam))][:n]
+    mag = np.abs(lam)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = np.where(mag > 0, -np.real(lam) / mag, 0.0)
+    damped = np.abs(np.imag(lam)) / lin.omega
+    if np.allclose(lin.C, 0.0) and np.allclose(lin.G, 0.0):
+        zeta = np.zeros(n)
+        damped = np.sqrt(np.clip(evals, 0.0, None)) / lin.omega
+    return ModalResult(
+        body_names=list(lin.body_names),
+        omega=lin.omega,
+        eigenvalues=evals / lin.omega**2,
+        shapes=shapes,
+        shapes_absolute=shapes_abs,
+        energy_share=energy,
+        damped_cycles_per_orbit=damped,
+        damping_ratio=zeta,
+        stable=bool(evals[0] > 0 and lin.is_statically_stable()),
+    )

@@ -1,0 +1,380 @@
+"""The fixed model: bodies, hinges, the orbit and the spacecraft chain.
+
+These are small immutable dataclasses in SI units. They validate themselves on construction
+(raising :class:`~chainsat.errors.ModelError`) and expose plain arrays for the kernels through
+:meth:`Spacecraft.arrays`. Nothing here reads files or prints.
+
+Geometry follows Hablani's Fig. 1: ``l`` of body i runs from its reference point (the mass
+centre for B0, the inboard hinge O_i otherwise) to the outboard hinge O_(i+1); ``c`` of body n
+runs from its inboard hinge O_n to its mass centre. Both are fixed in the body frame, whose
+axes coincide with the orbital frame (t1 local vertical, t2 along track, t3 orbit normal) when
+all angles are zero.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .errors import ModelError, NonPhysicalInertiaWarning, NonPlanarWarning
+from .planets import EARTH, Planet
+
+Vector3 = tuple[float, float, float]
+Tensor3 = tuple[Vector3, Vector3, Vector3]
+
+
+def _finite(name: str, value: float) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(name, value, "must be a number") from None
+    if not math.isfinite(x):
+        raise ModelError(name, value, "must be finite")
+    return x
+
+
+def _vector3(name: str, value: object) -> Vector3:
+    try:
+        items = list(value)  # type: ignore[call-overload]
+    except TypeError:
+        raise ModelError(name, value, "must be a list of 3 numbers") from None
+    if len(items) != 3:
+        raise ModelError(name, value, "must be a list of 3 numbers")
+    return tuple(_finite(f"{name}[{k}]", v) for k, v in enumerate(items))  # type: ignore[return-value]
+
+
+def _inertia(name: str, value: object) -> Tensor3:
+    """Accept principal moments [I11, I22, I33] or a full symmetric 3x3 tensor."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(name, value, "must be [I11, I22, I33] or a 3x3 tensor") from None
+    if arr.shape == (3,):
+        arr = np.diag(arr)
+    if arr.shape != (3, 3):
+        raise ModelError(name, value, "must be [I11, I22, I33] or a 3x3 tensor")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(name, value, "must be finite")
+    if not np.allclose(arr, arr.T, rtol=0.0, atol=1e-12 * max(1.0, float(np.abs(arr).max()))):
+        raise ModelError(name, value, "inertia tensor must be symmetric")
+    eig = np.linalg.eigvalsh(arr)
+    if eig[0] <= 0.0:
+        raise ModelError(name, value, "inertia tensor must be positive definite (kg m^2)")
+    return tuple(tuple(float(x) for x in row) for row in arr)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Body:
+    """One rigid body of the chain.
+
+    Parameters
+    ----------
+    name : str
+        Unique name.
+    mass : float
+        Mass m_p, kg (> 0).
+    inertia : tuple of tuple of float
+        Central inertia tensor I_p in the body frame, kg m^2 (symmetric positive definite).
+        A 3-sequence is read as principal moments (I11, I22, I33).
+    l : tuple of float
+        l_p, m: from the body's reference point (mass centre of B0, inboard hinge O_p of the
+        others) to its outboard hinge O_(p+1), in the body frame. Unused for the last body.
+    c : tuple of float
+        c_p, m: from the inboard hinge O_p to the mass centre, in the body frame. Zero for B0.
+    """
+
+    name: str
+    mass: float
+    inertia: Tensor3
+    l: Vector3 = (0.0, 0.0, 0.0)
+    c: Vector3 = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ModelError("name", self.name, "must be a non-empty string")
+        mass = _finite(f"{self.name}.mass_kg", self.mass)
+        if mass <= 0.0:
+            raise ModelError(f"{self.name}.mass_kg", self.mass, "must be > 0 kg")
+        object.__setattr__(self, "mass", mass)
+        object.__setattr__(self, "inertia", _inertia(f"{self.name}.inertia_kg_m2", self.inertia))
+        object.__setattr__(self, "l", _vector3(f"{self.name}.l_m", self.l))
+        object.__setattr__(self, "c", _vector3(f"{self.name}.c_m", self.c))
+
+    @property
+    def principal_moments(self) -> np.ndarray:
+        """Principal moments of inertia, ascending, kg m^2."""
+        return np.linalg.eigvalsh(np.array(self.inertia))
+
+    def physical_check(self) -> None:
+        """Warn if the principal moments violate the triangle inequality.
+
+        A real mass distribution has I_a + I_b >= I_c for every permutation. The planar model
+        uses only I33 and I22 - I11, so it can still proceed, but the body is not physical.
+        """
+        i1, i2, i3 = self.principal_moments
+        if i1 + i2 < i3 * (1.0 - 1e-12):
+            warnings.warn(
+                f"body {self.name!r}: principal moments {i1:g}, {i2:g}, {i3:g} kg m^2 violate "
+                f"the triangle inequality ({i1:g} + {i2:g} < {i3:g}); no rigid body has them. "
+                "The planar model uses only I33 and I22 - I11, so results are computed, but a "
+                "three-dimensional model of this body is not physical.",
+                NonPhysicalInertiaWarning,
+                stacklevel=3,
+            )
+        inertia = np.array(self.inertia)
+        if abs(inertia[0, 2]) + abs(inertia[1, 2]) > 1e-12 * inertia[2, 2]:
+            warnings.warn(
+                f"body {self.name!r}: products of inertia I13/I23 are nonzero, so gravity "
+                "gradient couples pitch to roll/yaw; the planar model ignores that coupling.",
+                NonPlanarWarning,
+                stacklevel=3,
+            )
+
+
+@dataclass(frozen=True)
+class Hinge:
+    """A revolute hinge O_n about the orbit normal, joining B_(n-1) (inboard) and B_n.
+
+    Parameters
+    ----------
+    stiffness : float
+        Torsional spring constant on the relative angle phi_n, N m/rad (>= 0).
+    damping : float
+        Viscous damper on the relative rate dphi_n/dt, N m s/rad (>= 0).
+    """
+
+    stiffness: float = 0.0
+    damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        for attr, unit in (("stiffness", "N m/rad"), ("damping", "N m s/rad")):
+            value = _finite(f"hinge.{attr}", getattr(self, attr))
+            if value < 0.0:
+                raise ModelError(f"hinge.{attr}", getattr(self, attr), f"must be >= 0 {unit}")
+            object.__setattr__(self, attr, value)
+
+
+ORBIT_KINDS = ("rate_rad_s", "period_s", "radius_km", "altitude_km")
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """A circular orbit, given by exactly one of rate, period, radius or altitude.
+
+    Parameters
+    ----------
+    kind : str
+        One of ``rate_rad_s``, ``period_s``, ``radius_km``, ``altitude_km`` (what the user gave).
+    value : float
+        The value in the unit the kind names.
+    planet : Planet
+        Central body (Earth by default); needed to turn a rate into a radius and back.
+    """
+
+    kind: str
+    value: float
+    planet: Planet = EARTH
+
+    def __post_init__(self) -> None:
+        if self.kind not in ORBIT_KINDS:
+            raise ModelError("orbit", self.kind, f"give exactly one of {', '.join(ORBIT_KINDS)}")
+        value = _finite(f"orbit.{self.kind}", self.value)
+        if self.kind == "altitude_km":
+            if value * 1e3 <= -self.planet.radius:
+                raise ModelError("orbit.altitude_km", self.value, "radius must be > 0")
+        elif value <= 0.0:
+            raise ModelError(f"orbit.{self.kind}", self.value, "must be > 0")
+        object.__setattr__(self, "value", value)
+
+    @classmethod
+    def from_rate(cls, rate: float, planet: Planet = EARTH) -> Orbit:
+        """Orbit with orbital rate ``rate`` (rad/s)."""
+        return cls("rate_rad_s", rate, planet)
+
+    @property
+    def rate(self) -> float:
+        """Orbital rate Omega, rad/s."""
+        if self.kind == "rate_rad_s":
+            return self.value
+        if self.kind == "period_s":
+            return 2.0 * math.pi / self.value
+        return math.sqrt(self.planet.mu / self.radius**3)
+
+    @property
+    def radius(self) -> float:
+        """Orbit radius R, m (from Kepler's third law when a rate or period is given)."""
+        if self.kind == "radius_km":
+            return self.value * 1e3
+        if self.kind == "altitude_km":
+            return self.planet.radius + self.value * 1e3
+        return (self.planet.mu / self.rate**2) ** (1.0 / 3.0)
+
+    @property
+    def period(self) -> float:
+        """Orbital period 2 pi / Omega, s."""
+        return 2.0 * math.pi / self.rate
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Initial angles and rates in the paper's variables.
+
+    Parameters
+    ----------
+    phi : tuple of float
+        Angles, rad: relative phi_p (Eq. 47's phi_p) or absolute phi_0p, per ``absolute``.
+    dphi_dtheta : tuple of float
+        Rates with respect to the orbital angle theta = Omega t (dimensionless, the paper's phi').
+    absolute : bool
+        Whether ``phi`` and ``dphi_dtheta`` are absolute (from the local vertical) or relative.
+    """
+
+    phi: tuple[float, ...]
+    dphi_dtheta: tuple[float, ...]
+    absolute: bool = False
+
+    def relative(self) -> tuple[np.ndarray, np.ndarray]:
+        """Relative angles phi_p (rad) and rates dphi_p/dtheta."""
+        phi = np.array(self.phi, dtype=float)
+        rate = np.array(self.dphi_dtheta, dtype=float)
+        if self.absolute:
+            return np.diff(phi, prepend=0.0), np.diff(rate, prepend=0.0)
+        return phi, rate
+
+
+@dataclass(frozen=True)
+class ChainArrays:
+    """Plain arrays of a chain for the numerical kernels (SI units, body frame).
+
+    Attributes
+    ----------
+    m : (n,) masses; I33 : (n,) moments about the hinge axis; Ip : (n, 2, 2) in-plane inertia
+    block [[I11, I12], [I12, I22]]; l, c : (n, 2) in-plane hinge vectors (l[-1], c[0] unused);
+    k, d : (n,) hinge spring and damper (index 0 unused, zero); omega : orbital rate, rad/s.
+    """
+
+    m: np.ndarray
+    I33: np.ndarray
+    Ip: np.ndarray
+    l: np.ndarray
+    c: np.ndarray
+    k: np.ndarray
+    d: np.ndarray
+    omega: float
+
+    @property
+    def n(self) -> int:
+        """Number of bodies N + 1."""
+        return int(self.m.shape[0])
+
+
+@dataclass(frozen=True)
+class Spacecraft:
+    """A chain of N+1 rigid bodies B0..BN joined by N revolute hinges, in a circular orbit.
+
+    Parameters
+    ----------
+    bodies : tuple of Body
+        B0 (main body) first, then outboard.
+    hinges : tuple of Hinge
+        Hinge O_n joins bodies n-1 and n; exactly ``len(bodies) - 1`` of them.
+    orbit : Orbit
+        The circular orbit of the composite mass centre.
+    initial : InitialState, optional
+        Initial condition (defaults to rest at phi = 0).
+    name : str
+        A label for reports.
+    """
+
+    bodies: tuple[Body, ...]
+    hinges: tuple[Hinge, ...]
+    orbit: Orbit
+    initial: InitialState | None = None
+    name: str = "spacecraft"
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "bodies", tuple(self.bodies))
+        object.__setattr__(self, "hinges", tuple(self.hinges))
+        if len(self.bodies) < 1:
+            raise ModelError("body", len(self.bodies), "need at least one body")
+        names = [b.name for b in self.bodies]
+        for name in names:
+            if names.count(name) > 1:
+                raise ModelError("body.name", name, "body names must be unique")
+        if len(self.hinges) != len(self.bodies) - 1:
+            raise ModelError(
+                "hinge", len(self.hinges),
+                f"a chain of {len(self.bodies)} bodies needs exactly {len(self.bodies) - 1} hinges",
+            )
+        if any(v != 0.0 for v in self.bodies[0].c):
+            raise ModelError(f"{self.bodies[0].name}.c_m", self.bodies[0].c,
+                             "B0 has no inboard hinge; c must be zero")
+        if self.initial is not None:
+            for attr in ("phi", "dphi_dtheta"):
+                values = getattr(self.initial, attr)
+                if len(values) != len(self.bodies):
+                    raise ModelError(f"initial.{attr}", list(values),
+                                     f"need one value per body ({len(self.bodies)})")
+
+    @property
+    def n_bodies(self) -> int:
+        """N + 1."""
+        return len(self.bodies)
+
+    @property
+    def body_names(self) -> list[str]:
+        """Body names, B0 first."""
+        return [b.name for b in self.bodies]
+
+    @property
+    def total_mass(self) -> float:
+        """m, kg."""
+        return float(sum(b.mass for b in self.bodies))
+
+    @cached_property
+    def arrays(self) -> ChainArrays:
+        """The chain as plain arrays for the kernels (computed once)."""
+        inertia = np.array([b.inertia for b in self.bodies])
+        k = np.zeros(self.n_bodies)
+        d = np.zeros(self.n_bodies)
+        k[1:] = [h.stiffness for h in self.hinges]
+        d[1:] = [h.damping for h in self.hinges]
+        arrays = ChainArrays(
+            m=np.array([b.mass for b in self.bodies]),
+            I33=inertia[:, 2, 2].copy(),
+            Ip=inertia[:, :2, :2].copy(),
+            l=np.array([b.l[:2] for b in self.bodies]),
+            c=np.array([b.c[:2] for b in self.bodies]),
+            k=k,
+            d=d,
+            omega=self.orbit.rate,
+        )
+        for arr in (arrays.m, arrays.I33, arrays.Ip, arrays.l, arrays.c, arrays.k, arrays.d):
+            arr.flags.writeable = False
+        return arrays
+
+    def physical_check(self) -> None:
+        """Warn about doubtful but usable input (non-physical inertia, out-of-plane offsets)."""
+        for body in self.bodies:
+            body.physical_check()
+        for body in self.bodies:
+            if abs(body.l[2]) > 0.0 or abs(body.c[2]) > 0.0:
+                warnings.warn(
+                    f"body {body.name!r}: l or c has an out-of-plane (t3) component; the planar "
+                    "model drops it, but in orbit it makes gravity gradient drive roll/yaw.",
+                    NonPlanarWarning,
+                    stacklevel=2,
+                )
+
+    def with_orbit(self, orbit: Orbit) -> Spacecraft:
+        """Copy with another orbit."""
+        return Spacecraft(self.bodies, self.hinges, orbit, self.initial, self.name)
+
+    def with_initial(self, initial: InitialState | None) -> Spacecraft:
+        """Copy with another initial state."""
+        return Spacecraft(self.bodies, self.hinges, self.orbit, initial, self.name)
