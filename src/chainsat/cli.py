@@ -1,0 +1,57 @@
+"""The ``chainsat`` command line: argument parsing and error reporting only.
+
+Each subcommand lives in :mod:`chainsat.commands` as a module with ``register(subparsers)``;
+modules are discovered automatically. Errors in user input print one line and exit 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+import warnings
+
+from . import commands
+from .errors import ChainsatWarning, ModelError, SimulationError
+
+
+def _format_warning(message, category, filename, lineno, line=None):  # noqa: ANN001, ANN202
+    return f"warning: {message}\n"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every registered subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="chainsat",
+        description="Attitude dynamics of a chain of hinged rigid bodies in a circular orbit.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
+        module = importlib.import_module(f"{commands.__name__}.{info.name}")
+        if hasattr(module, "register"):
+            module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    warnings.formatwarning = _format_warning
+    warnings.simplefilter("always", ChainsatWarning)
+    try:
+        return int(args.func(args) or 0)
+    except ModelError as err:
+        print(f"chainsat: error: {err}", file=sys.stderr)
+        return 2
+    except SimulationError as err:
+        print(f"chainsat: error: {err}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("chainsat: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,84 @@
+"""``chainsat modes MODEL.toml``: linear mass/stiffness matrices and the modal table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ..io.model_file import load
+from ..linear import linearize
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``modes`` subcommand."""
+    p = sub.add_parser("modes", help="linear model and modal analysis (cycles per orbit)")
+    p.add_argument("model", help="TOML model file")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run)
+
+
+def _matrix(title: str, names: list[str], a: np.ndarray, fmt: str = "{:>12.4f}") -> str:
+    head = " " * 8 + "".join(f"{n:>12}" for n in names)
+    rows = [f"{n:<8}" + "".join(fmt.format(x) for x in row) for n, row in zip(names, a,
+                                                                              strict=True)]
+    return "\n".join([title, head, *rows])
+
+
+def report(sc, lin, res) -> str:  # noqa: ANN001
+    """The human-readable modal report."""
+    names = sc.body_names
+    out = [
+        f"model: {sc.name}  ({sc.n_bodies} bodies, total mass {sc.total_mass:g} kg)",
+        f"orbit: {sc.orbit.kind} = {sc.orbit.value:g}  ->  Omega = {sc.orbit.rate:.6e} rad/s, "
+        f"period = {sc.orbit.period:.2f} s ({sc.orbit.period / 60:.3f} min), "
+        f"radius = {sc.orbit.radius / 1e3:.1f} km",
+        "",
+        _matrix("mass matrix M = I'^33 (Eq. 46), kg m^2, relative angles phi_p:", names, lin.M),
+        "",
+        _matrix("stiffness K (Eq. 55, dimensionless-rate form; physical = 3 Omega^2 K), "
+                "kg m^2:", names, lin.K_paper),
+    ]
+    if np.any(lin.phi_eq != 0):
+        out += ["", "linearized about the equilibrium phi_deg = "
+                + np.array2string(np.degrees(lin.phi_eq), precision=4)]
+    out += ["", "modes (lowest first):",
+            f"{'mode':>4} {'cyc/orbit':>10} {'rad/s':>12} {'period s':>10} {'zeta':>7}  "
+            "kinetic-energy share per body"]
+    share_head = " ".join(f"{n:>6}" for n in names)
+    out.append(" " * 48 + share_head)
+    for k in range(lin.n):
+        shares = " ".join(f"{100 * s:5.1f}%" for s in res.energy_share[k])
+        out.append(f"{k + 1:>4} {res.cycles_per_orbit[k]:>10.5f} {res.rad_per_s[k]:>12.5e} "
+                   f"{res.period_s[k]:>10.1f} {res.damping_ratio[k]:>7.4f}  {shares}")
+    out += ["", "mode shapes, absolute angles phi_0p (columns: modes, largest relative entry 1):"]
+    out.append(" " * 8 + "".join(f"{k + 1:>10}" for k in range(lin.n)))
+    for j, n in enumerate(names):
+        out.append(f"{n:<8}" + "".join(f"{x:>10.4f}" for x in res.shapes_absolute[j]))
+    out += ["", "mode shapes, relative angles phi_p:"]
+    for j, n in enumerate(names):
+        out.append(f"{n:<8}" + "".join(f"{x:>10.4f}" for x in res.shapes[j]))
+    out += ["", f"stability: {res.verdict()}"]
+    return "\n".join(out)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load, check, linearize and print."""
+    sc = load(args.model)
+    sc.physical_check()
+    lin = linearize(sc)
+    res = lin.modes()
+    if args.json:
+        doc = res.to_dict()
+        doc["model"] = sc.name
+        doc["orbit"] = {"rate_rad_s": sc.orbit.rate, "period_s": sc.orbit.period,
+                        "radius_m": sc.orbit.radius}
+        doc["mass_matrix_kg_m2"] = lin.M.tolist()
+        doc["stiffness_K_paper_kg_m2"] = lin.K_paper.tolist()
+        doc["stiffness_N_m_per_rad"] = lin.K.tolist()
+        doc["phi_eq_deg"] = np.degrees(lin.phi_eq).tolist()
+        print(json.dumps(doc, indent=2))
+    else:
+        print(report(sc, lin, res))
+    return 0
