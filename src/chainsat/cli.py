@@ -16,7 +16,7 @@ from . import commands
 from .errors import ChainsatWarning, ModelError, SimulationError
 
 
-def _format_warning(message, category, filename, lineno, line=None):  # noqa: ANN001, ANN202
+def _format_warning(message, category, filename, lineno, line=None):
     return f"warning: {message}\n"
 
 

@@ -59,7 +59,7 @@ class LinearModel:
 
     @property
     def K_paper(self) -> np.ndarray:
-        """The paper's dimensionless-rate stiffness K of Eqs. (55), (57a): K_gravity / (3 Omega^2)."""
+        """The paper's stiffness K of Eqs. (55), (57a): K_gravity / (3 Omega^2), kg m^2."""
         return self.K_gravity / (3.0 * self.omega**2)
 
     @property
@@ -74,7 +74,7 @@ class LinearModel:
         """True if K is positive definite."""
         return bool(np.linalg.eigvalsh(0.5 * (self.K + self.K.T))[0] > 0.0)
 
-    def modes(self):  # noqa: ANN201 - returns ModalResult (import cycle)
+    def modes(self):
         """Modal analysis; see :func:`chainsat.modal.modes`."""
         from .modal import modes
 
@@ -90,30 +90,41 @@ class LinearModel:
         return A, Bs
 
 
-def _gravity_phi(model: exact.PlanarModel, T: np.ndarray, phi: np.ndarray,
+def _gravity_phi(phi: np.ndarray, model: exact.PlanarModel, T: np.ndarray,
                  k: np.ndarray) -> np.ndarray:
     return T.T @ exact.gravity_torque_gradient(model, T @ phi) + k * phi
 
 
 def equilibrium(sc: Spacecraft, guess: np.ndarray | None = None) -> np.ndarray:
-    """Relative angles of an equilibrium of the chain in the orbiting frame (rad).
+    """Relative angles of a stable equilibrium of the chain in the orbiting frame (rad).
 
-    Solves T^T dV/dtheta + k phi = 0 from ``guess`` (default phi = 0).
-    Raises ``RuntimeError`` if the solver fails.
+    Minimizes the potential V(T phi) + 1/2 sum k_n phi_n^2 from ``guess`` (default phi = 0)
+    with a trust-region Newton method (exact gradient and Hessian), so the result is a
+    minimum of the potential where one exists nearby. Raises ``RuntimeError`` on failure.
     """
     arrays = sc.arrays
     model = exact.PlanarModel.from_arrays(arrays)
     T = exact.relative_to_absolute(arrays.n)
     x0 = np.zeros(arrays.n) if guess is None else np.asarray(guess, float)
+    scale = _torque_scale(sc)
+
+    def fun(phi: np.ndarray) -> float:
+        return (exact.potential(model, T @ phi) + 0.5 * float(arrays.k @ phi**2)) / scale
 
     def jac(phi: np.ndarray) -> np.ndarray:
-        return T.T @ exact.potential_hessian(model, T @ phi) @ T + np.diag(arrays.k)
+        return _gravity_phi(phi, model, T, arrays.k) / scale
 
-    sol = optimize.root(_gravity_phi, x0, args=(model, T, arrays.k), jac=jac, method="hybr",
-                        options={"xtol": 1e-14})
-    if not sol.success:
+    def hess(phi: np.ndarray) -> np.ndarray:
+        return (T.T @ exact.potential_hessian(model, T @ phi) @ T + np.diag(arrays.k)) / scale
+
+    sol = optimize.minimize(fun, x0, jac=jac, hess=hess, method="trust-exact",
+                            options={"gtol": 1e-14})
+    phi = sol.x
+    for _ in range(5):  # Newton polish to round-off
+        phi = phi - np.linalg.solve(hess(phi), jac(phi))
+    if np.max(np.abs(jac(phi))) > 1e-10:
         raise RuntimeError(f"equilibrium search failed: {sol.message}")
-    return sol.x
+    return phi
 
 
 def _torque_scale(sc: Spacecraft) -> float:
@@ -143,7 +154,7 @@ def linearize(sc: Spacecraft, phi: np.ndarray | None = None, warn: bool = True) 
     model = exact.PlanarModel.from_arrays(arrays)
     T = exact.relative_to_absolute(n)
     if phi is None:
-        residual = _gravity_phi(model, T, np.zeros(n), arrays.k)
+        residual = _gravity_phi(np.zeros(n), model, T, arrays.k)
         if np.max(np.abs(residual)) > 1e-12 * _torque_scale(sc):
             phi_eq = equilibrium(sc)
             if warn:

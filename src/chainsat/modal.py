@@ -80,7 +80,7 @@ class ModalResult:
         """Name of the body with the largest kinetic-energy share in mode ``k``."""
         return self.body_names[int(np.argmax(self.energy_share[k]))]
 
-    def to_pandas(self):  # noqa: ANN201 - pandas is imported lazily
+    def to_pandas(self):
         """A DataFrame, one row per mode: frequencies, period, damping and energy shares."""
         import pandas as pd
 
@@ -95,7 +95,7 @@ class ModalResult:
             data[f"energy_share[{name}]"] = self.energy_share[:, j]
         return pd.DataFrame(data, index=pd.RangeIndex(1, len(self.eigenvalues) + 1, name="mode"))
 
-    def to_xarray(self):  # noqa: ANN201
+    def to_xarray(self):
         """An xarray Dataset with dimensions (mode, body)."""
         import xarray as xr
 
@@ -142,7 +142,7 @@ class ModalResult:
             ],
         }
 
-    def plot(self, ax=None):  # noqa: ANN001, ANN201
+    def plot(self, ax=None):
         """Bar chart of the mode shapes in absolute angles, one group per mode."""
         import matplotlib.pyplot as plt
 

@@ -9,7 +9,8 @@ composite mass centre, with the fixed body-frame vectors
 
 so the inertial kinetic energy is T = 1/2 psi'^T M(theta) psi' with
 
-    M_kj = I33_k delta_kj + P_kj,   P_kj = a_kj cos(theta_j - theta_k) + b_kj sin(theta_j - theta_k),
+    M_kj = I33_k delta_kj + P_kj,
+    P_kj = a_kj cos(theta_j - theta_k) + b_kj sin(theta_j - theta_k),
 
 a_kj = tr W_kj, b_kj = W_kj[1,0] - W_kj[0,1], W_kj = sum_p m_p v_pk v_pj^T (closed form in
 :func:`mass_geometry`). The gravity-gradient potential (second-order field, with the

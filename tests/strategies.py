@@ -1,0 +1,54 @@
+"""Hypothesis strategies and builders for random chains."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from hypothesis import strategies as st
+
+from chainsat.model import Body, Hinge, Orbit, Spacecraft
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLE1 = ROOT / "examples" / "table1.toml"
+
+
+def make_chain(masses, inertias, ls, cs, omega=1.1e-3, springs=None, dampers=None) -> Spacecraft:
+    """A spacecraft from plain lists (in-plane vectors as 2-lists)."""
+    n = len(masses)
+    bodies = []
+    for k in range(n):
+        l = (*ls[k], 0.0) if k < n - 1 else (0.0, 0.0, 0.0)
+        c = (*cs[k], 0.0) if k > 0 else (0.0, 0.0, 0.0)
+        bodies.append(Body(f"B{k}", masses[k], inertias[k], l=l, c=c))
+    springs = springs or [0.0] * (n - 1)
+    dampers = dampers or [0.0] * (n - 1)
+    hinges = [Hinge(springs[k], dampers[k]) for k in range(n - 1)]
+    return Spacecraft(tuple(bodies), tuple(hinges), Orbit.from_rate(omega))
+
+
+@st.composite
+def chains(draw, min_bodies=1, max_bodies=6, aligned=False, full_inertia=False):
+    """Random chains: masses 1-500 kg, moments 1-1000 kg m^2, arms up to 3 m.
+
+    ``aligned`` puts every l and c on the local vertical (phi = 0 is then an equilibrium).
+    """
+    n = draw(st.integers(min_bodies, max_bodies))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    masses = rng.uniform(1.0, 500.0, n)
+    inertias = []
+    for _ in range(n):
+        a, b = rng.uniform(1.0, 1000.0, 2)
+        tensor = np.diag([a, b, rng.uniform(0.6, 1.0) * (a + b)])
+        if full_inertia:
+            tensor[0, 1] = tensor[1, 0] = rng.uniform(-0.3, 0.3) * min(a, b)
+        inertias.append(tensor)
+    if aligned:
+        ls = [(rng.uniform(-3.0, 3.0), 0.0) for _ in range(n)]
+        cs = [(rng.uniform(-3.0, 3.0), 0.0) for _ in range(n)]
+    else:
+        ls = [tuple(rng.uniform(-3.0, 3.0, 2)) for _ in range(n)]
+        cs = [tuple(rng.uniform(-3.0, 3.0, 2)) for _ in range(n)]
+    omega = rng.uniform(5e-4, 2e-3)
+    return make_chain(masses, inertias, ls, cs, omega)

@@ -1,0 +1,56 @@
+"""The command line, run as a user would: exit codes, one-line errors, JSON output."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import scipy.linalg as sla
+
+from tests.strategies import TABLE1
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "chainsat.cli", *args], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_modes_table_and_json(table1):
+    out = run("modes", str(TABLE1))
+    assert out.returncode == 0, out.stderr
+    assert "cyc/orbit" in out.stdout and "stability: stable" in out.stdout
+    assert "triangle inequality" in out.stderr and "Traceback" not in out.stderr
+    js = run("modes", str(TABLE1), "--json")
+    doc = json.loads(js.stdout)
+    # Independent: the frequencies solve the generalized eigenproblem of the printed matrices.
+    M = np.array(doc["mass_matrix_kg_m2"])
+    K = np.array(doc["stiffness_K_paper_kg_m2"])
+    expected = np.sqrt(3 * sla.eigh(K, M, eigvals_only=True))
+    got = [m["cycles_per_orbit"] for m in doc["modes"]]
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    assert doc["stable"] is True
+
+
+def test_bad_file_exits_2_without_traceback(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(TABLE1.read_text().replace("mass_kg = 300.0", "mass_kg = 0.0"))
+    out = run("modes", str(bad))
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in out.stderr
+    assert "bad.toml" in lines[0] and "B0.mass_kg" in lines[0] and "> 0" in lines[0]
+
+
+def test_missing_file_exits_2():
+    out = run("modes", "no/such/file.toml")
+    assert out.returncode == 2 and "cannot be read" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_invalid_toml_exits_2(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[orbit\n")
+    out = run("modes", str(bad))
+    assert out.returncode == 2 and "not valid TOML" in out.stderr

@@ -1,0 +1,113 @@
+"""Linear model and modal analysis: closed forms, invariants and a peer tool."""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given
+
+import chainsat
+from chainsat.dynamics import paper
+from chainsat.errors import NonEquilibriumWarning, UnstableConfigurationWarning
+from tests.strategies import chains, make_chain
+
+
+def test_single_body_pitch_libration_frequency():
+    """A single rigid body librates at sqrt(3 (I22 - I11) / I33) cycles per orbit."""
+    I11, I22, I33 = 300.0, 900.0, 1100.0
+    sc = make_chain([50.0], [[I11, I22, I33]], [(0.0, 0.0)], [(0.0, 0.0)], omega=1.2e-3)
+    res = chainsat.linearize(sc).modes()
+    expected = np.sqrt(3.0 * (I22 - I11) / I33)
+    assert res.cycles_per_orbit[0] == pytest.approx(expected, rel=1e-13)
+    assert res.rad_per_s[0] == pytest.approx(expected * 1.2e-3, rel=1e-13)
+    assert res.period_s[0] == pytest.approx(2 * np.pi / (expected * 1.2e-3), rel=1e-13)
+    assert res.stable
+
+
+def test_two_body_closed_form():
+    """Two bodies: M and K equal the corrected closed form of Eq. (58)-(59) (errata E2)."""
+    m0, m1, l0, c1 = 300.0, 30.0, 0.75, 2.0
+    I0, I1 = (1000.0, 10000.0, 11500.0), (100.0, 2000.0, 2100.0)
+    sc = make_chain([m0, m1], [I0, I1], [(l0, 0.0), (0.0, 0.0)], [(0.0, 0.0), (c1, 0.0)])
+    lin = chainsat.linearize(sc)
+    M, K = paper.two_body_corrected(m0, m1, l0, c1, I0, I1)
+    np.testing.assert_allclose(lin.M, M, rtol=1e-13)
+    np.testing.assert_allclose(lin.K_paper, K, rtol=1e-13)
+    # The stiffness printed in Eq. (59) is not what Eq. (55) gives (K00 and K01 = K11 differ).
+    _, K59 = paper.two_body_eq59(m0, m1, l0, c1, I0, I1)
+    K55 = paper.stiffness_K(sc.arrays)
+    np.testing.assert_allclose(K55, K, rtol=1e-13)
+    assert abs(K59[0, 0] - K[0, 0]) > 1.0 and abs(K59[0, 1] - K[0, 1]) > 1.0
+
+
+def test_table1_matrices_two_routes_and_symmetry(table1):
+    """For Table 1, Eq. (57) and the linearization of route 2 agree; M SPD, K SPD."""
+    lin = chainsat.linearize(table1)
+    M57, K57 = paper.linear_model_57(table1.arrays)
+    np.testing.assert_allclose(lin.M, M57, rtol=1e-12)
+    np.testing.assert_allclose(lin.K, K57, rtol=1e-12)
+    assert np.linalg.eigvalsh(lin.M)[0] > 0 and lin.is_statically_stable()
+    np.testing.assert_array_equal(lin.G, 0.0)
+
+
+@given(chains(aligned=True, max_bodies=5))
+def test_modes_invariants(sc):
+    """Energy shares sum to one; shapes are M-orthogonal; frequencies solve det(K - w^2 M) = 0."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnstableConfigurationWarning)
+        lin = chainsat.linearize(sc)
+    res = lin.modes()
+    np.testing.assert_allclose(res.energy_share.sum(axis=1), 1.0, rtol=1e-12)
+    assert np.all(res.energy_share >= -1e-15)
+    X = res.shapes
+    G = X.T @ lin.M @ X
+    np.testing.assert_allclose(G - np.diag(np.diag(G)), 0.0, atol=1e-9 * np.max(np.abs(G)))
+    for k, lam in enumerate(res.eigenvalues):
+        w2 = lam * lin.omega**2
+        r = (lin.K - w2 * lin.M) @ X[:, k]
+        assert np.linalg.norm(r) <= 1e-9 * np.linalg.norm(lin.K) * np.linalg.norm(X[:, k])
+    assert res.stable == bool(np.linalg.eigvalsh(lin.K)[0] > 0)
+
+
+def test_damped_modes_match_python_control():
+    """With hinge dampers and springs, damped frequencies and ratios equal control.damp."""
+    sc = make_chain([300.0, 30.0, 30.0],
+                    [[1000.0, 10000.0, 11000.0], [100.0, 1000.0, 1100.0], [100, 1250, 1350]],
+                    [(0.75, 0.0), (1.5, 0.0), (0.0, 0.0)], [(0, 0), (0.75, 0.0), (0.75, 0.0)],
+                    omega=1.1e-3, springs=[0.02, 0.01], dampers=[3.0, 1.0])
+    lin = chainsat.linearize(sc)
+    res = lin.modes()
+    A, B = lin.state_matrices()
+    wn, zeta, _ = control.damp(control.ss(A, B, np.eye(A.shape[0]), 0), doprint=False)
+    # control.damp gives natural frequencies |lambda|; damped frequency = wn sqrt(1 - zeta^2)
+    order = np.argsort(wn)[::2]
+    wd = wn[order] * np.sqrt(1 - zeta[order] ** 2)
+    np.testing.assert_allclose(res.damped_cycles_per_orbit, wd / lin.omega, rtol=1e-8)
+    np.testing.assert_allclose(res.damping_ratio, zeta[order], rtol=1e-8)
+    assert np.all(res.damping_ratio > 0)
+
+
+def test_unstable_configuration_warns_and_names_mode():
+    """A body with I11 > I22 on the vertical is statically unstable: warning and verdict."""
+    sc = make_chain([100.0], [[900.0, 300.0, 1100.0]], [(0.0, 0.0)], [(0.0, 0.0)])
+    with pytest.warns(UnstableConfigurationWarning, match="not positive definite"):
+        lin = chainsat.linearize(sc)
+    res = lin.modes()
+    assert not res.stable and res.unstable_modes == [0]
+    assert res.eigenvalues[0] == pytest.approx(3.0 * (300.0 - 900.0) / 1100.0, rel=1e-12)
+    assert "UNSTABLE" in res.verdict()
+
+
+def test_off_vertical_chain_warns_and_linearizes_about_equilibrium():
+    """Mass centres off the vertical: phi = 0 is not an equilibrium; the found one is."""
+    sc = make_chain([100.0, 20.0], [[200.0, 900.0, 1000.0], [50.0, 400.0, 420.0]],
+                    [(1.0, 0.6), (0, 0)], [(0, 0), (1.5, -0.2)])
+    with pytest.warns(NonEquilibriumWarning, match="not an equilibrium"):
+        lin = chainsat.linearize(sc)
+    assert np.max(np.abs(lin.phi_eq)) > 1e-3
+    # At the equilibrium the gravity torques vanish (checked through the paper's Eq. 45).
+    f = paper.eq45_matrices(sc.arrays, lin.phi_eq)[2]
+    assert np.max(np.abs(f)) < 1e-12 * sc.arrays.omega**2 * 1e3
