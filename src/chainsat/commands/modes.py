@@ -26,7 +26,7 @@ def _matrix(title: str, names: list[str], a: np.ndarray, fmt: str = "{:>12.4f}")
     return "\n".join([title, head, *rows])
 
 
-def report(sc, lin, res) -> str:  # noqa: ANN001
+def report(sc, lin, res) -> str:
     """The human-readable modal report."""
     names = sc.body_names
     out = [
