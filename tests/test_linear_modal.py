@@ -111,3 +111,17 @@ def test_off_vertical_chain_warns_and_linearizes_about_equilibrium():
     # At the equilibrium the gravity torques vanish (checked through the paper's Eq. 45).
     f = paper.eq45_matrices(sc.arrays, lin.phi_eq)[2]
     assert np.max(np.abs(f)) < 1e-12 * sc.arrays.omega**2 * 1e3
+
+
+def test_gyroscopic_stabilization_verdict_matches_closed_form():
+    """x'' + G x' - k x = 0 with G = [[0, -g], [g, 0]] is stable iff g > 2 sqrt(k)."""
+    k = 0.25
+    for g, expect in ((1.2, True), (0.8, False)):
+        lin = chainsat.LinearModel(
+            body_names=["a", "b"], omega=1.0, phi_eq=np.zeros(2), M=np.eye(2),
+            C=np.zeros((2, 2)), G=np.array([[0.0, -g], [g, 0.0]]), K=-k * np.eye(2),
+            K_gravity=-k * np.eye(2), B=np.eye(2))
+        res = lin.modes()
+        assert not res.stable
+        assert res.gyroscopically_stable is expect
+        assert ("gyroscopically stable" in res.verdict()) is expect

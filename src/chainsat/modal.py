@@ -41,6 +41,7 @@ class ModalResult:
     damped_cycles_per_orbit: np.ndarray
     damping_ratio: np.ndarray
     stable: bool
+    state_eigenvalues: np.ndarray | None = None
 
     @property
     def cycles_per_orbit(self) -> np.ndarray:
@@ -68,10 +69,22 @@ class ModalResult:
         """e-folding rate of divergent modes, 1/rad of orbit (zero for stable modes)."""
         return np.sqrt(np.clip(-self.eigenvalues, 0.0, None))
 
+    @property
+    def gyroscopically_stable(self) -> bool:
+        """K indefinite, yet no eigenvalue of the full model grows (gyroscopic stabilization)."""
+        if self.stable or self.state_eigenvalues is None:
+            return False
+        lam = self.state_eigenvalues
+        return bool(np.all(np.real(lam) <= 1e-9 * np.max(np.abs(lam))))
+
     def verdict(self) -> str:
         """One-line stability verdict."""
         if self.stable:
-            return "stable: K is positive definite, every mode oscillates about the vertical"
+            return "stable: K is positive definite, every mode oscillates about the equilibrium"
+        if self.gyroscopically_stable:
+            return ("gyroscopically stable: K is not positive definite, but the gyroscopic "
+                    "coupling keeps every eigenvalue on the imaginary axis (fragile: any damping "
+                    "destabilizes it)")
         names = ", ".join(f"mode {k + 1} (dominated by {self.dominant_body(k)})"
                           for k in self.unstable_modes)
         return f"UNSTABLE: K is not positive definite; divergent {names}"
@@ -209,8 +222,8 @@ def modes(lin: LinearModel, m: np.ndarray | None = None, I33: np.ndarray | None 
                        sn[None, :] * v[..., 0] + cs[None, :] * v[..., 1]], axis=-1)
         energy = kinetic_energy_shares(lin, shapes_abs, m, I33, vr)
     A, _ = lin.state_matrices()
-    lam = np.linalg.eigvals(A)
-    lam = lam[np.imag(lam) >= -1e-14 * max(1.0, np.max(np.abs(lam)))]
+    lam_all = np.linalg.eigvals(A)
+    lam = lam_all[np.imag(lam_all) >= -1e-14 * max(1.0, np.max(np.abs(lam_all)))]
     lam = lam[np.argsort(np.abs(lam))][:n]
     mag = np.abs(lam)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -229,4 +242,5 @@ def modes(lin: LinearModel, m: np.ndarray | None = None, I33: np.ndarray | None 
         damped_cycles_per_orbit=damped,
         damping_ratio=zeta,
         stable=bool(evals[0] > 0 and lin.is_statically_stable()),
+        state_eigenvalues=lam_all,
     )
