@@ -1,0 +1,123 @@
+"""The exact planar equations in CasADi, in relative angles, for optimal control.
+
+A symbolic transcription of :func:`chainsat.dynamics.exact.planar_terms` and
+:func:`chainsat.dynamics.exact.accelerations` from the same precomputed constants
+(:class:`chainsat.dynamics.exact.PlanarModel`: W, a, b and the chain arrays). With theta = T phi
+(Eq. 47) the equations of motion are
+
+    M(theta) theta'' + 2 Omega P'(theta) theta' + P'(theta)(theta' o theta') + dV/dtheta = Q,
+
+M_kj = I33_k delta_kj + a_kj cos(theta_j - theta_k) + b_kj sin(theta_j - theta_k),
+P'_kj = b_kj cos(theta_j - theta_k) - a_kj sin(theta_j - theta_k),
+dV/dtheta_k = 3 Omega^2 [r'_k Ip_k r_k - sum_j r'_k W_kj r_j], r_k = (cos theta_k, -sin theta_k),
+Q = G_E + T^-T (G_H - k phi - d phi') (hinge torques act on the relative angles). The relative
+accelerations are phi'' = T^-1 theta''. Dropping the quadratic-rate term gives the paper's
+Eq. (45).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..dynamics import exact
+from ..model import ChainArrays
+
+
+def _absolute(phi: ca.SX) -> ca.SX:
+    """theta = T phi (Eq. 47) as a cumulative sum."""
+    return ca.cumsum(phi)
+
+
+def accelerations_sx(model: exact.PlanarModel, phi: ca.SX, dphi: ca.SX, body: ca.SX,
+                     hinge: ca.SX, quadratic: bool = True) -> ca.SX:
+    """Relative accelerations phi'' (rad/s^2) of the exact planar model, symbolically.
+
+    Parameters
+    ----------
+    model : exact.PlanarModel
+        Precomputed constants.
+    phi, dphi : SX (n,)
+        Relative angles (rad) and rates (rad/s).
+    body : SX (n,)
+        External torques G_E^p on each body, N m.
+    hinge : SX (n,)
+        Hinge torques G_H^(n-1,n) on B_n (reaction on B_(n-1)); entry 0 is ignored.
+    quadratic : bool
+        Keep the centripetal terms (exact model); False is Eq. (45).
+
+    Returns
+    -------
+    SX (n,)
+    """
+    ar: ChainArrays = model.arrays
+    n = ar.n
+    theta = _absolute(phi)
+    dtheta = _absolute(dphi)
+    cs, sn = ca.cos(theta), ca.sin(theta)
+    M = ca.SX(n, n)
+    dP = ca.SX(n, n)
+    for k in range(n):
+        for j in range(n):
+            # cos(theta_j - theta_k), sin(theta_j - theta_k) without a second trig call
+            cd = cs[j] * cs[k] + sn[j] * sn[k]
+            sd = sn[j] * cs[k] - cs[j] * sn[k]
+            M[k, j] = model.a[k, j] * cd + model.b[k, j] * sd
+            dP[k, j] = model.b[k, j] * cd - model.a[k, j] * sd
+        M[k, k] += ar.I33[k]
+    w2 = 3.0 * ar.omega**2
+    grav = []
+    for k in range(n):
+        r_k = ca.vertcat(cs[k], -sn[k])
+        dr_k = ca.vertcat(-sn[k], -cs[k])
+        g = ca.mtimes([dr_k.T, ca.DM(ar.Ip[k]), r_k])
+        for j in range(n):
+            r_j = ca.vertcat(cs[j], -sn[j])
+            g -= ca.mtimes([dr_k.T, ca.DM(model.W[k, j]), r_j])
+        grav.append(w2 * g)
+    gravity = ca.vertcat(*grav)
+    # Hinge torques, springs and dampers act on phi: Q_theta = T^-T q_phi.
+    q_phi = ca.vertcat(0, hinge[1:]) - ca.DM(ar.k) * phi - ca.DM(ar.d) * dphi
+    q_theta = body + q_phi - ca.vertcat(q_phi[1:], 0)
+    rhs = q_theta - 2.0 * ar.omega * ca.mtimes(dP, dtheta) - gravity
+    if quadratic:
+        rhs -= ca.mtimes(dP, dtheta * dtheta)
+    ddtheta = ca.solve(M, rhs)
+    return ddtheta - ca.vertcat(0, ddtheta[:-1])  # phi'' = T^-1 theta''
+
+
+def accelerations_function(arrays: ChainArrays, quadratic: bool = True) -> ca.Function:
+    """CasADi Function ``f(phi, dphi, body, hinge) -> phi''`` of the exact model (SX inside).
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+        The chain (``Spacecraft.arrays``).
+    quadratic : bool
+        Exact model (True) or the paper's Eq. (45) (False).
+    """
+    model = exact.PlanarModel.from_arrays(arrays)
+    n = arrays.n
+    phi, dphi = ca.SX.sym("phi", n), ca.SX.sym("dphi", n)
+    body, hinge = ca.SX.sym("body", n), ca.SX.sym("hinge", n)
+    dd = accelerations_sx(model, phi, dphi, body, hinge, quadratic)
+    return ca.Function("chain_accelerations", [phi, dphi, body, hinge], [dd],
+                       ["phi", "dphi", "body", "hinge"], ["ddphi"])
+
+
+def numeric_accelerations(arrays: ChainArrays, phi: np.ndarray, dphi: np.ndarray,
+                          body: np.ndarray, hinge: np.ndarray,
+                          quadratic: bool = True) -> np.ndarray:
+    """The numpy reference: :func:`chainsat.dynamics.exact.accelerations` in relative angles.
+
+    Includes the hinge springs and dampers like the CasADi function (for tests and replays).
+    """
+    model = exact.PlanarModel.from_arrays(arrays)
+    n = arrays.n
+    T = exact.relative_to_absolute(n)
+    q_phi = np.array(hinge, dtype=float)
+    q_phi[0] = 0.0
+    q_phi = q_phi + exact.spring_damper_torques(arrays, phi, dphi)
+    q_theta = np.asarray(body, float) + exact.hinge_forces_to_absolute(q_phi)
+    dd = exact.accelerations(model, T @ phi, T @ dphi, q_theta, quadratic=quadratic)
+    return np.diff(dd, prepend=0.0)

@@ -1,0 +1,142 @@
+"""Actuator bookkeeping shared by the control results: power, energy, tables, files.
+
+Mechanical power of an actuator is its torque times the rate of the coordinate it drives,
+measured in the orbiting frame F_t: a body torque G_E^p drives the absolute angle phi_0p
+(power G_E^p dphi_0p/dt; for B0 that is dphi_0/dt), a hinge torque G_H^(n-1,n) drives the hinge
+angle phi_n (power G_H dphi_n/dt). The sum over actuators is u^T B^T dphi/dt, the rate of work
+of the generalized forces of Eq. (57a). In the inertial frame a body torque also does the work
+Omega G_E^p dt (the body turns once per orbit with the frame); hinge torques do not, since the
+hinge rate is frame-independent.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import ModelError
+from ..io.model_file import atomic_write_bytes
+
+
+def driven_rates(n: int, actuators: Sequence[int], dphi: np.ndarray) -> np.ndarray:
+    """Rates (rad/s) of the coordinates the actuators drive: (B^T dphi)[:, actuators].
+
+    Parameters
+    ----------
+    n : int
+        Number of bodies.
+    actuators : sequence of int
+        Indices into u = [G_E^0..G_E^N, G_H^01..G_H^(N-1,N)].
+    dphi : (..., n) array
+        Relative rates dphi_p/dt, rad/s.
+    """
+    dphi = np.asarray(dphi, dtype=float)
+    absolute = np.cumsum(dphi, axis=-1)  # dphi_0p/dt, Eq. (47)
+    full = np.concatenate([absolute, dphi[..., 1:]], axis=-1)
+    return full[..., list(actuators)]
+
+
+def expand_inputs(n: int, actuators: Sequence[int], u_act: np.ndarray) -> tuple[np.ndarray,
+                                                                                 np.ndarray]:
+    """(body_torque (..., n), hinge_torque (..., n)) from the chosen actuators' torques."""
+    u_act = np.asarray(u_act, dtype=float)
+    full = np.zeros((*u_act.shape[:-1], 2 * n - 1))
+    full[..., list(actuators)] = u_act
+    hinge = np.concatenate([np.zeros((*u_act.shape[:-1], 1)), full[..., n:]], axis=-1)
+    return full[..., :n], hinge
+
+
+def _trapz(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    return np.trapezoid(y, t, axis=0)
+
+
+def actuator_table(t: np.ndarray, u: np.ndarray, rates: np.ndarray,
+                   names: Sequence[str]) -> pd.DataFrame:
+    """Peak and RMS torque, peak power and energies per actuator from sampled histories.
+
+    Parameters
+    ----------
+    t : (nt,) s; u : (nt, m) N m; rates : (nt, m) rad/s (see :func:`driven_rates`).
+    names : m actuator names.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index: actuator; columns ``peak_torque_N_m``, ``rms_torque_N_m``, ``peak_power_W``,
+        ``energy_abs_J`` (integral of |P| dt, what a motor without regeneration spends
+        mechanically), ``torque2_N2_m2_s`` (integral of u^2 dt, proportional to resistive
+        losses), ``net_work_J`` (integral of P dt). Trapezoidal rule on the samples.
+    """
+    t = np.asarray(t, dtype=float)
+    u = np.asarray(u, dtype=float)
+    power = u * rates
+    duration = t[-1] - t[0]
+    u2 = _trapz(u**2, t)
+    df = pd.DataFrame({
+        "peak_torque_N_m": np.max(np.abs(u), axis=0),
+        "rms_torque_N_m": np.sqrt(u2 / duration) if duration > 0 else np.abs(u[0]),
+        "peak_power_W": np.max(np.abs(power), axis=0),
+        "energy_abs_J": _trapz(np.abs(power), t),
+        "torque2_N2_m2_s": u2,
+        "net_work_J": _trapz(power, t),
+    }, index=pd.Index(list(names), name="actuator"))
+    return df
+
+
+def write_atomic(path: str | os.PathLike, writer: Callable[[str], None]) -> None:
+    """Call ``writer(tmp_path)`` then rename onto ``path``: the file is whole or absent."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    os.close(fd)
+    try:
+        writer(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_dataset(ds, path: str | os.PathLike) -> None:
+    """Write time histories to ``.nc`` (NetCDF) or ``.csv``, atomically."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        atomic_write_bytes(path, ds.to_dataframe().to_csv().encode("utf-8"))
+        return
+    if suffix not in (".nc", ".nc4", ".netcdf"):
+        raise ModelError("out", str(path), "must end in .nc (NetCDF) or .csv")
+
+    def netcdf(tmp: str) -> None:
+        try:
+            ds.to_netcdf(tmp, engine="h5netcdf")
+        except ImportError:  # h5netcdf without h5py: classic NetCDF3 through scipy
+            ds.to_netcdf(tmp, engine="scipy")
+
+    write_atomic(path, netcdf)
+
+
+def write_figure(fig, path: str | os.PathLike, dpi: int = 120) -> None:
+    """Save a matplotlib figure atomically (format from the suffix)."""
+    import io
+
+    buf = io.BytesIO()
+    fmt = Path(path).suffix.lstrip(".").lower() or "png"
+    fig.savefig(buf, format=fmt, dpi=dpi)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def new_figure(rows: int, title: str):
+    """A stand-alone Agg figure (no pyplot state) with ``rows`` stacked axes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8.0, 2.2 * rows + 0.6), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
+    fig.suptitle(title)
+    return fig, axes

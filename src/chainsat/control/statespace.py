@@ -1,0 +1,233 @@
+"""State-space form of the linear model (Eq. 57a) and controllability from chosen actuators.
+
+The linear model ``M phi'' + (C + G) phi' + K phi = B u`` (:class:`chainsat.linear.LinearModel`)
+becomes ``x' = A x + B_s u`` with the state x = [phi, dphi/dt] (relative angles, rad and rad/s)
+and the inputs u = [G_E^0..G_E^N, G_H^01..G_H^(N-1,N)] (N m): external torques on each body
+(Eq. 57b, G_E) and hinge torques on B_n with the reaction on B_(n-1) (G_H). Outputs are the
+relative angles phi_p and the absolute angles phi_0p = sum_(q <= p) phi_q (Eq. 47).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+from ..errors import ModelError
+from ..linear import LinearModel
+
+OUTPUT_KINDS = ("both", "relative", "absolute")
+
+
+def input_names(body_names: Sequence[str]) -> list[str]:
+    """Names of all 2n - 1 inputs: ``G_E[<body>]`` then ``G_H[<inboard>-<outboard>]``."""
+    names = [f"G_E[{b}]" for b in body_names]
+    names += [f"G_H[{body_names[k - 1]}-{body_names[k]}]" for k in range(1, len(body_names))]
+    return names
+
+
+def default_actuators(n: int) -> list[int]:
+    """The paper's Sec. VII actuators: G_E^0 on B0 and every hinge torque G_H^(n-1,n)."""
+    return [0, *range(n, 2 * n - 1)]
+
+
+def resolve_actuators(body_names: Sequence[str],
+                      actuators: Sequence[str | int] | str | None) -> list[int]:
+    """Indices into u of the chosen actuators.
+
+    Parameters
+    ----------
+    body_names : sequence of str
+        Body names, B0 first.
+    actuators : sequence of str or int, str, or None
+        ``None`` or ``"default"``: G_E^0 plus all hinge torques (Sec. VII). ``"all"``: every
+        input. Otherwise a list (or comma-separated string) of input names (``G_E[B0]``,
+        ``G_H[B0-B1]``), short names (``B0`` for the body torque on B0, ``B0-B1`` or ``H1``
+        for the torque at hinge O_1), or integer indices into u.
+
+    Returns
+    -------
+    list of int
+        Sorted, unique indices.
+    """
+    n = len(body_names)
+    names = input_names(body_names)
+    if actuators is None or (isinstance(actuators, str) and actuators.strip() == "default"):
+        return default_actuators(n)
+    if isinstance(actuators, str):
+        if actuators.strip() == "all":
+            return list(range(2 * n - 1))
+        actuators = [a.strip() for a in actuators.split(",") if a.strip()]
+    short = {b: k for k, b in enumerate(body_names)}
+    for k in range(1, n):
+        short[f"{body_names[k - 1]}-{body_names[k]}"] = n - 1 + k
+        short[f"H{k}"] = n - 1 + k
+    out: list[int] = []
+    for a in actuators:
+        if isinstance(a, int | np.integer) and not isinstance(a, bool):
+            if not 0 <= int(a) < 2 * n - 1:
+                raise ModelError("actuators", a, f"index must be in 0..{2 * n - 2}")
+            out.append(int(a))
+        elif isinstance(a, str) and a in names:
+            out.append(names.index(a))
+        elif isinstance(a, str) and a in short:
+            out.append(short[a])
+        else:
+            raise ModelError("actuators", a, "unknown actuator; use one of "
+                             + ", ".join(names) + " (or B0, B0-B1, H1, an index)")
+    if not out:
+        raise ModelError("actuators", list(actuators), "choose at least one actuator")
+    return sorted(set(out))
+
+
+def state_names(body_names: Sequence[str]) -> list[str]:
+    """``phi[<body>]`` (rad) then ``dphi[<body>]`` (rad/s), relative angles and rates."""
+    return [f"phi[{b}]" for b in body_names] + [f"dphi[{b}]" for b in body_names]
+
+
+def output_matrix(n: int, outputs: str = "both") -> np.ndarray:
+    """C for y = C x: relative angles phi, absolute angles phi_0p = T phi (Eq. 47), or both."""
+    if outputs not in OUTPUT_KINDS:
+        raise ModelError("outputs", outputs, f"must be one of {', '.join(OUTPUT_KINDS)}")
+    T = np.tril(np.ones((n, n)))
+    rel = np.hstack([np.eye(n), np.zeros((n, n))])
+    absolute = np.hstack([T, np.zeros((n, n))])
+    return {"both": np.vstack([rel, absolute]), "relative": rel, "absolute": absolute}[outputs]
+
+
+def output_names(body_names: Sequence[str], outputs: str = "both") -> list[str]:
+    """``phi[<body>]`` relative and/or ``theta[<body>]`` absolute angle outputs (rad)."""
+    rel = [f"phi[{b}]" for b in body_names]
+    absolute = [f"theta[{b}]" for b in body_names]
+    return {"both": rel + absolute, "relative": rel, "absolute": absolute}[outputs]
+
+
+def to_statespace(lin: LinearModel, actuators: Sequence[str | int] | str | None = "all",
+                  outputs: str = "both", name: str | None = None) -> ct.StateSpace:
+    """The linear model as a python-control ``StateSpace`` with named signals.
+
+    Parameters
+    ----------
+    lin : LinearModel
+        From :func:`chainsat.linearize` (Eq. 57a with dampers, springs, gyroscopic terms).
+    actuators : sequence, str or None
+        Inputs to keep (see :func:`resolve_actuators`); ``"all"`` (default) keeps all 2n - 1.
+    outputs : {"both", "relative", "absolute"}
+        Relative angles ``phi[B]``, absolute angles ``theta[B]`` (phi_0p, Eq. 47) or both.
+    name : str, optional
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        States ``phi[B]`` (rad), ``dphi[B]`` (rad/s); inputs ``G_E[B]``, ``G_H[Bi-Bj]`` (N m).
+    """
+    idx = resolve_actuators(lin.body_names, actuators)
+    A, B = lin.state_matrices()
+    C = output_matrix(lin.n, outputs)
+    all_inputs = input_names(lin.body_names)
+    return ct.ss(A, B[:, idx], C, np.zeros((C.shape[0], len(idx))),
+                 states=state_names(lin.body_names),
+                 inputs=[all_inputs[k] for k in idx],
+                 outputs=output_names(lin.body_names, outputs),
+                 name=name or "chainsat")
+
+
+def normalized_state_matrices(lin: LinearModel) -> tuple[np.ndarray, np.ndarray, float]:
+    """(A, B, w) of x~ = [phi, dphi/w] in time w t, with B's columns scaled to unit norm.
+
+    Angles and rates of a chain in orbit differ by the orbital rate (~1e-3 rad/s); rank tests
+    on the SI matrices would mix 1 with 1e-6. ``w`` is the largest of Omega and the modal
+    rates (1 when both vanish).
+    """
+    A, B = lin.state_matrices()
+    n = lin.n
+    lam = np.abs(np.linalg.eigvals(A))
+    w = float(max(lin.omega, lam.max() if lam.size else 0.0))
+    if not w > 0.0:
+        w = 1.0
+    S = np.diag(np.concatenate([np.ones(n), np.full(n, 1.0 / w)]))
+    As = S @ A @ np.linalg.inv(S) / w
+    Bs = S @ B / w
+    norms = np.linalg.norm(Bs, axis=0)
+    Bs = Bs / np.where(norms > 0.0, norms, 1.0)
+    return As, Bs, w
+
+
+@dataclass(frozen=True)
+class Controllability:
+    """Controllability of the linear model from a subset of actuators (PBH test).
+
+    Attributes
+    ----------
+    actuators : list of str
+        The inputs used.
+    rank : int
+        Rank of the controllable subspace (dimension 2n minus the uncontrollable modes).
+    n_states : int
+        2n.
+    uncontrollable : (k,) complex array
+        Eigenvalues of A (rad/s) whose modes the actuators cannot move.
+    margin : (2n,) array
+        For each eigenvalue, the smallest singular value of the normalized [A - lam I, B]
+        divided by its largest: 0 for an uncontrollable mode, near 1 for a well-driven one.
+    """
+
+    actuators: list[str]
+    rank: int
+    n_states: int
+    eigenvalues: np.ndarray
+    uncontrollable: np.ndarray
+    margin: np.ndarray
+
+    @property
+    def controllable(self) -> bool:
+        """True if every mode can be steered."""
+        return self.rank == self.n_states
+
+    def __str__(self) -> str:
+        acts = ", ".join(self.actuators)
+        if self.controllable:
+            return (f"controllable from {acts}: rank {self.rank}/{self.n_states} "
+                    f"(weakest mode margin {self.margin.min():.3g})")
+        lam = ", ".join(f"{x.real:+.3e}{x.imag:+.3e}j" for x in self.uncontrollable)
+        return (f"NOT controllable from {acts}: rank {self.rank}/{self.n_states}; "
+                f"uncontrollable eigenvalues (rad/s): {lam}")
+
+
+def controllability(lin: LinearModel, actuators: Sequence[str | int] | str | None = None,
+                    tol: float = 1e-8) -> Controllability:
+    """Which modes of the linear model the chosen actuators can steer (Popov-Belevitch-Hautus).
+
+    A mode with eigenvalue lam is uncontrollable iff rank [A - lam I, B] < 2n. The test runs on
+    the normalized matrices of :func:`normalized_state_matrices` so the tolerance is relative.
+
+    Parameters
+    ----------
+    lin : LinearModel
+    actuators : see :func:`resolve_actuators` (default: G_E^0 and every hinge torque).
+    tol : float
+        Relative singular-value threshold.
+
+    Returns
+    -------
+    Controllability
+    """
+    idx = resolve_actuators(lin.body_names, actuators)
+    As, Bs, w = normalized_state_matrices(lin)
+    Bs = Bs[:, idx]
+    n2 = As.shape[0]
+    eig = np.linalg.eigvals(As)
+    margin = np.empty(n2)
+    for k, lam in enumerate(eig):
+        s = np.linalg.svd(np.hstack([As - lam * np.eye(n2), Bs]), compute_uv=False)
+        margin[k] = s[-1] / max(s[0], 1.0)
+    # Repeated eigenvalues need the geometric count: rank of the Kalman matrix decides.
+    kalman = np.hstack([np.linalg.matrix_power(As, k) @ Bs for k in range(n2)])
+    sv = np.linalg.svd(kalman, compute_uv=False)
+    rank = int(np.sum(sv > tol * sv[0])) if sv.size and sv[0] > 0 else 0
+    bad = eig[margin < tol] * w
+    names = input_names(lin.body_names)
+    return Controllability([names[k] for k in idx], rank, n2, eig * w, bad, margin)
