@@ -1,0 +1,10 @@
+"""Time simulation of the chain (issue 3): :func:`simulate` and :class:`SimulationResult`.
+
+See ``docs/simulation.md`` for the four models side by side, the inputs, the outputs and the
+hinge loads.
+"""
+
+from .integrate import MODELS, initial_state, simulate
+from .result import SimulationResult
+
+__all__ = ["MODELS", "SimulationResult", "initial_state", "simulate"]

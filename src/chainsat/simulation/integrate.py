@@ -1,0 +1,482 @@
+"""Time simulation of the planar chain: :func:`simulate`.
+
+Internally every model integrates the state y = [theta (absolute angles phi_0p, rad),
+dtheta/dt (rad/s)] with a SciPy ODE solver driven step by step, so that a failure, a non-finite
+state or Ctrl-C keeps what was computed up to then (see ``docs/simulation.md``).
+
+Models (the ``model`` argument):
+
+``paper``
+    Eq. (45): the nonlinear equations without the terms quadratic in the relative rates. By
+    default integrated as ``exact.accelerations(quadratic=False)``, which equals Eq. (45) to
+    round-off and is ~45 times faster than the literal O(N^3) transcription;
+    ``paper_route="literal"`` integrates :func:`chainsat.dynamics.paper.eq45_matrices` itself.
+``exact``
+    All rate terms kept, gravity-gradient field (:mod:`chainsat.dynamics.exact`).
+``inverse-square``
+    The exact point-mass field on every body at its true position
+    (:mod:`chainsat.simulation.inverse_square`); needs the orbit radius.
+``linear``
+    Eq. (57) (with hinge springs, dampers and gyroscopic terms of :func:`chainsat.linearize`)
+    about the equilibrium phi_eq, integrated, or (``linear_solution="modal"``) by modal
+    superposition in closed form (:mod:`chainsat.simulation.modal_response`).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import integrate as spi
+
+from ..dynamics import exact, paper
+from ..errors import ModelError, SimulationError
+from ..linear import LinearModel, linearize
+from ..model import Spacecraft
+from . import inverse_square
+from .inputs import TorqueInput, TorqueSpec, torque_input
+from .result import SimulationResult
+
+MODELS = ("paper", "exact", "inverse-square", "linear")
+METHODS = {"DOP853": spi.DOP853, "RK45": spi.RK45, "RK23": spi.RK23, "Radau": spi.Radau,
+           "BDF": spi.BDF, "LSODA": spi.LSODA}
+BACKENDS = ("scipy", "compiled")
+
+Accel = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+
+
+class _NonFinite(ArithmeticError):
+    """The right-hand side produced a non-finite value."""
+
+
+@dataclass(frozen=True)
+class _System:
+    """One model's equations in absolute angles and its conserved Jacobi integral."""
+
+    name: str
+    accel: Accel  # (theta, dtheta, body_u, hinge_u) -> d2theta/dt2
+    jacobi: Callable[[np.ndarray, np.ndarray], float]
+    jacobi_reference: float
+    quadratic: bool
+    lin: LinearModel | None = None
+
+
+def _q_theta(arrays, theta, dtheta, body_u, hinge_u):
+    """Generalized forces on theta from inputs plus the hinge springs and dampers."""
+    phi = np.diff(theta, prepend=0.0)
+    dphi = np.diff(dtheta, prepend=0.0)
+    hinge = hinge_u + exact.spring_damper_torques(arrays, phi, dphi)
+    return exact.generalized_forces(body_u, hinge)
+
+
+def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _System:
+    """The equations of ``model`` for ``sc`` (see the module docstring)."""
+    arrays = sc.arrays
+    n = arrays.n
+    pm = exact.PlanarModel.from_arrays(arrays)
+    T = exact.relative_to_absolute(n)
+    lin = linearize(sc, warn=False)
+    theta_eq = T @ lin.phi_eq
+
+    if model in ("exact", "paper"):
+        quadratic = model == "exact"
+        if model == "paper" and paper_route == "literal":
+            def accel(theta, dtheta, body_u, hinge_u):
+                phi = np.diff(theta, prepend=0.0)
+                dphi = np.diff(dtheta, prepend=0.0)
+                M, G, f = paper.eq45_matrices(arrays, phi)
+                hinge = hinge_u + exact.spring_damper_torques(arrays, phi, dphi)
+                rhs = paper.total_external_torques(body_u)  # G_ET, G_ET^m (Eqs. 37, 39)
+                rhs[1:] += hinge[1:]                       # G_H^(m-1,m) (Eq. 56c)
+                return np.cumsum(np.linalg.solve(M, rhs - G @ dphi - f))
+        else:
+            def accel(theta, dtheta, body_u, hinge_u):
+                q = _q_theta(arrays, theta, dtheta, body_u, hinge_u)
+                return exact.accelerations(pm, theta, dtheta, q, quadratic=quadratic)
+
+        return _System(model, accel, lambda a, b: exact.jacobi_integral(pm, a, b),
+                       exact.jacobi_integral(pm, theta_eq, np.zeros(n)), quadratic)
+
+    if model == "inverse-square":
+        field = inverse_square.InverseSquareField.build(arrays, sc.orbit.planet.mu,
+                                                        sc.orbit.radius)
+
+        def accel(theta, dtheta, body_u, hinge_u):
+            q = _q_theta(arrays, theta, dtheta, body_u, hinge_u)
+            t = exact.planar_terms(pm, theta, dtheta)
+            rhs = (q - t.gyro @ dtheta - t.quadratic
+                   - inverse_square.potential_gradient(field, theta))
+            return np.linalg.solve(t.M, rhs)
+
+        return _System(model, accel,
+                       lambda a, b: inverse_square.jacobi_integral(field, pm, a, b),
+                       inverse_square.jacobi_integral(field, pm, theta_eq, np.zeros(n)), True)
+
+    if model == "linear":
+        Minv = np.linalg.inv(lin.M)
+        MK, MD, MB = Minv @ lin.K, Minv @ (lin.C + lin.G), Minv @ lin.B
+
+        def accel(theta, dtheta, body_u, hinge_u):
+            x = np.diff(theta, prepend=0.0) - lin.phi_eq
+            dx = np.diff(dtheta, prepend=0.0)
+            u = np.concatenate([body_u, hinge_u[1:]])
+            return np.cumsum(MB @ u - MK @ x - MD @ dx)
+
+        def jac(theta, dtheta):
+            x = np.diff(theta, prepend=0.0) - lin.phi_eq
+            dx = np.diff(dtheta, prepend=0.0)
+            return float(0.5 * dx @ lin.M @ dx + 0.5 * x @ lin.K @ x)
+
+        return _System(model, accel, jac, 0.0, False, lin)
+    raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")
+
+
+def _vector(name: str, value: object, n: int) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(name, value, f"must be {n} numbers (one per body)") from None
+    if arr.shape != (n,):
+        raise ModelError(name, value, f"must be {n} numbers (one per body)")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(name, value, "must be finite")
+    return arr
+
+
+def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
+                  absolute: bool = False, rate_unit: str = "dtheta") -> tuple[np.ndarray,
+                                                                               np.ndarray]:
+    """Initial relative angles (rad) and relative rates (rad/s).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        Supplies the defaults (``sc.initial``, else rest at phi = 0).
+    phi0 : (n,) array, optional
+        Angles in rad: relative phi_p, or absolute phi_0p if ``absolute``.
+    dphi0 : (n,) array, optional
+        Rates, relative or absolute like ``phi0``; in d/dtheta (``rate_unit="dtheta"``,
+        dimensionless, the paper's phi') or rad/s (``rate_unit="rad/s"``). Zero if omitted.
+    absolute : bool
+        Whether the given ``phi0``/``dphi0`` are absolute angles from the local vertical.
+    rate_unit : str
+        ``dtheta`` or ``rad/s``.
+    """
+    n = sc.n_bodies
+    if rate_unit not in ("dtheta", "rad/s"):
+        raise ModelError("rate_unit", rate_unit, "must be 'dtheta' or 'rad/s'")
+    if phi0 is None and dphi0 is None:
+        if sc.initial is None:
+            return np.zeros(n), np.zeros(n)
+        phi, rate = sc.initial.relative()
+        return phi, rate * sc.orbit.rate
+    phi = np.zeros(n) if phi0 is None else _vector("phi0", phi0, n)
+    rate = np.zeros(n) if dphi0 is None else _vector("dphi0", dphi0, n)
+    if absolute:
+        phi, rate = np.diff(phi, prepend=0.0), np.diff(rate, prepend=0.0)
+    if rate_unit == "dtheta":
+        rate = rate * sc.orbit.rate
+    return phi, rate
+
+
+def _time_grid(sc: Spacecraft, orbits: float, samples_per_orbit: int,
+               t_eval: Sequence[float] | np.ndarray | None) -> np.ndarray:
+    if t_eval is not None:
+        grid = np.array(t_eval, dtype=float).ravel()
+        if grid.size < 1 or not np.all(np.isfinite(grid)) or grid[0] < 0.0:
+            raise ModelError("t_eval", "...", "must be finite times >= 0 s")
+        if np.any(np.diff(grid) <= 0.0) or grid[-1] <= 0.0:
+            raise ModelError("t_eval", "...", "must be strictly increasing and end after 0 s")
+        return grid
+    if not (isinstance(orbits, int | float) and math.isfinite(orbits) and orbits > 0):
+        raise ModelError("orbits", orbits, "must be a finite number > 0")
+    if not isinstance(samples_per_orbit, int | np.integer) or samples_per_orbit < 1:
+        raise ModelError("samples_per_orbit", samples_per_orbit, "must be an integer >= 1")
+    count = max(2, math.ceil(orbits * samples_per_orbit) + 1)
+    return np.linspace(0.0, orbits * sc.orbit.period, count)
+
+
+def _format_state(sc: Spacecraft, y: np.ndarray) -> str:
+    n = sc.n_bodies
+    with np.printoptions(precision=6, suppress=False):
+        return (f"phi_abs_deg = {np.degrees(y[:n])}, "
+                f"dphi_abs_dtheta = {y[n:] / sc.orbit.rate}")
+
+
+def _progress_bar(enabled: bool | None, total_orbits: float):
+    if enabled is None:
+        enabled = bool(getattr(sys.stderr, "isatty", lambda: False)())
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=round(total_orbits, 4), unit="orbit", file=sys.stderr, leave=False,
+                bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} orbits [{elapsed}<{remaining}]")
+
+
+def _run_scipy(fun: Callable[[float, np.ndarray], np.ndarray], y0: np.ndarray,
+               t_eval: np.ndarray, method: str, rtol: float, atol: np.ndarray,
+               max_step: float, progress: bool | None, sc: Spacecraft,
+               ) -> tuple[np.ndarray, np.ndarray, str, str]:
+    """Drive the solver step by step; returns (t, y, status, message) with t possibly short."""
+    omega = sc.orbit.rate
+    t_end = float(t_eval[-1])
+    ys = np.empty((len(t_eval), len(y0)))
+    count = int(np.searchsorted(t_eval, 0.0, side="right"))
+    ys[:count] = y0
+    last_t, last_y = 0.0, np.array(y0)
+    status, message = "complete", f"integrated to {t_end * omega / (2 * np.pi):.6g} orbits"
+    bar = _progress_bar(progress, t_end * omega / (2 * np.pi))
+    try:
+        solver = METHODS[method](fun, 0.0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step)
+        while solver.status == "running":
+            step_message = solver.step()
+            if solver.status == "failed":
+                raise SimulationError(f"the {method} solver failed: {step_message}")
+            if not np.all(np.isfinite(solver.y)):
+                raise _NonFinite(f"the state became non-finite at t = {solver.t:.9g} s")
+            stop = int(np.searchsorted(t_eval, solver.t, side="right"))
+            if stop > count:
+                ys[count:stop] = solver.dense_output()(t_eval[count:stop]).T
+                count = stop
+            if bar is not None:
+                bar.update((solver.t - last_t) * omega / (2 * np.pi))
+            last_t, last_y = float(solver.t), np.array(solver.y)
+    except KeyboardInterrupt:
+        status = "interrupted"
+        message = "interrupted (Ctrl-C)"
+    except (SimulationError, ArithmeticError, np.linalg.LinAlgError, ValueError) as err:
+        status = "failed"
+        message = str(err)
+    finally:
+        if bar is not None:
+            bar.close()
+    t_out, y_out = t_eval[:count], ys[:count]
+    if status != "complete":
+        if last_t > (t_out[-1] if count else -1.0):
+            t_out = np.append(t_out, last_t)
+            y_out = np.vstack([y_out, last_y])
+        message = (f"{message}; stopped at t = {last_t:.9g} s "
+                   f"({last_t * omega / (2 * np.pi):.6g} orbits) with {_format_state(sc, last_y)}"
+                   f"; the result holds the {len(t_out)} samples computed up to then")
+    return t_out, y_out, status, message
+
+
+def _run_compiled(sc: Spacecraft, system: _System, y0: np.ndarray, t_eval: np.ndarray,
+                  rtol: float, atol: float, body: TorqueInput, hinge: TorqueInput,
+                  ) -> tuple[np.ndarray, np.ndarray, str, str]:
+    try:
+        from .. import fast  # type: ignore[attr-defined]
+    except ImportError as err:
+        raise ModelError("backend", "compiled",
+                         f"chainsat.fast is not available ({err}); use backend='scipy'") from None
+    if system.name not in ("exact", "paper"):
+        raise ModelError("backend", "compiled",
+                         f"supports the 'exact' and 'paper' models, not {system.name!r}")
+    if not (body.is_constant and hinge.is_constant):
+        raise ModelError("backend", "compiled",
+                         "supports constant torques only; use backend='scipy' for callables")
+    y, code, msg = fast.integrate(sc.arrays, y0, t_eval, rtol, atol, system.quadratic,
+                                  body.value, hinge.value)
+    y = np.asarray(y, dtype=float)
+    if int(code) == 0:
+        return t_eval, y, "complete", f"integrated (compiled backend): {msg}"
+    good = int(np.argmin(np.all(np.isfinite(y), axis=1))) if not np.all(np.isfinite(y)) \
+        else len(y)
+    last = y[good - 1] if good else y0
+    t_last = t_eval[good - 1] if good else 0.0
+    return (t_eval[:good], y[:good], "failed",
+            f"compiled backend failed (status {code}: {msg}); last sample t = {t_last:.9g} s "
+            f"with {_format_state(sc, last)}")
+
+
+def simulate(
+    sc: Spacecraft,
+    orbits: float = 10.0,
+    model: str = "exact",
+    *,
+    phi0: object = None,
+    dphi0: object = None,
+    absolute: bool = False,
+    rate_unit: str = "dtheta",
+    body_torque: TorqueSpec = None,
+    hinge_torque: TorqueSpec = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    method: str = "DOP853",
+    samples_per_orbit: int = 200,
+    t_eval: Sequence[float] | np.ndarray | None = None,
+    backend: str = "scipy",
+    progress: bool | None = None,
+    max_step: float = np.inf,
+    paper_route: str = "lagrange",
+    linear_solution: str = "integrate",
+) -> SimulationResult:
+    """Integrate the planar equations of the chain from an initial state.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+    orbits : float
+        Duration in orbits (ignored if ``t_eval`` is given).
+    model : str
+        ``paper`` (Eq. 45), ``exact``, ``inverse-square`` or ``linear`` (Eq. 57); see
+        ``docs/simulation.md`` for the four side by side.
+    phi0, dphi0 : (n,) arrays, optional
+        Initial angles (rad) and rates; default ``sc.initial``. See :func:`initial_state`.
+    absolute : bool
+        ``phi0``/``dphi0`` are absolute angles phi_0p from the local vertical (else relative).
+    rate_unit : str
+        ``dtheta`` (d/dtheta, dimensionless, as the paper) or ``rad/s`` for ``dphi0``.
+    body_torque, hinge_torque : None, (n,) constants in N m, or callables
+        ``f(t)`` or feedback ``f(t, phi, dphi)`` (t in s, relative phi in rad and dphi in
+        rad/s) returning (n,) N m. ``hinge_torque[n]`` acts on B_n, its reaction on B_(n-1);
+        entry 0 is ignored. Callables are evaluated again at the output samples to record the
+        applied torques, so they should not keep internal state. The model's hinge springs
+        and dampers act in addition.
+    rtol, atol : float
+        Solver tolerances. ``atol`` applies to angles in rad and to rates in rad per radian
+        of orbit (so atol * Omega in rad/s).
+    method : str
+        ``DOP853`` (default), ``RK45``, ``RK23``, ``Radau``, ``BDF`` or ``LSODA``.
+    samples_per_orbit : int
+        Output samples per orbit (uniform in time), unless ``t_eval`` (s) is given.
+    t_eval : array, optional
+        Output times, s, increasing, >= 0; integration runs from 0 to ``t_eval[-1]``.
+    backend : str
+        ``scipy`` or ``compiled`` (:func:`chainsat.fast.integrate`; exact/paper models,
+        constant torques).
+    progress : bool or None
+        Progress bar on stderr; None shows it only when stderr is a terminal.
+    max_step : float
+        Largest solver step, s.
+    paper_route : str
+        For ``model="paper"``: ``lagrange`` (default, fast, equal to Eq. 45 to round-off) or
+        ``literal`` (the paper's Eq. 45 matrices, ~45 times slower).
+    linear_solution : str
+        For ``model="linear"``: ``integrate`` or ``modal`` (closed-form modal superposition;
+        constant torques only).
+
+    Returns
+    -------
+    SimulationResult
+        ``complete=False`` (``status="interrupted"``) if Ctrl-C stopped the run: the samples
+        computed up to then are returned.
+
+    Raises
+    ------
+    ModelError
+        Bad arguments (one line naming the field, the value and the rule).
+    SimulationError
+        The integration failed (solver failure, singular mass matrix, non-finite state); the
+        message names the time and the state, and ``err.partial`` is the result up to then,
+        marked ``complete=False``, ``status="failed"``.
+    """
+    if model not in MODELS:
+        raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")
+    if method not in METHODS:
+        raise ModelError("method", method, f"must be one of {', '.join(METHODS)}")
+    if backend not in BACKENDS:
+        raise ModelError("backend", backend, f"must be one of {', '.join(BACKENDS)}")
+    if paper_route not in ("lagrange", "literal"):
+        raise ModelError("paper_route", paper_route, "must be 'lagrange' or 'literal'")
+    if linear_solution not in ("integrate", "modal"):
+        raise ModelError("linear_solution", linear_solution, "must be 'integrate' or 'modal'")
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise ModelError(name, value, "must be a finite number > 0")
+    if not (max_step > 0):
+        raise ModelError("max_step", max_step, "must be > 0 s")
+    n = sc.n_bodies
+    omega = sc.orbit.rate
+    grid = _time_grid(sc, orbits, samples_per_orbit, t_eval)
+    phi, dphi = initial_state(sc, phi0, dphi0, absolute, rate_unit)
+    body = torque_input(body_torque, n, "body_torque")
+    hinge = torque_input(hinge_torque, n, "hinge_torque")
+    # Evaluate the inputs once at t = 0 so that a bad callable fails before integrating.
+    body(0.0, phi, dphi)
+    hinge(0.0, phi, dphi)
+    system = build_system(sc, model, paper_route)
+    T = exact.relative_to_absolute(n)
+    y0 = np.concatenate([T @ phi, T @ dphi])
+    settings = {
+        "model": model, "rtol": float(rtol), "atol": float(atol), "method": method,
+        "backend": backend, "paper_route": paper_route if model == "paper" else "n/a",
+        "linear_solution": linear_solution if model == "linear" else "n/a",
+        "body_torque_kind": body.kind, "hinge_torque_kind": hinge.kind,
+        "initial_phi_rad": phi, "initial_dphi_rad_s": dphi,
+        "angles_note": "phi: relative (Eq. 47); phi_abs: from the local vertical (phi_0p)",
+        "quadratic_rate_terms": int(system.quadratic),
+    }
+    if model == "inverse-square":
+        settings["gravity_field"] = "inverse-square point mass at each body's true position"
+    elif model == "linear":
+        settings["gravity_field"] = "gravity gradient, linearized about phi_eq"
+        settings["phi_eq_rad"] = system.lin.phi_eq  # type: ignore[union-attr]
+    else:
+        settings["gravity_field"] = "gravity gradient (second-order expansion, Eq. 4)"
+
+    if model == "linear" and linear_solution == "modal":
+        from .modal_response import modal_solution
+
+        if backend != "scipy":
+            raise ModelError("backend", backend, "the modal solution needs no integrator")
+        if not (body.is_constant and hinge.is_constant):
+            raise ModelError("linear_solution", "modal",
+                             "closed-form modal superposition needs constant torques")
+        assert system.lin is not None
+        x, dx = modal_solution(system.lin, grid, phi - system.lin.phi_eq, dphi,
+                               np.concatenate([body.value, hinge.value[1:]]))
+        y = np.hstack([(x + system.lin.phi_eq) @ T.T, dx @ T.T])
+        t_out, status, message = grid, "complete", "closed-form modal superposition"
+    elif backend == "compiled":
+        t_out, y, status, message = _run_compiled(sc, system, y0, grid, rtol, atol, body,
+                                                  hinge)
+    else:
+        def fun(t: float, yy: np.ndarray) -> np.ndarray:
+            theta, dtheta = yy[:n], yy[n:]
+            ph, dph = np.diff(theta, prepend=0.0), np.diff(dtheta, prepend=0.0)
+            acc = system.accel(theta, dtheta, body(t, ph, dph), hinge(t, ph, dph))
+            if not np.all(np.isfinite(acc)):
+                raise _NonFinite(f"the accelerations were not finite at t = {t:.9g} s "
+                                 f"(state {_format_state(sc, yy)})")
+            return np.concatenate([dtheta, acc])
+
+        atol_vec = np.concatenate([np.full(n, atol), np.full(n, atol * omega)])
+        t_out, y, status, message = _run_scipy(fun, y0, grid, method, rtol, atol_vec,
+                                               max_step, progress, sc)
+    result = _assemble(sc, system, t_out, y, body, hinge, status, message, settings)
+    if status == "failed":
+        raise SimulationError(f"simulation failed: {message}", partial=result)
+    return result
+
+
+def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
+              body: TorqueInput, hinge: TorqueInput, status: str, message: str,
+              settings: dict) -> SimulationResult:
+    """Post-process the samples: relative angles, applied torques, accelerations, Jacobi."""
+    n = sc.n_bodies
+    theta, dtheta = y[:, :n], y[:, n:]
+    phi, dphi = np.diff(theta, axis=1, prepend=0.0), np.diff(dtheta, axis=1, prepend=0.0)
+    nt = len(t)
+    bt, ht, acc = np.zeros((nt, n)), np.zeros((nt, n)), np.full((nt, n), np.nan)
+    jac = np.full(nt, np.nan)
+    for k in range(nt):
+        try:
+            bt[k] = body(t[k], phi[k], dphi[k])
+            ht[k] = hinge(t[k], phi[k], dphi[k])
+            acc[k] = system.accel(theta[k], dtheta[k], bt[k], ht[k])
+            jac[k] = system.jacobi(theta[k], dtheta[k])
+        except (ArithmeticError, np.linalg.LinAlgError, ValueError):
+            if status == "complete":
+                raise
+    springs = exact.spring_damper_torques(sc.arrays, phi, dphi)
+    springs[:, 0] = 0.0
+    return SimulationResult(
+        t=t, phi=phi, dphi=dphi, phi_abs=theta, dphi_abs=dtheta, ddphi_abs=acc,
+        body_torque=bt, hinge_torque=ht, spring_damper_torque=springs, model=system.name,
+        complete=status == "complete", message=message, spacecraft=sc, status=status,
+        settings=settings, jacobi_values=jac, jacobi_reference=system.jacobi_reference)
