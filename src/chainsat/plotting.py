@@ -47,7 +47,7 @@ def fig3(res: Any, path: str | os.PathLike | None = None, fig: Any = None) -> An
             ax.grid(True, lw=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("orbital angle theta, orbits")
-    title = f"{res.spacecraft.name}: natural response, model '{res.model}'"
+    title = f"{res.spacecraft.name}: response, model '{res.model}'"
     if not res.complete:
         title += f"  [INCOMPLETE: {res.status}]"
     fig.suptitle(title)

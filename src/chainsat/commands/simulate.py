@@ -1,0 +1,176 @@
+"""``chainsat simulate MODEL.toml``: integrate the planar equations, write NetCDF/CSV and Fig. 3.
+
+Exit status: 0 complete; 2 bad input; 3 the integration failed (the part computed is written,
+marked ``complete = 0``); 130 interrupted by Ctrl-C (the part computed is written likewise).
+Every file is written completely or not at all (temporary name, then rename).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+import numpy as np
+
+from ..errors import ModelError, SimulationError
+from ..io.model_file import load
+from ..simulation import MODELS, SimulationResult, simulate
+from ..simulation.integrate import METHODS
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        values = [float(x) for x in text.replace(" ", "").split(",") if x != ""]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected comma-separated numbers") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected finite comma-separated numbers")
+    return values
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``simulate`` subcommand."""
+    p = sub.add_parser(
+        "simulate", help="integrate the equations of motion (time response, Fig. 3)",
+        description="Integrate the planar attitude equations from the model file's initial "
+                    "conditions (or those given here) and write the result.")
+    p.add_argument("model", help="TOML model file")
+    p.add_argument("--orbits", type=float, default=10.0, help="duration in orbits (10)")
+    p.add_argument("--model", dest="dynamics", choices=MODELS, default="exact",
+                   help="paper: Eq. (45), no quadratic-rate terms; exact: all rate terms, "
+                        "gravity gradient; inverse-square: point-mass field at each body's "
+                        "true position; linear: Eq. (57). Default exact.")
+    p.add_argument("--out", metavar="FILE.nc", help="write the full result as NetCDF")
+    p.add_argument("--csv", metavar="FILE.csv", help="write the result as CSV")
+    p.add_argument("--plot", metavar="FIG.png", help="write a figure laid out like Fig. 3")
+    ic = p.add_argument_group(
+        "initial conditions (replace the file's [initial] table; an omitted part is zero)")
+    angles = ic.add_mutually_exclusive_group()
+    angles.add_argument("--phi-deg", type=_floats, metavar="A,B,...", help="angles, deg")
+    angles.add_argument("--phi-rad", type=_floats, metavar="A,B,...", help="angles, rad")
+    rates = ic.add_mutually_exclusive_group()
+    rates.add_argument("--dphi-dtheta", type=_floats, metavar="A,B,...",
+                       help="rates d/dtheta (dimensionless, theta = Omega t)")
+    rates.add_argument("--dphi-rad-s", type=_floats, metavar="A,B,...", help="rates, rad/s")
+    ic.add_argument("--angles", choices=("relative", "absolute"), default="relative",
+                    help="the given angles/rates are relative (hinge angles, Eq. 47) or "
+                         "absolute (from the local vertical, phi_0p); default relative")
+    inputs = p.add_argument_group("constant torques (N m)")
+    inputs.add_argument("--body-torque", type=_floats, metavar="G0,G1,...",
+                        help="external torque G_E^p on each body")
+    inputs.add_argument("--hinge-torque", type=_floats, metavar="H1,...,HN",
+                        help="hinge torques G_H^(n-1,n) on B_n (reaction on B_(n-1)), one per "
+                             "hinge")
+    num = p.add_argument_group("integrator")
+    num.add_argument("--rtol", type=float, default=1e-10, help="relative tolerance (1e-10)")
+    num.add_argument("--atol", type=float, default=1e-12,
+                     help="absolute tolerance, rad and rad per radian of orbit (1e-12)")
+    num.add_argument("--method", choices=list(METHODS), default="DOP853")
+    num.add_argument("--samples-per-orbit", type=int, default=200)
+    num.add_argument("--backend", choices=("scipy", "compiled"), default="scipy")
+    num.add_argument("--paper-route", choices=("lagrange", "literal"), default="lagrange",
+                     help="for --model paper: fast equivalent form or Eq. (45) literally")
+    num.add_argument("--linear-solution", choices=("integrate", "modal"), default="integrate",
+                     help="for --model linear: integrate, or closed-form modal superposition")
+    bar = num.add_mutually_exclusive_group()
+    bar.add_argument("--progress", dest="progress", action="store_true", default=None,
+                     help="always show the progress bar (default: only on a terminal)")
+    bar.add_argument("--no-progress", dest="progress", action="store_false")
+    p.set_defaults(func=run)
+
+
+def _initial(args: argparse.Namespace, n: int) -> tuple[np.ndarray | None, np.ndarray | None,
+                                                       str]:
+    phi = rate = None
+    unit = "dtheta"
+    for flag, value, scale in (("--phi-deg", args.phi_deg, math.pi / 180.0),
+                               ("--phi-rad", args.phi_rad, 1.0)):
+        if value is not None:
+            if len(value) != n:
+                raise ModelError(flag, value, f"need one value per body ({n})")
+            phi = np.array(value) * scale
+    for flag, value, u in (("--dphi-dtheta", args.dphi_dtheta, "dtheta"),
+                           ("--dphi-rad-s", args.dphi_rad_s, "rad/s")):
+        if value is not None:
+            if len(value) != n:
+                raise ModelError(flag, value, f"need one value per body ({n})")
+            rate, unit = np.array(value), u
+    if phi is not None and rate is None:
+        rate = np.zeros(n)
+    if rate is not None and phi is None:
+        phi = np.zeros(n)
+    return phi, rate, unit
+
+
+def _torques(args: argparse.Namespace, n: int) -> tuple[np.ndarray | None, np.ndarray | None]:
+    body = hinge = None
+    if args.body_torque is not None:
+        if len(args.body_torque) != n:
+            raise ModelError("--body-torque", args.body_torque, f"need one value per body ({n})")
+        body = np.array(args.body_torque)
+    if args.hinge_torque is not None:
+        if len(args.hinge_torque) != n - 1:
+            raise ModelError("--hinge-torque", args.hinge_torque,
+                             f"need one value per hinge ({n - 1})")
+        hinge = np.concatenate([[0.0], args.hinge_torque])
+    return body, hinge
+
+
+def summary(res: SimulationResult) -> str:
+    """A short report: peaks per body and the Jacobi drift."""
+    names = res.spacecraft.body_names
+    lines = [f"model: {res.model}, {res.orbits[-1]:.4g} orbits, {len(res.t)} samples, "
+             f"status: {res.status}",
+             f"{'body':<8}{'max|phi_0p| deg':>17}{'max|phi_p| deg':>16}"
+             f"{'max|dphi_0p/dtheta|':>21}"]
+    for j, b in enumerate(names):
+        lines.append(f"{b:<8}{np.max(np.abs(res.phi_abs_deg[:, j])):>17.4f}"
+                     f"{np.max(np.abs(np.degrees(res.phi[:, j]))):>16.4f}"
+                     f"{np.max(np.abs(res.dphi_abs_dtheta[:, j])):>21.4f}")
+    lines.append(f"Jacobi integral drift: {res.jacobi_drift():.3e} of the excitation energy")
+    return "\n".join(lines)
+
+
+def _write(args: argparse.Namespace, res: SimulationResult) -> list[str]:
+    written = []
+    if args.out:
+        engine = res.to_netcdf(args.out)
+        written.append(f"{args.out} (NetCDF, {engine})")
+    if args.csv:
+        res.to_csv(args.csv)
+        written.append(f"{args.csv} (CSV)")
+    if args.plot:
+        res.plot(args.plot)
+        written.append(f"{args.plot} (figure)")
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load, simulate, write; see the module docstring for the exit status."""
+    sc = load(args.model)
+    sc.physical_check()
+    n = sc.n_bodies
+    phi0, dphi0, unit = _initial(args, n)
+    body, hinge = _torques(args, n)
+    status = 0
+    try:
+        res = simulate(sc, args.orbits, args.dynamics, phi0=phi0, dphi0=dphi0,
+                       absolute=args.angles == "absolute", rate_unit=unit, body_torque=body,
+                       hinge_torque=hinge, rtol=args.rtol, atol=args.atol, method=args.method,
+                       samples_per_orbit=args.samples_per_orbit, backend=args.backend,
+                       progress=args.progress, paper_route=args.paper_route,
+                       linear_solution=args.linear_solution)
+    except SimulationError as err:
+        res = err.partial
+        if res is None:
+            raise
+        print(f"chainsat: error: {err}", file=sys.stderr)
+        status = 3
+    if status == 0 and not res.complete:
+        print(f"chainsat: {res.message}", file=sys.stderr)
+        status = 130
+    print(summary(res))
+    for line in _write(args, res):
+        print(f"wrote {line}" + ("" if res.complete else " [INCOMPLETE]"))
+    return status
