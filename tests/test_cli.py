@@ -54,3 +54,12 @@ def test_invalid_toml_exits_2(tmp_path):
     bad.write_text("[orbit\n")
     out = run("modes", str(bad))
     assert out.returncode == 2 and "not valid TOML" in out.stderr
+
+
+def test_modes_3d_json_contains_planar_modes():
+    doc = json.loads(run("modes", str(TABLE1), "--json", "--3d").stdout)
+    planar = [m["cycles_per_orbit"] for m in doc["modes"]]
+    freqs = np.array(doc["modes_3d"]["cycles_per_orbit"])
+    assert len(freqs) == len(planar) + 2  # the rigid chain adds whole-body roll and yaw
+    for f in planar:
+        assert np.min(np.abs(freqs - f)) < 1e-5

@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 
+from ..dynamics.spatial import modes_3d
 from ..io.model_file import load
 from ..linear import linearize
 
@@ -16,6 +17,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("modes", help="linear model and modal analysis (cycles per orbit)")
     p.add_argument("model", help="TOML model file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("--3d", dest="three_d", action="store_true",
+                   help="also the roll/yaw modes of the three-dimensional chain")
     p.set_defaults(func=run)
 
 
@@ -78,7 +81,17 @@ def run(args: argparse.Namespace) -> int:
         doc["stiffness_K_paper_kg_m2"] = lin.K_paper.tolist()
         doc["stiffness_N_m_per_rad"] = lin.K.tolist()
         doc["phi_eq_deg"] = np.degrees(lin.phi_eq).tolist()
+        if args.three_d:
+            freqs, stable3 = modes_3d(sc)
+            doc["modes_3d"] = {"cycles_per_orbit": freqs.tolist(), "stable": stable3}
         print(json.dumps(doc, indent=2))
     else:
         print(report(sc, lin, res))
+        if args.three_d:
+            freqs, stable3 = modes_3d(sc)
+            print("\nthree-dimensional chain about the vertical (pitch plane plus roll/yaw), "
+                  "cycles per orbit:")
+            print("  " + "  ".join(f"{f:.5f}" for f in freqs))
+            print("  " + ("no divergent mode" if stable3 else
+                          "UNSTABLE: an eigenvalue of the 3-D model has a positive real part"))
     return 0
