@@ -1,0 +1,132 @@
+"""Compiled kernels for speed and scale (numba, cached on disk).
+
+- :func:`integrate`: DOP853 in compiled code on the exact planar model, the engine of
+  ``chainsat.simulate(..., backend="compiled")``.
+- :class:`FastModel` / :class:`FastData` / :func:`rhs`: one right-hand-side evaluation with a
+  preallocated workspace (O(N) articulated-body recursion or the O(N^2) coefficient form).
+- :func:`lowest_modes`: the lowest modes of long chains from a sparse banded eigenproblem.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ModelError
+from ..model import ChainArrays
+from .workspace import DENSE_MAX_BODIES, FORMULATIONS, FastData, FastModel, rhs
+
+__all__ = [
+    "DENSE_MAX_BODIES",
+    "FORMULATIONS",
+    "FastData",
+    "FastModel",
+    "integrate",
+    "lowest_modes",
+    "rhs",
+]
+
+_MESSAGES = {
+    0: "The solver successfully reached the end of the integration interval.",
+    -1: "Required step size is less than spacing between numbers.",
+    -2: "Maximum number of steps exceeded.",
+    -3: "The state became non-finite (NaN or inf).",
+}
+
+
+def _vector(name: str, value: object, n: int) -> np.ndarray:
+    if value is None:
+        return np.zeros(n)
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (n,):
+        raise ModelError(name, getattr(value, "tolist", lambda: value)(),
+                         f"must be a constant array of shape ({n},) in N m")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(name, arr.tolist(), "must be finite")
+    return np.ascontiguousarray(arr)
+
+
+def integrate(
+    arrays: ChainArrays,
+    y0: np.ndarray,
+    t_eval: np.ndarray,
+    rtol: float = 1e-10,
+    atol: float | np.ndarray = 1e-12,
+    quadratic: bool = True,
+    body_torque_const: np.ndarray | None = None,
+    hinge_torque_const: np.ndarray | None = None,
+    *,
+    formulation: str = "auto",
+    max_steps: int = 10_000_000,
+) -> tuple[np.ndarray, int, str]:
+    """Integrate the exact planar model with a compiled DOP853 loop.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+        The chain (``Spacecraft.arrays``).
+    y0 : (2n,) array
+        Initial state [theta (absolute rad), dtheta/dt (rad/s)] at ``t_eval[0]``.
+    t_eval : (nt,) array
+        Strictly increasing output times, s; integration runs from ``t_eval[0]`` to
+        ``t_eval[-1]`` and the outputs are interpolated (7th order) exactly at them.
+    rtol, atol : float (atol may be a (2n,) array)
+        Tolerances as in ``scipy.integrate.solve_ivp``.
+    quadratic : bool
+        Keep the centripetal rate terms (exact model); ``False`` is the paper's Eq. (45).
+    body_torque_const, hinge_torque_const : (n,) arrays or None
+        Constant body torques G_E^p and hinge torques G_H^(n-1,n) (index 0 ignored), N m.
+    formulation : {"auto", "recursive", "dense"}
+        O(N) articulated-body recursion or the O(N^2) coefficient form; ``"auto"`` picks by
+        size (dense up to :data:`DENSE_MAX_BODIES` bodies).
+    max_steps : int
+        Give up after this many accepted steps.
+
+    Returns
+    -------
+    y : (nt, 2n) array
+        States at ``t_eval``; on failure only the rows reached (fewer than nt).
+    status : int
+        0 on success; -1 step size too small, -2 too many steps, -3 non-finite state.
+    message : str
+    """
+    from .integrator import TAB_A, TAB_B, TAB_C, TAB_D, TAB_E3, TAB_E5, dop853
+
+    n = arrays.n
+    y0 = np.asarray(y0, dtype=float)
+    if y0.shape != (2 * n,):
+        raise ModelError("y0", y0.tolist(), f"must have shape ({2 * n},): [theta, dtheta/dt]")
+    if not np.all(np.isfinite(y0)):
+        raise ModelError("y0", y0.tolist(), "must be finite")
+    t_eval = np.ascontiguousarray(t_eval, dtype=float)
+    if t_eval.ndim != 1 or t_eval.size < 1 or not np.all(np.isfinite(t_eval)):
+        raise ModelError("t_eval", t_eval.tolist(), "must be a non-empty 1-D array of finite s")
+    if np.any(np.diff(t_eval) <= 0.0):
+        raise ModelError("t_eval", t_eval.tolist(), "must be strictly increasing")
+    if not (rtol > 0.0 and np.isfinite(rtol)):
+        raise ModelError("rtol", rtol, "must be a positive number")
+    atol_v = np.broadcast_to(np.asarray(atol, dtype=float), (2 * n,)).copy()
+    if np.any(atol_v < 0.0) or not np.all(np.isfinite(atol_v)):
+        raise ModelError("atol", atol, "must be >= 0 and finite")
+    bt = _vector("body_torque", body_torque_const, n)
+    ht = _vector("hinge_torque", hinge_torque_const, n).copy()
+    ht[0] = 0.0
+    model = FastModel.from_arrays(arrays, formulation)
+    data = model.create_data()
+    out = np.zeros((t_eval.size, 2 * n))
+    K = np.zeros((16, 2 * n))
+    status, rows, _nfev, _nsteps = dop853(
+        model.formulation == "dense", model.props, model.omega, data.ws, model.a, model.b,
+        model.W, data.Mw, y0, t_eval, float(rtol), atol_v, bt, ht, bool(quadratic),
+        TAB_A, TAB_B, TAB_C, TAB_D, TAB_E3, TAB_E5, K, out, int(max_steps))
+    message = _MESSAGES.get(int(status), f"status {status}")
+    if status != 0:
+        reached = t_eval[rows - 1] if rows > 0 else t_eval[0]
+        message = f"{message} (stopped after output t = {reached:.6g} s)"
+    return out[:rows], int(status), message
+
+
+def lowest_modes(*args, **kwargs):
+    """See :func:`chainsat.fast.sparse_modes.lowest_modes`."""
+    from .sparse_modes import lowest_modes as _lm
+
+    return _lm(*args, **kwargs)
