@@ -37,7 +37,18 @@ from ..model import ChainArrays
 
 
 def suffix_masses(m: np.ndarray) -> np.ndarray:
-    """mu_k = sum_{q > k} m_q, the mass outboard of body k (the paper's mu_i, Eq. 23)."""
+    """mu_k = sum_{q > k} m_q, the mass outboard of body k (the paper's mu_i, Eq. 23).
+
+    Parameters
+    ----------
+    m : (n,) array
+        Body masses, kg.
+
+    Returns
+    -------
+    (n,) array
+        Outboard masses, kg; the last entry is 0.
+    """
     return np.concatenate([np.cumsum(m[::-1])[::-1][1:], [0.0]])
 
 
@@ -109,14 +120,39 @@ def _rows(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def coupling(model: PlanarModel, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """P(theta) and P'(theta) = dP_kj / dtheta_j."""
+    """The translational part of the mass matrix and its angle derivative.
+
+    Parameters
+    ----------
+    model : PlanarModel
+    theta : (n,) array
+        Absolute angles, rad.
+
+    Returns
+    -------
+    P, dP : (n, n) arrays
+        P_kj = a_kj cos(theta_j - theta_k) + b_kj sin(theta_j - theta_k) (kg m^2, symmetric)
+        and P'_kj = dP_kj / dtheta_j (antisymmetric).
+    """
     delta = theta[None, :] - theta[:, None]
     cs, sn = np.cos(delta), np.sin(delta)
     return model.a * cs + model.b * sn, model.b * cs - model.a * sn
 
 
 def gravity_torque_gradient(model: PlanarModel, theta: np.ndarray) -> np.ndarray:
-    """dV/dtheta of the gravity-gradient potential (minus the gravity torques), N m."""
+    """Gradient of the gravity-gradient potential: minus the gravity torques.
+
+    Parameters
+    ----------
+    model : PlanarModel
+    theta : (n,) array
+        Absolute angles, rad.
+
+    Returns
+    -------
+    (n,) array
+        dV/dtheta_k, N m (translational tidal part and each body's own Eq. (8) torque).
+    """
     r, dr = _rows(theta)
     w2 = 3.0 * model.arrays.omega**2
     trans = np.einsum("ka,kjab,jb->k", dr, model.W, r)
@@ -125,7 +161,20 @@ def gravity_torque_gradient(model: PlanarModel, theta: np.ndarray) -> np.ndarray
 
 
 def potential(model: PlanarModel, theta: np.ndarray) -> float:
-    """Gravity-gradient potential V(theta) (constants dropped), J."""
+    """Gravity-gradient potential with the centrifugal part folded in.
+
+    Parameters
+    ----------
+    model : PlanarModel
+    theta : (n,) array
+        Absolute angles, rad.
+
+    Returns
+    -------
+    float
+        V(theta) = 3 Omega^2/2 [sum_k (R_k Ip_k R_k^T)_11 - sum_p m_p (e_p . t1)^2], J
+        (constants dropped).
+    """
     r, _ = _rows(theta)
     w2 = 1.5 * model.arrays.omega**2
     trans = np.einsum("ka,kjab,jb->", r, model.W, r)
@@ -134,7 +183,20 @@ def potential(model: PlanarModel, theta: np.ndarray) -> float:
 
 
 def potential_hessian(model: PlanarModel, theta: np.ndarray) -> np.ndarray:
-    """d^2 V / dtheta^2, the stiffness in absolute angles, N m/rad."""
+    """Hessian of the potential: the gravity-gradient stiffness in absolute angles.
+
+    Parameters
+    ----------
+    model : PlanarModel
+    theta : (n,) array
+        Absolute angles, rad (need not be an equilibrium).
+
+    Returns
+    -------
+    (n, n) array
+        d^2 V / dtheta_k dtheta_j, N m/rad, symmetric. About phi = 0 on the vertical,
+        T^T H T is the paper's 3 Omega^2 K (Eq. 55).
+    """
     r, dr = _rows(theta)
     w2 = 3.0 * model.arrays.omega**2
     H = -w2 * np.einsum("ka,kjab,jb->kj", dr, model.W, dr)
@@ -152,8 +214,15 @@ def planar_terms(model: PlanarModel, theta: np.ndarray, dtheta: np.ndarray) -> P
     Parameters
     ----------
     model : PlanarModel
-    theta : (n,) absolute angles phi_0p, rad.
-    dtheta : (n,) absolute rates, rad/s.
+    theta : (n,) array
+        Absolute angles phi_0p, rad.
+    dtheta : (n,) array
+        Absolute rates relative to the orbital frame, rad/s.
+
+    Returns
+    -------
+    PlanarTerms
+        ``M theta'' + gyro @ theta' + quadratic + gravity = Q_theta``.
     """
     P, dP = coupling(model, theta)
     M = P + np.diag(model.arrays.I33)
@@ -166,26 +235,70 @@ def planar_terms(model: PlanarModel, theta: np.ndarray, dtheta: np.ndarray) -> P
 
 
 def relative_to_absolute(n: int) -> np.ndarray:
-    """T with theta = T phi (Eq. 47): lower-triangular ones."""
+    """The matrix T of Eq. (47), theta = T phi (lower-triangular ones).
+
+    Parameters
+    ----------
+    n : int
+        Number of bodies.
+
+    Returns
+    -------
+    (n, n) array
+    """
     return np.tril(np.ones((n, n)))
 
 
 def hinge_forces_to_absolute(q_phi: np.ndarray) -> np.ndarray:
-    """Generalized forces on relative angles -> on absolute angles, Q_theta = T^-T Q_phi."""
+    """Generalized forces on relative angles to absolute angles, Q_theta = T^-T Q_phi.
+
+    Parameters
+    ----------
+    q_phi : (..., n) array
+        Torques conjugate to the relative angles phi, N m.
+
+    Returns
+    -------
+    (..., n) array
+        Q_theta_k = Q_phi_k - Q_phi_(k+1): a hinge torque acts on B_k and reacts on B_(k-1).
+    """
     q = np.array(q_phi, dtype=float)
     q[..., :-1] -= q_phi[..., 1:]
     return q
 
 
 def spring_damper_torques(arrays: ChainArrays, phi: np.ndarray, dphi: np.ndarray) -> np.ndarray:
-    """Hinge spring and damper torques on the relative angles, -k phi - d dphi (N m)."""
+    """Hinge spring and damper torques on the relative angles.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    phi, dphi : (n,) arrays
+        Relative angles (rad) and rates (rad/s).
+
+    Returns
+    -------
+    (n,) array
+        -k phi - d dphi, N m (entry 0 is zero: B0 has no inboard hinge).
+    """
     return -arrays.k * phi - arrays.d * dphi
 
 
 def generalized_forces(body_torque: np.ndarray, hinge_torque: np.ndarray) -> np.ndarray:
-    """Q_theta from external torques G_E^p on each body and hinge torques G_H^(n-1,n).
+    """Generalized forces on the absolute angles from body and hinge torques.
 
-    ``hinge_torque[n]`` acts on B_n and its reaction on B_(n-1); ``hinge_torque[0]`` is ignored.
+    Parameters
+    ----------
+    body_torque : (..., n) array
+        External torques G_E^p . t3 on each body, N m (Eq. 37).
+    hinge_torque : (..., n) array
+        G_H^(n-1,n) . t3 (Eq. 56c): entry n acts on B_n, its reaction on B_(n-1); entry 0 is
+        ignored.
+
+    Returns
+    -------
+    (..., n) array
+        Q_theta, N m. T^T Q_theta is the right side of Eq. (45)/(57b).
     """
     tau = np.array(hinge_torque, dtype=float)
     tau[..., 0] = 0.0
@@ -199,10 +312,23 @@ def accelerations(
     q_theta: np.ndarray,
     quadratic: bool = True,
 ) -> np.ndarray:
-    """Absolute angular accelerations d^2 theta/dt^2 (rad/s^2).
+    """Absolute angular accelerations of the planar chain.
 
-    ``quadratic=False`` drops the centripetal terms quadratic in the rates, which is the
-    paper's Eq. (45); ``True`` is the exact model. Spring/damper torques must be in ``q_theta``.
+    Parameters
+    ----------
+    model : PlanarModel
+    theta, dtheta : (n,) arrays
+        Absolute angles (rad) and rates (rad/s).
+    q_theta : (n,) array
+        Generalized forces on the absolute angles, N m (include spring/damper torques).
+    quadratic : bool
+        Keep the centripetal terms quadratic in the rates (exact model); ``False`` gives the
+        paper's Eq. (45).
+
+    Returns
+    -------
+    (n,) array
+        d^2 theta / dt^2, rad/s^2.
     """
     t = planar_terms(model, theta, dtheta)
     rhs = q_theta - t.gyro @ dtheta - t.gravity
@@ -212,9 +338,19 @@ def accelerations(
 
 
 def jacobi_integral(model: PlanarModel, theta: np.ndarray, dtheta: np.ndarray) -> float:
-    """Energy in the orbiting frame, h = 1/2 theta'^T M theta' + V + springs (J).
+    """The Jacobi integral: energy in the orbiting frame.
 
-    Conserved by the exact model without dampers or inputs (the Lagrangian is autonomous).
+    Parameters
+    ----------
+    model : PlanarModel
+    theta, dtheta : (n,) arrays
+        Absolute angles (rad) and rates (rad/s).
+
+    Returns
+    -------
+    float
+        h = 1/2 theta'^T M theta' + V + 1/2 sum k_n phi_n^2, J. Conserved by the exact model
+        without dampers or inputs (the Lagrangian is autonomous in the orbiting frame).
     """
     P, _ = coupling(model, theta)
     M = P + np.diag(model.arrays.I33)
