@@ -71,7 +71,19 @@ class Geometry:
 
 
 def geometry(arrays: ChainArrays, phi: np.ndarray) -> Geometry:
-    """l_pn, c_pn (Eq. 49), M_ip (Eq. 50) and mu_i (Eq. 23) at relative angles ``phi``."""
+    """l_pn, c_pn (Eq. 49), M_ip (Eq. 50) and mu_i (Eq. 23) at relative angles ``phi``.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    phi : (N+1,) array
+        Relative angles phi_p, rad (Eq. 47).
+
+    Returns
+    -------
+    Geometry
+        Vectors in orbital-frame components, m (M_ip in kg m).
+    """
     N = arrays.n - 1
     phi0 = absolute_angles(phi)
     R = np.array([rotation_tp(a) for a in phi0])
@@ -94,7 +106,20 @@ def geometry(arrays: ChainArrays, phi: np.ndarray) -> Geometry:
 
 
 def inertia_33(arrays: ChainArrays, g: Geometry) -> np.ndarray:
-    """I_pq^33 (Eqs. 46b, 52): the (3,3) element of the dyadic I_pq in F_t."""
+    """I_pq^33 (Eqs. 46b, 52): the (3,3) element of the dyadic I_pq in F_t.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+        The chain (masses, inertias, l_i, c_n in their body frames).
+    g : Geometry
+        From :func:`geometry` at the current attitude.
+
+    Returns
+    -------
+    (N+1, N+1) array
+        Indexed [p, q], kg m^2.
+    """
     N = arrays.n - 1
     out = np.zeros((N + 1, N + 1))
     for p in range(N + 1):
@@ -109,7 +134,20 @@ def inertia_33(arrays: ChainArrays, g: Geometry) -> np.ndarray:
 
 
 def inertia_33_prime(arrays: ChainArrays, g: Geometry) -> np.ndarray:
-    """I'_pq^33 = I_pq^33 - (1/m) M_0p . M_0q (Eqs. 46a, 52): the mass matrix of Eq. (45)."""
+    """I'_pq^33 = I_pq^33 - (1/m) M_0p . M_0q (Eqs. 46a, 52): the mass matrix of Eq. (45).
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+        The chain (masses, inertias, l_i, c_n in their body frames).
+    g : Geometry
+        From :func:`geometry` at the current attitude.
+
+    Returns
+    -------
+    (N+1, N+1) array
+        Indexed [p, q], kg m^2 (symmetric, Eq. 42).
+    """
     m = arrays.m.sum()
     return inertia_33(arrays, g) - np.einsum("pa,qa->pq", g.M[0], g.M[0]) / m
 
@@ -134,7 +172,20 @@ def gyro_lambda(arrays: ChainArrays, g: Geometry) -> np.ndarray:
 
 
 def gyro_lambda_prime(arrays: ChainArrays, g: Geometry) -> np.ndarray:
-    """lambda'_qp = (2/m) M_0q^T [{M_0p}_2, -{M_0p}_1, 0]^T + lambda_qp (Eq. 51)."""
+    """lambda'_qp = (2/m) M_0q^T [{M_0p}_2, -{M_0p}_1, 0]^T + lambda_qp (Eq. 51).
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+        The chain (masses, inertias, l_i, c_n in their body frames).
+    g : Geometry
+        From :func:`geometry` at the current attitude.
+
+    Returns
+    -------
+    (N+1, N+1) array
+        Indexed [q, p], kg m^2; antisymmetric with zero diagonal (Eqs. 43-44).
+    """
     N = arrays.n - 1
     m = arrays.m.sum()
     lam = gyro_lambda(arrays, g)
@@ -234,6 +285,17 @@ def stiffness_K(arrays: ChainArrays) -> np.ndarray:
     h_pq = -(1/m) sum_n m_n d_npq  (55c),
     c_0n,a = sum_i H2(i-n) l_i,a + c_n,a,  M_00,a = -sum_n m_n c_0n,a  (55d).
     The physical stiffness is 3 Omega^2 K (Eqs. 54, 57a).
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+        Only the components l_i,a and c_n,a along body axis 1 (the local vertical at
+        equilibrium) enter.
+
+    Returns
+    -------
+    (N+1, N+1) array
+        K, kg m^2 (symmetric).
     """
     N = arrays.n - 1
     m = arrays.m.sum()
@@ -263,6 +325,18 @@ def linear_model_57(arrays: ChainArrays) -> tuple[np.ndarray, np.ndarray]:
     """M and 3 Omega^2 K of Eq. (57a), M phi'' + 3 Omega^2 K phi = G_E + G_H.
 
     M is I'^33 (Eq. 46) at phi = 0 (attitude dependence ignored, as the paper says after 56c).
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+        A chain whose l_i and c_n lie on the local vertical (axis 1) at phi = 0.
+
+    Returns
+    -------
+    M : (N+1, N+1) array
+        kg m^2.
+    K3 : (N+1, N+1) array
+        3 Omega^2 K, N m/rad.
     """
     g = geometry(arrays, np.zeros(arrays.n))
     return inertia_33_prime(arrays, g), 3.0 * arrays.omega**2 * stiffness_K(arrays)
