@@ -24,6 +24,18 @@ from ..dynamics import exact
 from ..model import ChainArrays
 
 
+def _shift_down(v: ca.SX) -> ca.SX:
+    """(0, v_0, .., v_(n-2)): casadi's empty slices of a 1-vector do not stack as 0 x 1."""
+    n = v.shape[0]
+    return ca.vertcat(0, v[: n - 1]) if n > 1 else ca.SX.zeros(1)
+
+
+def _shift_up(v: ca.SX) -> ca.SX:
+    """(v_1, .., v_(n-1), 0)."""
+    n = v.shape[0]
+    return ca.vertcat(v[1:], 0) if n > 1 else ca.SX.zeros(1)
+
+
 def _absolute(phi: ca.SX) -> ca.SX:
     """theta = T phi (Eq. 47) as a cumulative sum."""
     return ca.cumsum(phi)
@@ -77,13 +89,15 @@ def accelerations_sx(model: exact.PlanarModel, phi: ca.SX, dphi: ca.SX, body: ca
         grav.append(w2 * g)
     gravity = ca.vertcat(*grav)
     # Hinge torques, springs and dampers act on phi: Q_theta = T^-T q_phi.
-    q_phi = ca.vertcat(0, hinge[1:]) - ca.DM(ar.k) * phi - ca.DM(ar.d) * dphi
-    q_theta = body + q_phi - ca.vertcat(q_phi[1:], 0)
+    h0 = ca.SX(hinge)
+    h0[0] = 0
+    q_phi = h0 - ca.DM(ar.k) * phi - ca.DM(ar.d) * dphi
+    q_theta = body + q_phi - _shift_up(q_phi)
     rhs = q_theta - 2.0 * ar.omega * ca.mtimes(dP, dtheta) - gravity
     if quadratic:
         rhs -= ca.mtimes(dP, dtheta * dtheta)
     ddtheta = ca.solve(M, rhs)
-    return ddtheta - ca.vertcat(0, ddtheta[:-1])  # phi'' = T^-1 theta''
+    return ddtheta - _shift_down(ddtheta)  # phi'' = T^-1 theta''
 
 
 def accelerations_function(arrays: ChainArrays, quadratic: bool = True) -> ca.Function:

@@ -1,0 +1,608 @@
+"""Optimal rest-to-rest maneuvers on the nonlinear (exact) model, gravity torques included.
+
+The paper's use (2), Sec. VII: torques G_E^0 on the main body (wheels or jets) and servo torques
+G_H^(n-1,n) at the hinges steer the chain between attitudes. The problem
+
+    minimize    int_0^T u^T R u dt                      ("torque2")
+             or int_0^T sum_a |u_a w_a| dt (+ rho u^2)  ("energy": mechanical energy spent)
+    subject to  the exact planar equations (casadi_model, Eq. (45) plus centripetal terms),
+                phi(0) = phi_start, phi(T) = phi_target, dphi(0) = dphi(T) = 0,
+                |u_a| <= u_max,a,   |phi_n| <= phi_max,n (hinge limits, at the nodes),
+
+is transcribed by Hermite-Simpson direct collocation (compressed form) on N equal intervals
+with torques linear between the nodes, and solved by IPOPT through CasADi. w_a is the rate of
+the coordinate that actuator a drives (:func:`chainsat.control.results.driven_rates`).
+
+Scaling (for IPOPT): time tau = t / T in [0, 1]; states [phi (rad), T dphi/dt (rad per unit
+tau)]; torques divided by a per-actuator scale (the limit, else the peak of the linear
+minimum-energy solution); the objective divided by its value at the initial guess, which is
+the closed-form linear optimum of :mod:`chainsat.control.gramian`.
+
+The |P| objective is not differentiable at P = 0; it is replaced by sqrt(P^2 + eps^2) - eps
+with eps = 1e-3 times the guess's peak power (error below eps T per actuator), plus a small
+torque-squared term rho (default 1e-3 relative) that makes the optimum unique where the power is
+zero (torque without motion costs no mechanical energy).
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+from scipy.interpolate import CubicHermiteSpline
+
+from ..errors import ModelError, SimulationError
+from ..linear import linearize
+from ..model import Spacecraft
+from .casadi_model import accelerations_function
+from .gramian import LinearSlew, min_energy_slew
+from .results import actuator_table, driven_rates, expand_inputs, new_figure
+from .statespace import input_names, resolve_actuators
+
+OBJECTIVES = ("torque2", "energy")
+
+
+class ManeuverError(SimulationError):
+    """The optimizer did not converge; ``partial`` is the best iterate as a ManeuverResult."""
+
+
+def _angles(name: str, value: Mapping | Sequence[float] | np.ndarray | None, base: np.ndarray,
+            body_names: Sequence[str]) -> np.ndarray:
+    """Relative angles (rad) from a full vector or a partial {index | body name: rad} map."""
+    n = len(body_names)
+    if value is None:
+        return base.copy()
+    if isinstance(value, Mapping):
+        out = base.copy()
+        for key, v in value.items():
+            if isinstance(key, str) and key in body_names:
+                k = list(body_names).index(key)
+            elif isinstance(key, str) and key.startswith("phi") and key[3:].isdigit():
+                k = int(key[3:])
+            elif isinstance(key, int | np.integer):
+                k = int(key)
+            else:
+                raise ModelError(name, key, f"unknown angle; use phi0..phi{n - 1} or a body name")
+            if not 0 <= k < n:
+                raise ModelError(name, key, f"index out of range 0..{n - 1}")
+            out[k] = float(v)
+        return out
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise ModelError(name, value, f"need {n} finite relative angles in rad")
+    return arr
+
+
+def _limits(name: str, value: float | Sequence[float] | None, m: int) -> np.ndarray | None:
+    if value is None:
+        return None
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (m,)).copy()
+    if not np.all(arr > 0.0) or np.any(np.isnan(arr)):
+        raise ModelError(name, value, "limits must be > 0 (one value or one per entry)")
+    return arr
+
+
+@dataclass
+class Replay:
+    """The designed torques flown open loop on the exact model (chainsat.simulation)."""
+
+    sim: object
+    target: np.ndarray
+    omega: float
+    names: list[str]
+    actuators: list[int]
+    u: np.ndarray
+
+    @property
+    def final_angle_error(self) -> np.ndarray:
+        """phi(T) - phi_target per body, rad."""
+        return np.asarray(self.sim.phi)[-1] - self.target
+
+    @property
+    def final_rate_error(self) -> np.ndarray:
+        """dphi/dt(T) per body (target: rest), rad/s."""
+        return np.asarray(self.sim.dphi)[-1]
+
+    def actuators_table(self) -> pd.DataFrame:
+        """Per-actuator metrics of the replay (see actuator_table)."""
+        rates = driven_rates(len(self.target), self.actuators, self.sim.dphi)
+        return actuator_table(self.sim.t, self.u, rates, self.names)
+
+
+@dataclass
+class ManeuverResult:
+    """An optimal maneuver: node values of the Hermite-Simpson solution and its diagnostics.
+
+    Attributes
+    ----------
+    spacecraft : Spacecraft
+    t : (N+1,) node times, s.
+    phi, dphi, ddphi : (N+1, n) relative angles (rad), rates (rad/s), accelerations (rad/s^2).
+    u : (N+1, m) actuator torques at the nodes, N m (linear in between).
+    actuators : list of int; names : list of str.
+    phi_start, phi_target : (n,) rad.
+    objective : str; objective_value : float (SI: N^2 m^2 s or J).
+    success : bool; status : str (IPOPT return_status); iterations : int; solve_time : float s.
+    max_violation : float
+        Largest constraint violation of the returned point (scaled units: rad).
+    guess : LinearSlew or None
+        The linear closed-form optimum used as initial guess.
+    """
+
+    spacecraft: Spacecraft
+    t: np.ndarray
+    phi: np.ndarray
+    dphi: np.ndarray
+    ddphi: np.ndarray
+    u: np.ndarray
+    actuators: list[int]
+    names: list[str]
+    phi_start: np.ndarray
+    phi_target: np.ndarray
+    objective: str
+    objective_value: float
+    success: bool
+    status: str
+    iterations: int
+    solve_time: float
+    max_violation: float
+    torque_limits: np.ndarray | None = None
+    hinge_limits: np.ndarray | None = None
+    guess: LinearSlew | None = field(default=None, repr=False)
+
+    @property
+    def duration(self) -> float:
+        """T, s."""
+        return float(self.t[-1] - self.t[0])
+
+    @property
+    def n(self) -> int:
+        """Number of bodies."""
+        return self.phi.shape[1]
+
+    def control(self, t: np.ndarray | float) -> np.ndarray:
+        """Actuator torques (..., m) at times t (s): linear between nodes, as designed."""
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.t[0], self.t[-1])
+        return np.stack([np.interp(t, self.t, self.u[:, j]) for j in range(self.u.shape[1])],
+                        axis=-1)
+
+    def torque_functions(self):
+        """(body_torque, hinge_torque) callables f(t, phi, dphi) -> (n,) for the simulator."""
+        n = self.n
+
+        def body(t: float, phi: np.ndarray, dphi: np.ndarray) -> np.ndarray:
+            return expand_inputs(n, self.actuators, self.control(t)[0])[0]
+
+        def hinge(t: float, phi: np.ndarray, dphi: np.ndarray) -> np.ndarray:
+            return expand_inputs(n, self.actuators, self.control(t)[0])[1]
+
+        return body, hinge
+
+    def sample(self, per_interval: int = 10) -> tuple[np.ndarray, ...]:
+        """Dense (t, phi, dphi, u) from the collocation interpolants (cubic Hermite states)."""
+        k = np.arange(self.t.size - 1)[:, None] + np.linspace(0, 1, per_interval,
+                                                              endpoint=False)[None, :]
+        t = np.interp(np.append(k.ravel(), self.t.size - 1), np.arange(self.t.size), self.t)
+        phi = CubicHermiteSpline(self.t, self.phi, self.dphi, axis=0)(t)
+        dphi = CubicHermiteSpline(self.t, self.dphi, self.ddphi, axis=0)(t)
+        return t, phi, dphi, self.control(t)
+
+    def actuators_table(self, per_interval: int = 20) -> pd.DataFrame:
+        """Peak torque, RMS torque, peak power, energies per actuator (design, dense samples)."""
+        t, _, dphi, u = self.sample(per_interval)
+        return actuator_table(t, u, driven_rates(self.n, self.actuators, dphi), self.names)
+
+    def replay(self, rtol: float = 1e-10, atol: float = 1e-12,
+               per_interval: int = 10) -> Replay:
+        """Fly the torque history open loop on the exact model with chainsat.simulation."""
+        from ..simulation import simulate
+
+        sc = self.spacecraft
+        body, hinge = self.torque_functions()
+        t_eval, *_ = self.sample(per_interval)
+        t_eval[-1] = self.t[-1]
+        sim = simulate(sc, orbits=self.duration * sc.orbit.rate / (2.0 * math.pi),
+                       model="exact", phi0=self.phi_start, dphi0=self.dphi[0] / sc.orbit.rate,
+                       body_torque=body, hinge_torque=hinge, rtol=rtol, atol=atol,
+                       t_eval=t_eval)
+        return Replay(sim, self.phi_target, sc.orbit.rate, self.names, self.actuators,
+                      self.control(np.asarray(sim.t)))
+
+    def summary(self) -> str:
+        """Human-readable report of the design."""
+        deg = np.degrees
+        lines = [
+            f"optimal maneuver of {self.spacecraft.name}: {self.objective} objective, "
+            f"T = {self.duration:.6g} s ({self.duration / self.spacecraft.orbit.period:.4g} "
+            f"orbits), {self.t.size - 1} Hermite-Simpson intervals",
+            f"IPOPT: {self.status} ({'success' if self.success else 'FAILED'}) after "
+            f"{self.iterations} iterations, {self.solve_time:.2f} s; max constraint violation "
+            f"{self.max_violation:.2e}",
+            "start  phi_deg = " + np.array2string(deg(self.phi_start), precision=4),
+            "target phi_deg = " + np.array2string(deg(self.phi_target), precision=4),
+            "design final error phi_deg = "
+            + np.array2string(deg(self.phi[-1] - self.phi_target), precision=3)
+            + ", rate deg/s = " + np.array2string(deg(self.dphi[-1]), precision=3),
+            f"objective value {self.objective_value:.6g} "
+            + ("N^2 m^2 s" if self.objective == "torque2" else "(J + rho term)"),
+            "", "actuators (design; power = torque x rate of the driven coordinate, orbiting "
+            "frame):",
+            self.actuators_table().to_string(float_format=lambda x: f"{x:.5g}"),
+        ]
+        return "\n".join(lines)
+
+    def to_xarray(self, per_interval: int = 10):
+        """Dense time histories (Hermite interpolants of the solution) with metadata."""
+        import xarray as xr
+
+        t, phi, dphi, u = self.sample(per_interval)
+        names = self.spacecraft.body_names
+        rates = driven_rates(self.n, self.actuators, dphi)
+        return xr.Dataset(
+            {"phi": (("t", "body"), phi, {"units": "rad", "long_name": "relative angle"}),
+             "theta": (("t", "body"), np.cumsum(phi, axis=1),
+                       {"units": "rad", "long_name": "absolute angle phi_0p (Eq. 47)"}),
+             "dphi": (("t", "body"), dphi, {"units": "rad/s"}),
+             "torque": (("t", "actuator"), u, {"units": "N m"}),
+             "power": (("t", "actuator"), u * rates,
+                       {"units": "W", "long_name": "torque x driven rate (orbiting frame)"})},
+            coords={"t": ("t", t, {"units": "s"}),
+                    "orbits": ("t", t / self.spacecraft.orbit.period),
+                    "body": list(names), "actuator": list(self.names)},
+            attrs={"model": self.spacecraft.name, "objective": self.objective,
+                   "status": self.status, "success": int(self.success),
+                   "intervals": self.t.size - 1, "duration_s": self.duration,
+                   "transcription": "Hermite-Simpson collocation, torques linear per interval"})
+
+    def to_pandas(self, per_interval: int = 10) -> pd.DataFrame:
+        """Wide table of the dense time histories indexed by t (s)."""
+        ds = self.to_xarray(per_interval)
+        parts = [ds[v].to_pandas().add_prefix(f"{v}[").add_suffix("]")
+                 for v in ("phi", "dphi", "torque", "power")]
+        return pd.concat(parts, axis=1)
+
+    def plot(self, replay: Replay | None = None):
+        """Angles, rates, torques and power against time (replay dashed if given)."""
+        fig, ax = new_figure(4, f"{self.spacecraft.name}: {self.objective}-optimal maneuver "
+                                f"({self.status})")
+        t, phi, dphi, u = self.sample(10)
+        rates = driven_rates(self.n, self.actuators, dphi)
+        tm = t / 60.0
+        for j, b in enumerate(self.spacecraft.body_names):
+            line, = ax[0].plot(tm, np.degrees(phi[:, j]), label=f"phi {b}")
+            ax[1].plot(tm, np.degrees(dphi[:, j]), color=line.get_color(), label=b)
+            if replay is not None:
+                ts = np.asarray(replay.sim.t) / 60.0
+                ax[0].plot(ts, np.degrees(np.asarray(replay.sim.phi)[:, j]), "--",
+                           color=line.get_color(), lw=0.8)
+        for j, nm in enumerate(self.names):
+            ax[2].plot(tm, u[:, j], label=nm)
+            ax[3].plot(tm, u[:, j] * rates[:, j], label=nm)
+        ax[0].set_ylabel("relative angle (deg)")
+        ax[1].set_ylabel("rate (deg/s)")
+        ax[2].set_ylabel("torque (N m)")
+        ax[3].set_ylabel("power (W)")
+        ax[3].set_xlabel("time (min)")
+        for a in ax:
+            a.grid(True, alpha=0.3)
+            a.legend(fontsize=7, ncol=3)
+        return fig
+
+
+class _BestIterate(ca.Callback):
+    """IPOPT iteration callback keeping the least-infeasible (then cheapest) iterate."""
+
+    def __init__(self, nx: int, ng: int, lbg: np.ndarray, ubg: np.ndarray,
+                 feas_tol: float) -> None:
+        ca.Callback.__init__(self)
+        self.nx, self.ng = nx, ng
+        self.lbg, self.ubg = lbg, ubg
+        self.feas_tol = feas_tol
+        self.best: tuple[float, float, np.ndarray] | None = None
+        self.construct("best_iterate", {})
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        name = ca.nlpsol_out(i)
+        if name == "f":
+            return ca.Sparsity.scalar()
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if name in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.ng)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg: list) -> list:
+        x = np.array(arg[0]).ravel()
+        f = float(arg[1])
+        g = np.array(arg[2]).ravel()
+        viol = float(max(0.0, np.max(self.lbg - g, initial=0.0), np.max(g - self.ubg,
+                                                                           initial=0.0)))
+        if np.isfinite(f) and np.all(np.isfinite(x)):
+            key = (max(viol, self.feas_tol), f)
+            if self.best is None or key < (max(self.best[0], self.feas_tol), self.best[1]):
+                self.best = (viol, f, x.copy())
+        return [0]
+
+
+def _cubic_guess(phi0: np.ndarray, phiT: np.ndarray, T: float,
+                 t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    s = (t / T)[:, None]
+    shape = 3 * s**2 - 2 * s**3
+    return phi0 + (phiT - phi0) * shape, (phiT - phi0) * (6 * s - 6 * s**2) / T
+
+
+def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, duration: float, *,
+             start: Mapping | Sequence[float] | np.ndarray | None = None,
+             actuators: Sequence[str | int] | str | None = None, objective: str = "torque2",
+             torque_limits: float | Sequence[float] | None = None,
+             hinge_limits: float | Sequence[float] | None = None,
+             R: np.ndarray | None = None, intervals: int = 40, quadratic: bool = True,
+             rho: float = 1e-3, tol: float = 1e-9, max_iter: int = 1000,
+             raise_on_failure: bool = True, warm_start: bool = True) -> ManeuverResult:
+    """Design an optimal rest-to-rest maneuver on the exact nonlinear model with IPOPT.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+    target : (n,) array or mapping
+        Target relative angles phi_p, rad; a mapping {``"phi1"`` | body name | index: rad}
+        changes only the named angles from ``start``.
+    duration : float
+        Maneuver time T, s.
+    start : (n,) array or mapping, optional
+        Start relative angles, rad (default: the equilibrium the chain is linearized about).
+    actuators : see :func:`chainsat.control.statespace.resolve_actuators`; default G_E^0 and
+        every hinge torque (Sec. VII).
+    objective : {"torque2", "energy"}
+        Integral of u^T R u, or of sum |u_a w_a| (mechanical energy, smoothed; see module doc).
+    torque_limits : float or (m,), optional
+        |u_a| <= limit, N m (at the nodes; torques are linear in between, so everywhere).
+    hinge_limits : float or (n-1,), optional
+        |phi_n| <= limit for the hinge angles n = 1..N, rad (at the collocation nodes).
+    R : (m, m) array, optional
+        Torque weight of "torque2" (default identity).
+    intervals : int
+        Number N of Hermite-Simpson intervals.
+    quadratic : bool
+        Exact model (True) or the paper's Eq. (45) without centripetal terms (False).
+    rho : float
+        Relative weight of the torque-squared regularization of the "energy" objective.
+    tol : float
+        IPOPT tolerance (constraint violation tolerance is tol / 10 in radians).
+    max_iter : int
+        IPOPT iteration limit.
+    raise_on_failure : bool
+        Raise :class:`ManeuverError` (carrying the best iterate) if IPOPT fails; otherwise
+        return the result with ``success = False``.
+    warm_start : bool
+        For "energy", first solve "torque2" and start from it.
+
+    Returns
+    -------
+    ManeuverResult
+    """
+    if objective not in OBJECTIVES:
+        raise ModelError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
+    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
+        raise ModelError("duration", duration, "must be a finite time > 0 s")
+    if not (isinstance(intervals, int) and intervals >= 2):
+        raise ModelError("intervals", intervals, "must be an integer >= 2")
+    names_b = sc.body_names
+    n = sc.n_bodies
+    lin = linearize(sc, warn=False)
+    phi0 = _angles("start", start, lin.phi_eq, names_b)
+    phiT = _angles("target", target, phi0, names_b)
+    idx = resolve_actuators(names_b, actuators)
+    m = len(idx)
+    all_names = input_names(names_b)
+    act_names = [all_names[k] for k in idx]
+    umax = _limits("torque_limits", torque_limits, m)
+    hmax = _limits("hinge_limits", hinge_limits, n - 1) if n > 1 else None
+    if hinge_limits is not None and n == 1:
+        raise ModelError("hinge_limits", hinge_limits, "a single body has no hinges")
+    if hmax is not None:
+        for label, ph in (("start", phi0), ("target", phiT)):
+            bad = np.flatnonzero(np.abs(ph[1:]) > hmax)
+            if bad.size:
+                k = int(bad[0]) + 1
+                raise ModelError(f"{label}.phi{k}", f"{math.degrees(ph[k]):.4g} deg",
+                                 f"outside the hinge limit +-{math.degrees(hmax[k - 1]):.4g} "
+                                 "deg: unreachable within the limits")
+    if R is None:
+        R = np.eye(m)
+    R = np.asarray(R, dtype=float)
+    if R.shape != (m, m) or not np.all(np.linalg.eigvalsh(0.5 * (R + R.T)) > 0):
+        raise ModelError("R", R.tolist(), f"must be a {m} x {m} positive definite weight")
+    if objective == "energy" and warm_start:
+        first = maneuver(sc, phiT, duration, start=phi0, actuators=idx, objective="torque2",
+                         torque_limits=umax, hinge_limits=hmax, R=R, intervals=intervals,
+                         quadratic=quadratic, tol=tol, max_iter=max_iter,
+                         raise_on_failure=raise_on_failure)
+        return _solve(sc, lin, phi0, phiT, float(duration), idx, act_names, objective, umax,
+                      hmax, R, intervals, quadratic, rho, tol, max_iter, raise_on_failure,
+                      warm=first)
+    return _solve(sc, lin, phi0, phiT, float(duration), idx, act_names, objective, umax, hmax,
+                  R, intervals, quadratic, rho, tol, max_iter, raise_on_failure, warm=None)
+
+
+def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, quadratic,
+           rho, tol, max_iter, raise_on_failure, warm) -> ManeuverResult:
+    n, m = sc.n_bodies, len(idx)
+    nx = 2 * n
+    t_nodes = np.linspace(0.0, T, N + 1)
+    h = 1.0 / N
+
+    # Initial guess: the linear closed-form optimum (clipped to the limits), else a cubic.
+    guess_slew: LinearSlew | None = None
+    if warm is not None:
+        g_phi, g_dphi, g_u = warm.phi, warm.dphi, warm.u
+        guess_slew = warm.guess
+    else:
+        try:
+            guess_slew = min_energy_slew(lin, phi0, phiT, T, idx, R=R)
+            xs = guess_slew.state(t_nodes)
+            g_phi, g_dphi, g_u = xs[:, :n], xs[:, n:], guess_slew.control(t_nodes)
+        except ModelError:
+            g_phi, g_dphi = _cubic_guess(phi0, phiT, T, t_nodes)
+            g_u = np.zeros((N + 1, m))
+    peak = np.abs(g_u).max(axis=0)
+    if umax is not None:
+        uscale = umax.copy()
+        g_u = np.clip(g_u, -umax, umax)
+    else:
+        fallback = max(float(peak.max()), 1e-12)
+        uscale = np.where(peak > 1e-6 * fallback, peak, fallback)
+    if hmax is not None:
+        g_phi = g_phi.copy()
+        g_phi[:, 1:] = np.clip(g_phi[:, 1:], -hmax, hmax)
+
+    # Scaled dynamics dx/dtau for x = [phi, T dphi/dt], v = u / uscale.
+    acc = accelerations_function(sc.arrays, quadratic)
+    xs_sym, vs_sym = ca.SX.sym("x", nx), ca.SX.sym("v", m)
+    phi_s, w_s = xs_sym[:n], xs_sym[n:]
+    full = ca.SX.zeros(2 * n - 1)
+    for j, k in enumerate(idx):
+        full[k] = vs_sym[j] * uscale[j]
+    body = full[:n]
+    hinge = ca.vertcat(0, full[n:]) if n > 1 else ca.SX.zeros(1, 1)
+    dd = acc(phi_s, w_s / T, body, hinge)
+    fdyn = ca.Function("f", [xs_sym, vs_sym], [ca.vertcat(w_s, T**2 * dd)])
+    # Driven rates (rad/s) and mechanical power of each actuator, B_a^T dphi.
+    Bfull = np.hstack([np.tril(np.ones((n, n))).T, np.eye(n)[:, 1:]])
+    Ba = Bfull[:, idx]
+    power_fn = ca.Function("p", [xs_sym, vs_sym],
+                           [vs_sym * ca.DM(uscale) * ca.mtimes(ca.DM(Ba.T), w_s / T)])
+
+    X = ca.MX.sym("X", nx, N + 1)
+    V = ca.MX.sym("V", m, N + 1)
+    F = fdyn.map(N + 1)(X, V)
+    Xm = 0.5 * (X[:, :-1] + X[:, 1:]) + (h / 8.0) * (F[:, :-1] - F[:, 1:])
+    Vm = 0.5 * (V[:, :-1] + V[:, 1:])
+    Fm = fdyn.map(N)(Xm, Vm)
+    defects = X[:, 1:] - X[:, :-1] - (h / 6.0) * (F[:, :-1] + 4.0 * Fm + F[:, 1:])
+
+    # Objectives in SI (N^2 m^2 s, J), then normalized by the guess's value.
+    Rs = np.diag(uscale) @ R @ np.diag(uscale)
+    q = ca.sum1(V * ca.mtimes(ca.DM(Rs), V))  # u^T R u at the nodes
+    cross = ca.sum1(V[:, :-1] * ca.mtimes(ca.DM(Rs), V[:, 1:]))
+    # Exact integral of a quadratic form of a linear-in-time u over each interval.
+    J2 = ca.sum2(q[:, :-1] + cross + q[:, 1:]) * (h * T / 3.0)
+    J2_fn = ca.Function("J2", [V], [J2])
+    J2_ref = float(J2_fn(_scaled_u(g_u, uscale)))
+    if not J2_ref > 0:
+        J2_ref = float(np.sum(np.diag(R) * uscale**2) * T)
+    if objective == "torque2":
+        J = J2 / J2_ref
+        Jsi = J2
+    else:
+        P_nodes = power_fn.map(N + 1)(X, V)
+        P_mid = power_fn.map(N)(Xm, Vm)
+        Pg = np.abs(g_u * driven_rates(n, idx, g_dphi))
+        eps = 1e-3 * max(float(Pg.max()), 1e-30)
+
+        def smooth(p: ca.MX) -> ca.MX:
+            return ca.sqrt(p * p + eps**2) - eps
+
+        E = ca.sum1(ca.sum2(smooth(P_nodes[:, :-1]) + 4.0 * smooth(P_mid)
+                            + smooth(P_nodes[:, 1:]))) * (h * T / 6.0)
+        E_ref = max(float(np.sum(np.trapezoid(Pg, t_nodes, axis=0))), 1e-30)
+        J = E / E_ref + rho * J2 / J2_ref
+        Jsi = E + rho * E_ref * J2 / J2_ref
+
+    z = ca.veccat(X, V)
+    g = ca.vec(defects)
+    ng = nx * N
+    nlp = {"x": z, "f": J, "g": g}
+
+    # Bounds: fixed end states, hinge limits, torque limits.
+    lbX = np.full((nx, N + 1), -np.inf)
+    ubX = np.full((nx, N + 1), np.inf)
+    if hmax is not None:
+        lbX[1:n, :] = -hmax[:, None]
+        ubX[1:n, :] = hmax[:, None]
+    x0 = np.concatenate([phi0, np.zeros(n)])
+    xT = np.concatenate([phiT, np.zeros(n)])
+    lbX[:, 0] = ubX[:, 0] = x0
+    lbX[:, -1] = ubX[:, -1] = xT
+    lim = 1.0 if umax is not None else np.inf
+    lbV = np.full((m, N + 1), -lim)
+    ubV = np.full((m, N + 1), lim)
+    lbx = np.concatenate([lbX.ravel(order="F"), lbV.ravel(order="F")])
+    ubx = np.concatenate([ubX.ravel(order="F"), ubV.ravel(order="F")])
+    gX = np.vstack([g_phi.T, (g_dphi * T).T])
+    gX[:, 0], gX[:, -1] = x0, xT
+    z0 = np.concatenate([gX.ravel(order="F"), _scaled_u(g_u, uscale).ravel(order="F")])
+    z0 = np.clip(z0, lbx, ubx)
+
+    feas_tol = tol / 10.0
+    tracker = _BestIterate(z.numel(), ng, np.zeros(ng), np.zeros(ng), feas_tol)
+    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.tol": tol, "ipopt.constr_viol_tol": feas_tol,
+            "ipopt.max_iter": int(max_iter), "ipopt.mu_strategy": "adaptive",
+            "iteration_callback": tracker, "iteration_callback_ignore_errors": True}
+    solver = ca.nlpsol("maneuver", "ipopt", nlp, opts)
+    t0 = _time.perf_counter()
+    sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
+    elapsed = _time.perf_counter() - t0
+    stats = solver.stats()
+    success = bool(stats.get("success", False))
+    status = str(stats.get("return_status", "unknown"))
+    zsol = np.array(sol["x"]).ravel()
+    if not success and tracker.best is not None:
+        zsol = tracker.best[2]  # the least-infeasible iterate, not IPOPT's last one
+    gval = np.array(ca.Function("g", [z], [g])(zsol)).ravel()
+    viol = float(np.abs(gval).max()) if gval.size else 0.0
+    Xs = zsol[: nx * (N + 1)].reshape((nx, N + 1), order="F")
+    Vs = zsol[nx * (N + 1):].reshape((m, N + 1), order="F")
+    Fs = np.array(fdyn.map(N + 1)(Xs, Vs))
+    jsi = float(ca.Function("J", [z], [Jsi])(zsol))
+    res = ManeuverResult(
+        spacecraft=sc, t=t_nodes, phi=Xs[:n].T.copy(), dphi=(Xs[n:] / T).T.copy(),
+        ddphi=(Fs[n:] / T**2).T.copy(), u=(Vs * uscale[:, None]).T.copy(), actuators=list(idx),
+        names=list(act_names), phi_start=phi0, phi_target=phiT, objective=objective,
+        objective_value=jsi, success=success, status=status,
+        iterations=int(stats.get("iter_count", -1)), solve_time=elapsed, max_violation=viol,
+        torque_limits=umax, hinge_limits=hmax, guess=guess_slew)
+    if not success and raise_on_failure:
+        raise ManeuverError(_failure_message(res, guess_slew, umax), partial=res)
+    return res
+
+
+def _scaled_u(u: np.ndarray, uscale: np.ndarray) -> np.ndarray:
+    return (np.asarray(u) / uscale).T
+
+
+def _failure_message(res: ManeuverResult, guess: LinearSlew | None,
+                     umax: np.ndarray | None) -> str:
+    """One paragraph: status, best iterate, and a hint at the likely cause."""
+    msg = (f"maneuver optimization failed: IPOPT status '{res.status}' after {res.iterations} "
+           f"iterations; best iterate kept (largest dynamics defect {res.max_violation:.3g} "
+           "rad, peak torques "
+           + ", ".join(f"{nm} {x:.3g} N m" for nm, x in zip(res.names, np.abs(res.u).max(axis=0),
+                                                            strict=True)) + ")")
+    if umax is not None and guess is not None:
+        need = np.abs(guess.control(np.linspace(0, guess.duration, 41))).max(axis=0)
+        ratio = float(np.max(need / umax))
+        if ratio > 1.0:
+            msg += (f"; the linear minimum-energy slew needs {ratio:.3g} times the torque "
+                    f"limits, so the duration is likely too short: T >= "
+                    f"{guess.duration * math.sqrt(ratio):.4g} s suffices for that profile, "
+                    "or raise the limits")
+    return msg

@@ -1,0 +1,133 @@
+"""Optimal maneuvers: closed forms, the linear limit, replay on the exact model, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import chainsat
+from chainsat.control.gramian import min_energy_slew
+from chainsat.control.maneuver import ManeuverError, maneuver
+from chainsat.errors import ModelError
+from tests.control.helpers import TABLE1, single_body
+
+I33 = 500.0
+
+
+@pytest.fixture(scope="module")
+def table1():
+    return chainsat.load(TABLE1)
+
+
+@pytest.fixture(scope="module")
+def big_slew(table1):
+    """The issue's example: phi0 = 20 deg, phi1 = -30 deg in a quarter orbit."""
+    return maneuver(table1, {"phi0": math.radians(20), "phi1": math.radians(-30)},
+                    0.25 * table1.orbit.period, intervals=40)
+
+
+def test_rigid_body_min_energy_slew_is_cubic():
+    """No gravity: min int u^2 rest-to-rest is phi = th (3 s^2 - 2 s^3), u = 6 I th (1-2s)/T^2."""
+    T, th = 100.0, 0.3
+    r = maneuver(single_body(I33), [th], T, intervals=20)
+    s = r.t / T
+    assert r.success
+    np.testing.assert_allclose(r.u[:, 0], 6 * I33 * th / T**2 * (1 - 2 * s), atol=1e-9 * 0.09)
+    np.testing.assert_allclose(r.phi[:, 0], th * (3 * s**2 - 2 * s**3), atol=1e-10)
+    assert r.objective_value == pytest.approx(12 * I33**2 * th**2 / T**3, rel=1e-9)
+    table = r.actuators_table(per_interval=50)
+    # int |u dphi| dt = 9/4 I th^2 / T^2 for the cubic profile
+    assert table["energy_abs_J"].iloc[0] == pytest.approx(9 / 4 * I33 * th**2 / T**2, rel=1e-3)
+
+
+def test_rigid_body_min_mechanical_energy_is_bang_coast_bang():
+    """With |u| <= u_max, spent energy >= I w_peak^2 (speed up, then brake), and the least peak
+    rate is the bang-coast-bang one: u t_a (T - t_a) / I = th."""
+    T, th, umax = 100.0, 0.3, 0.2
+    r = maneuver(single_body(I33), [th], T, objective="energy", torque_limits=umax,
+                 intervals=40)
+    ta = (T - math.sqrt(T**2 - 4 * I33 * th / umax)) / 2
+    bound = I33 * (umax * ta / I33) ** 2
+    energy = r.actuators_table(per_interval=50)["energy_abs_J"].iloc[0]
+    assert bound <= energy * (1 + 1e-9) <= bound * 1.02
+    assert np.abs(r.u).max() <= umax * (1 + 1e-9)
+
+
+def test_small_slew_tends_to_linear_gramian_optimum(table1):
+    """As the amplitude shrinks the nonlinear optimum approaches the closed-form linear one."""
+    lin = chainsat.linearize(table1)
+    T = 0.25 * table1.orbit.period
+    gaps = []
+    for deg in (2.0, 0.25):
+        tgt = np.radians([deg, -1.5 * deg, 0.0, 0.0, 0.0])
+        r = maneuver(table1, tgt, T, intervals=30)
+        s = min_energy_slew(lin, np.zeros(5), tgt, T)
+        gaps.append(abs(r.objective_value / s.cost - 1))
+        ul = s.control(r.t)
+        assert np.abs(r.u - ul).max() < 3e-3 * np.abs(ul).max()
+    assert gaps[1] < 2e-5 < gaps[0]
+
+
+@pytest.mark.usefixtures("simulator")
+def test_replay_on_exact_model_reaches_target(big_slew):
+    """The designed torques, flown open loop by chainsat.simulation, reach the target."""
+    rp = big_slew.replay()
+    assert np.degrees(np.abs(rp.final_angle_error)).max() < 1e-4
+    peak_rate = np.abs(big_slew.dphi).max()
+    assert np.abs(rp.final_rate_error).max() < 1e-5 * peak_rate
+    # replay metrics agree with the design's
+    np.testing.assert_allclose(rp.actuators_table()["torque2_N2_m2_s"],
+                               big_slew.actuators_table()["torque2_N2_m2_s"], rtol=1e-3)
+
+
+def test_gravity_changes_the_optimum(table1, big_slew):
+    """Gravity torques matter: the same slew in a negligible-gravity orbit costs differently."""
+    far = table1.with_orbit(chainsat.Orbit.from_rate(1e-9))
+    r = maneuver(far, big_slew.phi_target, big_slew.duration, intervals=40)
+    assert abs(r.objective_value / big_slew.objective_value - 1) > 0.05
+
+
+def test_hinge_limit_is_respected_and_costs(table1, big_slew):
+    free_peak = np.abs(big_slew.phi[:, 2]).max()
+    assert free_peak > math.radians(1.0)  # B2 swings on the way unless limited
+    lim = np.full(4, math.radians(60.0))
+    lim[1] = 0.5 * free_peak
+    r = maneuver(table1, big_slew.phi_target, big_slew.duration, hinge_limits=lim,
+                 intervals=40)
+    assert np.abs(r.phi[:, 2]).max() <= lim[1] * (1 + 1e-8)
+    assert r.objective_value > big_slew.objective_value
+
+
+def test_outputs(big_slew):
+    ds = big_slew.to_xarray()
+    assert set(ds.data_vars) >= {"phi", "theta", "dphi", "torque", "power"}
+    assert ds.sizes["actuator"] == 5
+    df = big_slew.to_pandas()
+    assert "torque[G_E[B0]]" in df.columns
+    fig = big_slew.plot()
+    assert len(fig.axes) == 4
+    assert "Solve_Succeeded" in big_slew.summary()
+
+
+def test_bad_input(table1):
+    T = 0.25 * table1.orbit.period
+    with pytest.raises(ModelError, match="hinge limit"):
+        maneuver(table1, {"phi1": math.radians(-30)}, T, hinge_limits=math.radians(20))
+    with pytest.raises(ModelError, match="duration"):
+        maneuver(table1, {"phi0": 0.1}, -5.0)
+    with pytest.raises(ModelError, match="objective"):
+        maneuver(table1, {"phi0": 0.1}, T, objective="fuel")
+    with pytest.raises(ModelError, match="unknown angle"):
+        maneuver(table1, {"phi9x": 0.1}, T)
+
+
+def test_infeasible_duration_reports_status_and_best_iterate():
+    with pytest.raises(ManeuverError) as info:
+        maneuver(single_body(I33), [0.3], 10.0, torque_limits=0.2, intervals=20)
+    err = info.value
+    assert "Infeasible" in str(err) and "best iterate" in str(err)
+    assert err.partial is not None and not err.partial.success
+    assert err.partial.max_violation > 1e-6
+    assert np.abs(err.partial.u).max() <= 0.2 * (1 + 1e-9)
