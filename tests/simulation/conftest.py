@@ -2,21 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
-import chainsat
 from chainsat.simulation import simulate
 
-ROOT = Path(__file__).resolve().parents[2]
-TABLE1 = ROOT / "examples" / "table1.toml"
-
-
-@pytest.fixture(scope="session")
-def table1() -> chainsat.Spacecraft:
-    """The paper's Table 1 spacecraft with the Sec. VI initial state (2.5 deg, at rest)."""
-    return chainsat.load(TABLE1)
+# ``table1`` (the paper's Table 1 with the Sec. VI initial state) comes from tests/conftest.py.
 
 
 @pytest.fixture(scope="session")
