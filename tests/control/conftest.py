@@ -1,4 +1,4 @@
-"""Control-test fixtures: the simulator per the simulation contract."""
+"""Control-test fixtures."""
 
 from __future__ import annotations
 
@@ -6,12 +6,8 @@ import pytest
 
 
 @pytest.fixture
-def simulator(monkeypatch):
-    """chainsat.simulation.simulate (TEMPORARY: the scaffold while it is not there yet)."""
-    import chainsat.simulation as sim
+def simulator():
+    """chainsat.simulation.simulate, which the replays and closed loops run on."""
+    from chainsat.simulation import simulate
 
-    if not hasattr(sim, "simulate"):
-        from tests.control import scaffold
-
-        monkeypatch.setattr(sim, "simulate", scaffold.simulate, raising=False)
-    return sim.simulate
+    return simulate
