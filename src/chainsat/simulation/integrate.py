@@ -266,7 +266,7 @@ def _run_scipy(fun: Callable[[float, np.ndarray], np.ndarray], y0: np.ndarray,
 
 
 def _run_compiled(sc: Spacecraft, system: _System, y0: np.ndarray, t_eval: np.ndarray,
-                  rtol: float, atol: float, body: TorqueInput, hinge: TorqueInput,
+                  rtol: float, atol: np.ndarray, body: TorqueInput, hinge: TorqueInput,
                   ) -> tuple[np.ndarray, np.ndarray, str, str]:
     try:
         from .. import fast  # type: ignore[attr-defined]
@@ -284,13 +284,14 @@ def _run_compiled(sc: Spacecraft, system: _System, y0: np.ndarray, t_eval: np.nd
     y = np.asarray(y, dtype=float)
     if int(code) == 0:
         return t_eval, y, "complete", f"integrated (compiled backend): {msg}"
-    good = int(np.argmin(np.all(np.isfinite(y), axis=1))) if not np.all(np.isfinite(y)) \
-        else len(y)
-    last = y[good - 1] if good else y0
+    # on failure fast.integrate returns the rows it reached
+    good = len(y)
+    last = y[-1] if good else y0
     t_last = t_eval[good - 1] if good else 0.0
-    return (t_eval[:good], y[:good], "failed",
-            f"compiled backend failed (status {code}: {msg}); last sample t = {t_last:.9g} s "
-            f"with {_format_state(sc, last)}")
+    return (t_eval[:good], y, "failed",
+            f"compiled backend failed (status {code}: {msg}); stopped at t = {t_last:.9g} s "
+            f"({t_last * sc.orbit.rate / (2 * np.pi):.6g} orbits) with "
+            f"{_format_state(sc, last)}; the result holds the {good} samples computed")
 
 
 def simulate(
@@ -419,6 +420,8 @@ def simulate(
     else:
         settings["gravity_field"] = "gravity gradient (second-order expansion, Eq. 4)"
 
+    # atol on angles in rad, on rates in rad per radian of orbit
+    atol_vec = np.concatenate([np.full(n, atol), np.full(n, atol * omega)])
     if model == "linear" and linear_solution == "modal":
         from .modal_response import modal_solution
 
@@ -433,7 +436,7 @@ def simulate(
         y = np.hstack([(x + system.lin.phi_eq) @ T.T, dx @ T.T])
         t_out, status, message = grid, "complete", "closed-form modal superposition"
     elif backend == "compiled":
-        t_out, y, status, message = _run_compiled(sc, system, y0, grid, rtol, atol, body,
+        t_out, y, status, message = _run_compiled(sc, system, y0, grid, rtol, atol_vec, body,
                                                   hinge)
     else:
         def fun(t: float, yy: np.ndarray) -> np.ndarray:
@@ -445,7 +448,6 @@ def simulate(
                                  f"(state {_format_state(sc, yy)})")
             return np.concatenate([dtheta, acc])
 
-        atol_vec = np.concatenate([np.full(n, atol), np.full(n, atol * omega)])
         t_out, y, status, message = _run_scipy(fun, y0, grid, method, rtol, atol_vec,
                                                max_step, progress, sc)
     result = _assemble(sc, system, t_out, y, body, hinge, status, message, settings)

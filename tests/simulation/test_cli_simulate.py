@@ -1,0 +1,96 @@
+"""``chainsat simulate``: outputs, exit status and partial files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+from chainsat.cli import main
+from chainsat.commands import simulate as cmd
+from chainsat.errors import SimulationError
+from tests.strategies import TABLE1
+
+# Table 1 violates the triangle inequality; the CLI warns, which is not under test here.
+pytestmark = pytest.mark.filterwarnings("ignore::chainsat.errors.NonPhysicalInertiaWarning")
+
+
+def test_writes_netcdf_csv_and_figure(tmp_path, capsys):
+    nc, csv, png = tmp_path / "run.nc", tmp_path / "run.csv", tmp_path / "fig3.png"
+    code = main(["simulate", str(TABLE1), "--orbits", "0.5", "--out", str(nc), "--csv",
+                 str(csv), "--plot", str(png), "--no-progress"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "status: complete" in out and "Jacobi" in out
+    ds = xr.open_dataset(nc)
+    assert ds.attrs["model"] == "exact" and ds.attrs["complete"] == 1
+    assert ds.attrs["rtol"] == 1e-10
+    assert ds["phi_abs_deg"].attrs["units"] == "deg"
+    assert ds["hinge_force_t1_eq31"].attrs["units"] == "N"
+    np.testing.assert_allclose(ds["phi_abs_deg"].values[0], [2.5, 5.0, 7.5, 10.0, 12.5])
+    ds.close()
+    df = pd.read_csv(csv, comment="#", index_col=0)
+    assert df.index.name == "time_s" and "phi_abs_deg[B3]" in df.columns
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig3.png", "run.csv", "run.nc"]
+
+
+def test_command_line_initial_conditions(tmp_path):
+    nc = tmp_path / "run.nc"
+    code = main(["simulate", str(TABLE1), "--orbits", "0.05", "--out", str(nc),
+                 "--phi-deg", "1,2,3,4,5", "--dphi-dtheta", "0,0.1,0,0,0",
+                 "--angles", "absolute", "--model", "paper", "--no-progress"])
+    assert code == 0
+    ds = xr.open_dataset(nc)
+    np.testing.assert_allclose(ds["phi_abs_deg"].values[0], [1, 2, 3, 4, 5])
+    np.testing.assert_allclose(ds["dphi_abs_dtheta"].values[0], [0, 0.1, 0, 0, 0], atol=1e-15)
+    assert ds.attrs["model"] == "paper"
+    ds.close()
+
+
+def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys):
+    nc = tmp_path / "run.nc"
+    code = main(["simulate", str(TABLE1), "--phi-deg", "1,2", "--out", str(nc)])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "--phi-deg" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("fail", "expected"), [("failed", 3), ("interrupted", 130)])
+def test_partial_run_writes_file_marked_incomplete(tmp_path, monkeypatch, capsys, fail,
+                                                   expected):
+    real = cmd.simulate
+
+    def broken(sc, orbits, model, **kw):
+        t = 0.3 * sc.orbit.period
+
+        def torque(tt: float, p: np.ndarray, dp: np.ndarray) -> np.ndarray:
+            if tt > t:
+                if fail == "failed":
+                    return np.full(5, np.nan)
+                raise KeyboardInterrupt
+            return np.zeros(5)
+
+        kw["body_torque"] = torque
+        return real(sc, orbits, model, **kw)
+
+    monkeypatch.setattr(cmd, "simulate", broken)
+    nc = tmp_path / "run.nc"
+    code = main(["simulate", str(TABLE1), "--orbits", "1", "--out", str(nc), "--no-progress"])
+    assert code == expected
+    captured = capsys.readouterr()
+    assert "INCOMPLETE" in captured.out
+    ds = xr.open_dataset(nc)
+    assert ds.attrs["complete"] == 0 and ds.attrs["status"] == fail
+    assert 0.25 < float(ds["orbits"].values[-1]) <= 0.3 + 1e-9
+    ds.close()
+
+
+def test_simulation_error_without_partial_propagates(monkeypatch):
+    def boom(*a, **k):
+        raise SimulationError("no partial", partial=None)
+
+    monkeypatch.setattr(cmd, "simulate", boom)
+    assert main(["simulate", str(TABLE1), "--no-progress"]) == 3

@@ -1,0 +1,124 @@
+"""Bad input, failing integrations, Ctrl-C, atomic output and the progress bar."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from chainsat.errors import ModelError, SimulationError
+from chainsat.simulation import simulate
+from chainsat.simulation.result import _atomic
+
+
+def _after(sc, orbits: float, value):
+    """A feedback torque that is zero until ``orbits`` and then returns/raises ``value``."""
+    t_fail = orbits * sc.orbit.period
+
+    def torque(t: float, phi: np.ndarray, dphi: np.ndarray) -> np.ndarray:
+        if t > t_fail:
+            if isinstance(value, BaseException):
+                raise value
+            return np.full(sc.n_bodies, value)
+        return np.zeros(sc.n_bodies)
+
+    return torque
+
+
+def test_non_finite_torque_raises_with_partial_result(table1):
+    with pytest.raises(SimulationError) as info:
+        simulate(table1, 2, "exact", body_torque=_after(table1, 0.3, np.nan), progress=False)
+    err = info.value
+    part = err.partial
+    assert part is not None and not part.complete and part.status == "failed"
+    assert "not finite" in str(err) and "orbits" in str(err) and "phi_abs_deg" in str(err)
+    # every sample up to the failure is kept, none after it
+    assert part.orbits[-1] <= 0.3 + 1e-9
+    assert part.orbits[-1] > 0.25 and len(part.t) >= 50
+    assert np.all(np.isfinite(part.phi))
+    ds = part.to_xarray(hinge_loads=False)
+    assert ds.attrs["complete"] == 0 and ds.attrs["status"] == "failed"
+
+
+def test_ctrl_c_returns_partial_result_marked_incomplete(table1):
+    res = simulate(table1, 2, "exact", body_torque=_after(table1, 0.4, KeyboardInterrupt()),
+                   progress=False)
+    assert not res.complete and res.status == "interrupted"
+    assert 0.35 < res.orbits[-1] <= 0.4 + 1e-9
+    assert "interrupted" in res.message
+
+
+@pytest.mark.parametrize(("kwargs", "field"), [
+    ({"model": "newtonian"}, "model"),
+    ({"orbits": -1.0}, "orbits"),
+    ({"rtol": 0.0}, "rtol"),
+    ({"method": "Euler"}, "method"),
+    ({"phi0": [0.1, 0.2]}, "phi0"),
+    ({"body_torque": [1.0, 2.0]}, "body_torque"),
+    ({"hinge_torque": [0, 0, 0, 0, np.inf]}, "hinge_torque"),
+    ({"body_torque": lambda t, p, dp: [0.0]}, "body_torque"),
+    ({"rate_unit": "deg/s"}, "rate_unit"),
+    ({"backend": "gpu"}, "backend"),
+])
+def test_bad_arguments_name_the_field(table1, kwargs, field):
+    with pytest.raises(ModelError) as info:
+        simulate(table1, **{"orbits": 0.1, **kwargs})
+    assert info.value.field == field
+    assert "\n" not in str(info.value)
+
+
+def test_modal_solution_needs_constant_torques(table1):
+    with pytest.raises(ModelError, match="constant torques"):
+        simulate(table1, 0.1, "linear", linear_solution="modal", body_torque=lambda t: [0] * 5)
+
+
+def test_compiled_backend_matches_scipy_or_says_why(table1):
+    try:
+        import chainsat.fast
+    except ImportError:
+        with pytest.raises(ModelError, match=r"chainsat\.fast"):
+            simulate(table1, 0.5, backend="compiled", progress=False)
+        return
+    hinges = tuple(chainsat.Hinge(stiffness=0.02, damping=3.0) for _ in range(4))
+    sc = chainsat.Spacecraft(table1.bodies, hinges, table1.orbit, table1.initial)
+    kw = {"body_torque": [1e-4, 0, 0, 0, 0], "hinge_torque": [0, 0, 2e-5, 0, 0],
+          "progress": False, "rtol": 1e-12}
+    for model in ("exact", "paper"):
+        ref = simulate(sc, 0.5, model, **kw)
+        fast = simulate(sc, 0.5, model, backend="compiled", **kw)
+        np.testing.assert_allclose(fast.phi, ref.phi, rtol=0, atol=1e-9)
+    with pytest.raises(ModelError, match="constant torques"):
+        simulate(sc, 0.5, backend="compiled", body_torque=lambda t: [0] * 5)
+
+
+def test_initial_conditions_absolute_and_rad_per_s(table1):
+    w = table1.orbit.rate
+    phi_abs = np.radians([1.0, 2.0, -1.0, 0.5, 3.0])
+    rate_abs = np.array([0.01, -0.02, 0.0, 0.03, 0.0]) * w
+    res = simulate(table1, 0.05, phi0=phi_abs, dphi0=rate_abs, absolute=True,
+                   rate_unit="rad/s", progress=False)
+    np.testing.assert_allclose(res.phi_abs[0], phi_abs, atol=1e-15)
+    np.testing.assert_allclose(res.dphi_abs[0], rate_abs, atol=1e-18)
+    np.testing.assert_allclose(res.phi[0], np.diff(phi_abs, prepend=0.0), atol=1e-15)
+    # from the file: relative 2.5 deg, so absolute 2.5, 5, ..., 12.5 deg
+    res = simulate(table1, 0.05, progress=False)
+    np.testing.assert_allclose(res.phi_abs_deg[0], [2.5, 5.0, 7.5, 10.0, 12.5])
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out.nc"
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w") as fh:
+            fh.write("half")
+        raise OSError("disk full")
+
+    with pytest.raises(OSError):
+        _atomic(target, write)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_progress_bar_only_when_asked_or_on_a_terminal(table1, capsys):
+    simulate(table1, 0.2, progress=None)  # pytest's stderr is not a terminal
+    assert capsys.readouterr().err == ""
+    simulate(table1, 0.2, progress=True)
+    assert "orbits" in capsys.readouterr().err
