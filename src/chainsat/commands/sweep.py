@@ -1,0 +1,104 @@
+"""``chainsat sweep MODEL.toml``: grids and Monte Carlo sets of modes or natural responses."""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+import numpy as np
+
+from ..errors import ModelError
+from ..io.model_file import load
+
+_LAW = re.compile(r"^\s*(?P<law>[a-z]+)\s*\(\s*(?P<a>[^,()]+)\s*,\s*(?P<b>[^,()]+)\s*\)\s*$")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` subcommand."""
+    p = sub.add_parser(
+        "sweep", help="grid or Monte Carlo over parameters: stability maps, dispersions",
+        description="Run a grid (--grid, repeatable) or a Monte Carlo set (--vary with "
+                    "--samples) over model-file fields such as B1.mass_kg, B1.l_m[0], "
+                    "hinge[1].stiffness_N_m_per_rad, orbit.altitude_km, initial.phi_deg[0]. "
+                    "Results go to one NetCDF file (an xarray Dataset).")
+    p.add_argument("model", help="TOML model file")
+    p.add_argument("--grid", action="append", default=[], metavar="NAME=START:STOP:COUNT",
+                   help="grid axis: evenly spaced values, or NAME=v1,v2,... (repeat for a map)")
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=LAW(A,B)",
+                   help="Monte Carlo law: uniform(lo,hi), normal(mean,sd), lognormal(mu,sigma)")
+    p.add_argument("--samples", type=int, default=0, help="Monte Carlo sample count")
+    p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
+    p.add_argument("--analysis", choices=["modes", "response", "both"], default="modes",
+                   help="linear modes (stability) or natural response peaks (default modes)")
+    p.add_argument("--orbits", type=float, default=5.0, help="response length in orbits")
+    p.add_argument("--samples-per-orbit", type=int, default=100,
+                   help="response output points per orbit")
+    p.add_argument("--rtol", type=float, default=1e-9, help="integration rtol")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on this Dask scheduler (default: local processes)")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    p.add_argument("--out", required=True, help="NetCDF output file")
+    p.add_argument("--plot", default=None, help="PNG: stability map or histograms")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _grid_axis(text: str) -> tuple[str, np.ndarray]:
+    if "=" not in text:
+        raise ModelError("--grid", text, "must be NAME=START:STOP:COUNT or NAME=v1,v2,...")
+    name, spec = (s.strip() for s in text.split("=", 1))
+    try:
+        if ":" in spec:
+            start, stop, count = spec.split(":")
+            if int(count) < 1:
+                raise ValueError
+            return name, np.linspace(float(start), float(stop), int(count))
+        return name, np.array([float(v) for v in spec.split(",")])
+    except ValueError:
+        raise ModelError("--grid", text, "must be NAME=START:STOP:COUNT (COUNT >= 1) "
+                         "or NAME=v1,v2,...") from None
+
+
+def _law(text: str) -> tuple[str, tuple[str, float, float]]:
+    if "=" not in text:
+        raise ModelError("--vary", text, "must be NAME=LAW(A,B)")
+    name, spec = (s.strip() for s in text.split("=", 1))
+    match = _LAW.match(spec)
+    try:
+        if match is None:
+            raise ValueError
+        return name, (match["law"], float(match["a"]), float(match["b"]))
+    except ValueError:
+        raise ModelError("--vary", text, "must be NAME=LAW(A,B), e.g. B1.mass_kg=normal(30,3)"
+                         ) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse, run the sweep, write the NetCDF file (and the plot)."""
+    from ..sweep import plot, sweep, write_netcdf
+
+    sc = load(args.model)
+    grid = dict(_grid_axis(g) for g in args.grid)
+    vary = dict(_law(v) for v in args.vary)
+    analysis = ("modes", "response") if args.analysis == "both" else args.analysis
+    ds = sweep(sc, grid=grid or None, vary=vary or None, samples=args.samples, seed=args.seed,
+               analysis=analysis, orbits=args.orbits, samples_per_orbit=args.samples_per_orbit,
+               rtol=args.rtol, scheduler=args.scheduler, workers=args.workers,
+               progress=not args.no_progress)
+    write_netcdf(ds, args.out)
+    failed = int((~ds["ok"]).sum())
+    print(f"{int(ds['ok'].size)} samples, {failed} failed; wrote {args.out}")
+    if args.plot:
+        import io
+
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from ..io.model_file import atomic_write_bytes
+
+        fig = plot(ds)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=120)
+        atomic_write_bytes(args.plot, buf.getvalue())
+        print(f"wrote {args.plot}")
+    return 0

@@ -1,0 +1,462 @@
+"""Parameter sweeps: grids and Monte Carlo sets over model parameters and initial conditions.
+
+A sweep evaluates every sample of a parameter set and returns one :class:`xarray.Dataset`:
+
+- ``analysis="modes"``: linear modes about the equilibrium (batched, :mod:`chainsat.batch`):
+  ``eigenvalue`` (omega^2/Omega^2 per mode), ``cycles_per_orbit``, ``stiffness_min`` (lowest
+  eigenvalue of K, N m/rad; its sign is the static stability) and ``stable``. Over two grid
+  parameters this is a stability map.
+- ``analysis="response"``: the natural response of the exact model for ``orbits`` orbits from
+  the sample's initial state (compiled integrator, :func:`chainsat.fast.integrate`):
+  ``peak_abs_deg`` and ``peak_rel_deg`` per body (largest |phi_0p| and |phi_p| seen).
+
+Parameters are named by their field in the model file: ``B1.mass_kg``, ``B1.l_m[0]``,
+``B2.c_m[0]``, ``B3.inertia_kg_m2[1]`` (principal moments), ``hinge[2].stiffness_N_m_per_rad``
+(hinge n joins bodies n-1 and n), ``orbit.altitude_km``, ``initial.phi_deg[0]``,
+``initial.dphi_dtheta[4]``. Each sample is rebuilt through the model-file reader, so it is
+validated like a file: an invalid sample (say a negative mass drawn from a normal law) is
+recorded with its reason in ``status`` and NaN results, and the sweep goes on.
+
+Samples run in chunks on local processes by default, or on a Dask cluster given its scheduler
+address; results do not depend on where they ran (the Monte Carlo draws are made up front).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import re
+import sys
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ModelError
+from .io import model_file
+from .model import Spacecraft
+
+ANALYSES = ("modes", "response")
+DISTRIBUTIONS = {"uniform": 2, "normal": 2, "lognormal": 2}
+_PATH = re.compile(r"^(?P<head>[^.\[\]]+)(?:\[(?P<hidx>\d+)\])?\.(?P<field>[A-Za-z_0-9]+)"
+                   r"(?:\[(?P<idx>\d+)\])?$")
+
+
+@dataclass(frozen=True)
+class Options:
+    """What each sample computes (picklable, sent to the workers)."""
+
+    analysis: tuple[str, ...]
+    orbits: float = 5.0
+    samples_per_orbit: int = 100
+    rtol: float = 1e-9
+    atol: float = 1e-12
+
+
+def _set(doc: dict, name: str, value: float) -> None:
+    """Set the model-file field ``name`` in the TOML document ``doc`` (in place)."""
+    match = _PATH.match(name)
+    if match is None:
+        raise ModelError("parameter", name, "must look like B1.mass_kg, B1.l_m[0], "
+                         "hinge[1].stiffness_N_m_per_rad, orbit.altitude_km or initial.phi_deg[0]")
+    head, hidx, fld, idx = match["head"], match["hidx"], match["field"], match["idx"]
+    if head == "orbit" and hidx is None:
+        kinds = [k for k in doc["orbit"] if k != "planet"]
+        for k in kinds:
+            del doc["orbit"][k]
+        doc["orbit"][fld] = float(value)
+        return
+    if head == "hinge" and hidx is not None:
+        hinges = doc.get("hinge", [])
+        j = int(hidx)
+        if not 1 <= j <= len(hinges):
+            raise ModelError("parameter", name, f"hinge index must be 1..{len(hinges)}")
+        table = hinges[j - 1]
+    elif head == "initial" and hidx is None:
+        table = doc.setdefault("initial", {})
+        n = len(doc["body"])
+        if fld == "phi_deg" and "phi_rad" in table:
+            table["phi_deg"] = [math.degrees(x) for x in table.pop("phi_rad")]
+        table.setdefault("phi_deg", [0.0] * n)
+        table.setdefault("dphi_dtheta", [0.0] * n)
+        table.setdefault("angles", "relative")
+    else:
+        names = [b["name"] for b in doc["body"]]
+        if head not in names or hidx is not None:
+            raise ModelError("parameter", name, f"no body {head!r}; bodies: {', '.join(names)}")
+        table = doc["body"][names.index(head)]
+    if idx is None:
+        table[fld] = float(value)
+        return
+    current = table.get(fld, [0.0, 0.0, 0.0])
+    if not isinstance(current, list) or int(idx) >= len(current):
+        raise ModelError("parameter", name, f"{fld} has no element {idx}")
+    current = list(current)
+    current[int(idx)] = float(value)
+    table[fld] = current
+
+
+def _check_names(sc: Spacecraft, names: Sequence[str]) -> None:
+    doc = model_file.to_dict(sc)
+    for name in names:
+        _set(copy.deepcopy(doc), name, 0.0)
+
+
+def _initial_state(sc: Spacecraft) -> np.ndarray:
+    arrays = sc.arrays
+    if sc.initial is None:
+        return np.zeros(2 * arrays.n)
+    phi, rate = sc.initial.relative()
+    return np.r_[np.cumsum(phi), np.cumsum(rate) * arrays.omega]
+
+
+def _equilibrium(sc: Spacecraft) -> np.ndarray:
+    """Relative equilibrium angles: zero if the chain hangs on the local vertical."""
+    from .dynamics import exact
+    from .linear import equilibrium
+
+    arrays = sc.arrays
+    model = exact.PlanarModel.from_arrays(arrays)
+    g = exact.gravity_torque_gradient(model, np.zeros(arrays.n))
+    scale = 3.0 * arrays.omega**2 * (np.max(arrays.I33) + arrays.m.sum() * (
+        np.abs(arrays.l).sum() + np.abs(arrays.c).sum()) ** 2)
+    if np.max(np.abs(g)) <= 1e-12 * scale:
+        return np.zeros(arrays.n)
+    return equilibrium(sc)
+
+
+def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
+              ) -> dict[str, Any]:
+    """Evaluate samples ``values`` (k, n_params) of the model document ``doc``.
+
+    Returns per-sample arrays: ``status`` (``"ok"`` or the failure reason) and the analysis
+    variables (NaN where the sample failed). Pure function of its arguments.
+    """
+    from . import batch as batch_mod
+    from . import fast
+
+    k = values.shape[0]
+    n = len(doc["body"])
+    status = ["ok"] * k
+    crafts: list[Spacecraft | None] = []
+    for i in range(k):
+        try:
+            d = copy.deepcopy(doc)
+            for name, v in zip(names, values[i], strict=True):
+                _set(d, name, float(v))
+            crafts.append(model_file.from_dict(d))
+        except ModelError as err:
+            status[i] = f"invalid model: {err}"
+            crafts.append(None)
+    out: dict[str, Any] = {}
+    if "modes" in options.analysis:
+        ev = np.full((k, n), np.nan)
+        kmin = np.full(k, np.nan)
+        good, phis = [], []
+        for i, sc in enumerate(crafts):
+            if sc is None:
+                continue
+            try:
+                phis.append(_equilibrium(sc))
+                good.append(i)
+            except (RuntimeError, ValueError, np.linalg.LinAlgError) as err:
+                status[i] = f"no equilibrium: {err}"
+        if good:
+            b = batch_mod.BatchArrays.stack([crafts[i].arrays for i in good])
+            try:
+                res = batch_mod.modes(b, np.array(phis), stiffness=True)
+                ev[good], kmin[good] = res.eigenvalues, res.stiffness_min
+            except np.linalg.LinAlgError:
+                for j, i in enumerate(good):  # isolate the bad sample(s)
+                    try:
+                        r = batch_mod.modes(b.take(slice(j, j + 1)), phis[j][None],
+                                            stiffness=True)
+                        ev[i], kmin[i] = r.eigenvalues[0], r.stiffness_min[0]
+                    except np.linalg.LinAlgError as err:
+                        status[i] = f"modal analysis failed: {err}"
+        out["eigenvalue"] = ev
+        out["stiffness_min"] = kmin
+    if "response" in options.analysis:
+        peak_abs = np.full((k, n), np.nan)
+        peak_rel = np.full((k, n), np.nan)
+        for i, sc in enumerate(crafts):
+            if sc is None or status[i] != "ok":
+                continue
+            nt = max(2, round(options.orbits * options.samples_per_orbit) + 1)
+            t_eval = np.linspace(0.0, options.orbits * sc.orbit.period, nt)
+            try:
+                y, code, message = fast.integrate(sc.arrays, _initial_state(sc), t_eval,
+                                                  options.rtol, options.atol, True, None, None)
+            except ModelError as err:
+                status[i] = f"invalid input: {err}"
+                continue
+            if code != 0:
+                status[i] = f"integration failed: {message}"
+                continue
+            theta = y[:, :n]
+            peak_abs[i] = np.degrees(np.max(np.abs(theta), axis=0))
+            peak_rel[i] = np.degrees(np.max(np.abs(np.diff(theta, axis=1, prepend=0.0)), axis=0))
+        out["peak_abs_deg"] = peak_abs
+        out["peak_rel_deg"] = peak_rel
+    out["status"] = np.array(status, dtype=object)
+    return out
+
+
+def _draw(vary: Mapping[str, Sequence], samples: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    cols = []
+    for name, spec in vary.items():
+        if not isinstance(spec, Sequence) or isinstance(spec, str) or not spec:
+            raise ModelError(f"vary[{name}]", spec, "must be (law, a, b) with law in "
+                             + ", ".join(DISTRIBUTIONS))
+        law, *args = spec
+        if law not in DISTRIBUTIONS or len(args) != DISTRIBUTIONS[law]:
+            raise ModelError(f"vary[{name}]", spec, "must be (law, a, b) with law in "
+                             + ", ".join(DISTRIBUTIONS))
+        a, b = (float(x) for x in args)
+        if law == "uniform":
+            cols.append(rng.uniform(a, b, samples))
+        elif law == "normal":
+            cols.append(rng.normal(a, b, samples))
+        else:
+            cols.append(rng.lognormal(a, b, samples))
+    return np.column_stack(cols) if cols else np.zeros((samples, 0))
+
+
+def _execute(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str], options: Options,
+             scheduler: str | None, workers: int | None, progress: bool, total: int
+             ) -> dict[int, dict[str, Any]]:
+    """Run the chunks serially, on a local process pool or on a Dask cluster."""
+    from tqdm.auto import tqdm
+
+    results: dict[int, dict[str, Any]] = {}
+    bar = tqdm(total=total, unit="sample", disable=not progress, file=sys.stderr,
+               desc="sweep")
+    try:
+        if scheduler is not None:
+            from distributed import Client
+            from distributed import as_completed as dask_completed
+
+            with Client(scheduler, timeout="30s") as client:
+                doc_f = client.scatter(doc, broadcast=True)
+                futures = {client.submit(run_chunk, doc_f, names, vals, options,
+                                         pure=False): (start, len(vals))
+                           for start, vals in tasks}
+                for fut in dask_completed(futures):
+                    start, size = futures[fut]
+                    results[start] = fut.result()
+                    bar.update(size)
+        elif (workers or os.cpu_count() or 1) <= 1 or len(tasks) <= 1:
+            for start, vals in tasks:
+                results[start] = run_chunk(doc, names, vals, options)
+                bar.update(len(vals))
+        else:
+            nproc = min(workers or os.cpu_count() or 1, len(tasks))
+            with ProcessPoolExecutor(nproc, mp_context=get_context("forkserver")) as pool:
+                futs = {pool.submit(run_chunk, doc, names, vals, options): (start, len(vals))
+                        for start, vals in tasks}
+                for fut in as_completed(futs):
+                    start, size = futs[fut]
+                    results[start] = fut.result()
+                    bar.update(size)
+    finally:
+        bar.close()
+    return results
+
+
+def sweep(
+    sc: Spacecraft,
+    *,
+    grid: Mapping[str, Sequence[float]] | None = None,
+    vary: Mapping[str, Sequence] | None = None,
+    samples: int = 0,
+    seed: int = 0,
+    analysis: str | Sequence[str] = "modes",
+    orbits: float = 5.0,
+    samples_per_orbit: int = 100,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chunk: int | None = None,
+    progress: bool = False,
+):
+    """Run a grid or a Monte Carlo set of samples of ``sc`` and collect one Dataset.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        The nominal model; every sample is a copy with some fields changed.
+    grid : mapping name -> values, optional
+        Full factorial grid; the Dataset has one dimension per name.
+    vary : mapping name -> (law, a, b), optional
+        Monte Carlo laws ("uniform" lo hi, "normal" mean sd, "lognormal" mu sigma of log);
+        with ``samples`` draws from ``np.random.default_rng(seed)``, on a ``sample`` dimension.
+        Give ``grid`` or ``vary``, not both.
+    analysis : "modes", "response" or both
+        See the module docstring.
+    orbits, samples_per_orbit, rtol, atol : float
+        Natural-response length (orbits), output density and tolerances.
+    scheduler : str, optional
+        Dask scheduler address (``tcp://host:8786``); default local processes.
+    workers : int, optional
+        Local processes (default: all cores; 1 runs in this process).
+    chunk : int, optional
+        Samples per task (default: a few tasks per worker).
+    progress : bool
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    xarray.Dataset
+        Parameter coordinates, the analysis variables, ``status`` per sample (``"ok"`` or the
+        reason it failed) and attributes describing the run.
+    """
+    import xarray as xr
+
+    kinds = (analysis,) if isinstance(analysis, str) else tuple(analysis)
+    for a in kinds:
+        if a not in ANALYSES:
+            raise ModelError("analysis", a, f"must be one of {', '.join(ANALYSES)}")
+    if bool(grid) == bool(vary):
+        raise ModelError("sweep", None, "give exactly one of grid (a grid) or vary (Monte Carlo)")
+    if not (orbits > 0 and math.isfinite(orbits)):
+        raise ModelError("orbits", orbits, "must be > 0")
+    if grid:
+        names = list(grid)
+        axes = [np.asarray(v, dtype=float).ravel() for v in grid.values()]
+        for name, ax in zip(names, axes, strict=True):
+            if ax.size == 0 or not np.all(np.isfinite(ax)):
+                raise ModelError(f"grid[{name}]", list(ax), "must be a non-empty list of numbers")
+        mesh = np.meshgrid(*axes, indexing="ij")
+        values = np.column_stack([g.ravel() for g in mesh])
+    else:
+        if samples < 1:
+            raise ModelError("samples", samples, "Monte Carlo needs samples >= 1")
+        names = list(vary)
+        values = _draw(vary, samples, seed)
+    _check_names(sc, names)
+    options = Options(kinds, float(orbits), int(samples_per_orbit), float(rtol), float(atol))
+    doc = model_file.to_dict(sc)
+    total = values.shape[0]
+    nworkers = 1 if scheduler is None and workers == 1 else (workers or os.cpu_count() or 1)
+    per_task = 64 if "response" not in kinds else 4
+    size = chunk or max(1, min(per_task * 64, math.ceil(total / (4 * nworkers)), 4096))
+    if "response" in kinds and chunk is None:
+        size = max(1, min(size, 16))
+    tasks = [(s, values[s:s + size]) for s in range(0, total, size)]
+    results = _execute(tasks, doc, names, options, scheduler, workers, progress, total)
+    merged = {key: np.concatenate([results[s][key] for s, _ in tasks])
+              for key in results[tasks[0][0]]}
+    n = sc.n_bodies
+    if grid:
+        shape = tuple(len(ax) for ax in axes)
+        dims: tuple[str, ...] = tuple(names)
+        coords: dict[str, Any] = dict(zip(names, axes, strict=True))
+    else:
+        shape = (total,)
+        dims = ("sample",)
+        coords = {"sample": np.arange(total)}
+        coords.update({name: ("sample", values[:, j]) for j, name in enumerate(names)})
+    coords["mode"] = np.arange(1, n + 1)
+    coords["body"] = sc.body_names
+    data_vars: dict[str, Any] = {
+        "status": (dims, merged["status"].reshape(shape).astype(str)),
+    }
+    data_vars["ok"] = (dims, (merged["status"] == "ok").reshape(shape))
+    if "modes" in kinds:
+        ev = merged["eigenvalue"].reshape((*shape, n))
+        with np.errstate(invalid="ignore"):
+            cyc = np.where(ev >= 0, np.sqrt(np.abs(ev)), np.nan)
+        data_vars["eigenvalue"] = ((*dims, "mode"), ev,
+                                   {"long_name": "omega^2 / Omega^2 (negative: divergent)"})
+        data_vars["cycles_per_orbit"] = ((*dims, "mode"), cyc)
+        data_vars["stiffness_min"] = (dims, merged["stiffness_min"].reshape(shape),
+                                      {"units": "N m/rad",
+                                       "long_name": "lowest eigenvalue of the stiffness K"})
+        data_vars["stable"] = (dims, merged["stiffness_min"].reshape(shape) > 0)
+    if "response" in kinds:
+        for key in ("peak_abs_deg", "peak_rel_deg"):
+            data_vars[key] = ((*dims, "body"), merged[key].reshape((*shape, n)),
+                              {"units": "deg"})
+    attrs = {"model": sc.name, "kind": "grid" if grid else "monte carlo",
+             "analysis": ",".join(kinds), "parameters": ",".join(names), "seed": int(seed),
+             "orbits": float(orbits), "samples_per_orbit": int(samples_per_orbit),
+             "rtol": float(rtol), "atol": float(atol), "model_toml": model_file.dumps(sc)}
+    if vary:
+        attrs["laws"] = "; ".join(f"{k}={v[0]}({', '.join(str(x) for x in v[1:])})"
+                                  for k, v in vary.items())
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+def write_netcdf(ds, path: str | os.PathLike) -> None:
+    """Write a sweep Dataset as NetCDF completely or not at all.
+
+    NetCDF-4 through h5netcdf when its h5py backend is importable, else NetCDF-3 (scipy).
+    """
+    import importlib.util
+    import tempfile
+
+    engine = "h5netcdf" if importlib.util.find_spec("h5py") else "scipy"
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine=engine)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def plot(ds, ax=None):
+    """Stability map (two grid parameters), a line (one) or histograms (Monte Carlo).
+
+    Returns the matplotlib figure.
+    """
+    import matplotlib.pyplot as plt
+
+    names = [p for p in ds.attrs["parameters"].split(",") if p]
+    if ds.attrs["kind"] == "grid" and "stiffness_min" in ds and len(names) == 2:
+        fig, ax = plt.subplots(figsize=(6, 4.5)) if ax is None else (ax.figure, ax)
+        lam = ds["eigenvalue"].isel(mode=0).transpose(names[1], names[0])
+        top = float(np.nanmax(np.abs(lam)))
+        mesh = ax.pcolormesh(ds[names[0]], ds[names[1]], lam, shading="auto", cmap="RdBu",
+                             vmin=-top, vmax=top)
+        ax.contour(ds[names[0]], ds[names[1]], lam, levels=[0.0], colors="k")
+        fig.colorbar(mesh, ax=ax, label="lowest omega^2/Omega^2 (< 0: unstable)")
+        ax.set_xlabel(names[0])
+        ax.set_ylabel(names[1])
+        ax.set_title(f"{ds.attrs['model']}: stability map (black: K singular)")
+        return fig
+    if ds.attrs["kind"] == "grid" and len(names) == 1:
+        fig, ax = plt.subplots(figsize=(6, 4)) if ax is None else (ax.figure, ax)
+        var = "cycles_per_orbit" if "cycles_per_orbit" in ds else "peak_abs_deg"
+        dim = "mode" if var == "cycles_per_orbit" else "body"
+        for label in ds[dim].values:
+            ax.plot(ds[names[0]], ds[var].sel({dim: label}), label=f"{dim} {label}")
+        ax.set_xlabel(names[0])
+        ax.set_ylabel(var)
+        ax.legend(fontsize="small")
+        return fig
+    var = "peak_abs_deg" if "peak_abs_deg" in ds else "cycles_per_orbit"
+    dim = "body" if var == "peak_abs_deg" else "mode"
+    labels = list(ds[dim].values)
+    flat = ds[var].stack(_s=[d for d in ds[var].dims if d != dim])
+    fig, axes = plt.subplots(1, len(labels), figsize=(2.6 * len(labels), 3), squeeze=False)
+    for j, label in enumerate(labels):
+        vals = flat.sel({dim: label}).values
+        vals = vals[np.isfinite(vals)]
+        axes[0, j].hist(vals, bins=30)
+        axes[0, j].set_title(f"{dim} {label}", fontsize="small")
+        axes[0, j].set_xlabel(var)
+    fig.suptitle(f"{ds.attrs['model']}: dispersion of {var}")
+    fig.tight_layout()
+    return fig

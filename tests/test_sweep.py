@@ -1,0 +1,137 @@
+"""Sweeps: results equal independent per-sample analyses, serial = local processes = Dask."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy.integrate import solve_ivp
+
+import chainsat
+from chainsat.cli import main
+from chainsat.dynamics import exact
+from chainsat.sweep import sweep, write_netcdf
+
+TABLE1 = Path(__file__).resolve().parents[1] / "examples" / "table1.toml"
+
+
+@pytest.fixture(scope="module")
+def sc():
+    return chainsat.load(TABLE1)
+
+
+def _with_body(sc, index, **changes):
+    bodies = list(sc.bodies)
+    bodies[index] = dataclasses.replace(bodies[index], **changes)
+    return chainsat.Spacecraft(tuple(bodies), sc.hinges, sc.orbit, sc.initial, sc.name)
+
+
+def _scipy_peaks(sc, orbits, nt):
+    """Peak |phi_0p| in degrees from scipy's DOP853 on the O(N^2) exact model."""
+    arrays = sc.arrays
+    n = arrays.n
+    model = exact.PlanarModel.from_arrays(arrays)
+    phi, rate = sc.initial.relative()
+    y0 = np.r_[np.cumsum(phi), np.cumsum(rate) * arrays.omega]
+
+    def f(_t, y):
+        return np.r_[y[n:], exact.accelerations(model, y[:n], y[n:], np.zeros(n))]
+
+    t_eval = np.linspace(0.0, orbits * sc.orbit.period, nt)
+    sol = solve_ivp(f, (0.0, t_eval[-1]), y0, method="DOP853", rtol=1e-10, atol=1e-13,
+                    t_eval=t_eval)
+    return np.degrees(np.abs(sol.y[:n]).max(axis=1))
+
+
+@pytest.fixture(scope="module")
+def grid_serial(sc):
+    return sweep(sc, grid={"B1.inertia_kg_m2[0]": [100.0, 1400.0, 2400.0],
+                           "B4.mass_kg": [-1.0, 30.0, 60.0, 90.0]}, workers=1)
+
+
+def test_grid_matches_linearize_and_records_failures(sc, grid_serial) -> None:
+    ds = grid_serial
+    assert ds["eigenvalue"].dims == ("B1.inertia_kg_m2[0]", "B4.mass_kg", "mode")
+    # the negative mass column failed with the model-file reason, and did not stop the sweep
+    bad = ds["status"].sel({"B4.mass_kg": -1.0}).values
+    assert all("B4.mass_kg" in s and "> 0 kg" in s for s in bad)
+    assert np.all(np.isnan(ds["eigenvalue"].sel({"B4.mass_kg": -1.0})))
+    assert int(ds["ok"].sum()) == 9
+    stable_seen = set()
+    for i11 in (100.0, 1400.0, 2400.0):
+        for m4 in (30.0, 90.0):
+            b1 = sc.bodies[1]
+            inertia = np.array(b1.inertia)
+            inertia[0, 0] = i11
+            other = _with_body(_with_body(sc, 1, inertia=inertia), 4, mass=m4)
+            ref = chainsat.linearize(other, warn=False).modes()
+            got = ds.sel({"B1.inertia_kg_m2[0]": i11, "B4.mass_kg": m4})
+            np.testing.assert_allclose(got["eigenvalue"].values, ref.eigenvalues, rtol=1e-9)
+            assert bool(got["stable"]) == ref.stable
+            stable_seen.add(ref.stable)
+    assert stable_seen == {True, False}  # the grid crosses the stability boundary
+
+
+def test_local_processes_equal_serial(sc, grid_serial) -> None:
+    ds = sweep(sc, grid={"B1.inertia_kg_m2[0]": [100.0, 1400.0, 2400.0],
+                         "B4.mass_kg": [-1.0, 30.0, 60.0, 90.0]}, workers=2, chunk=3)
+    xr.testing.assert_identical(ds, grid_serial)
+
+
+def test_monte_carlo_response_on_dask_equals_serial(sc, tmp_path) -> None:
+    distributed = pytest.importorskip("distributed")
+    kwargs = {"vary": {"B1.mass_kg": ("normal", 30.0, 20.0),
+                       "initial.phi_deg[0]": ("uniform", 0.0, 5.0)},
+              "samples": 24, "seed": 3, "analysis": ("modes", "response"), "orbits": 1.0,
+              "samples_per_orbit": 40}
+    serial = sweep(sc, workers=1, **kwargs)
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        on_dask = sweep(sc, scheduler=cluster.scheduler_address, chunk=5, **kwargs)
+    xr.testing.assert_identical(on_dask, serial)
+    # draws below zero mass are recorded failures; the rest have responses
+    masses = serial["B1.mass_kg"].values
+    assert np.any(masses <= 0) and np.all(serial["ok"].values == (masses > 0))
+    ok = serial.where(serial["ok"], drop=True)
+    assert np.all(ok["peak_abs_deg"].values > 0)
+    # one sample integrated independently (compiled path vs scipy on the O(N^2) model)
+    i = int(np.flatnonzero(serial["ok"].values)[0])
+    one = _with_body(sc, 1, mass=float(masses[i]))
+    phi = np.array(one.initial.phi)
+    phi[0] = np.radians(float(serial["initial.phi_deg[0]"].values[i]))
+    one = one.with_initial(dataclasses.replace(one.initial, phi=tuple(phi)))
+    np.testing.assert_allclose(serial["peak_abs_deg"].values[i], _scipy_peaks(one, 1.0, 41),
+                               rtol=1e-6)
+    path = tmp_path / "mc.nc"
+    write_netcdf(serial, path)
+    back = xr.load_dataset(path)
+    np.testing.assert_array_equal(back["peak_abs_deg"].values, serial["peak_abs_deg"].values)
+    assert list(back["status"].values) == list(serial["status"].values)
+
+
+def test_cli_sweep_writes_netcdf_and_map(tmp_path, capsys) -> None:
+    out, png = tmp_path / "map.nc", tmp_path / "map.png"
+    code = main(["sweep", str(TABLE1), "--grid", "B1.inertia_kg_m2[0]=100:2400:4",
+                 "--grid", "B4.inertia_kg_m2[0]=100:4000:3", "--out", str(out),
+                 "--plot", str(png), "--workers", "1", "--no-progress"])
+    assert code == 0
+    ds = xr.load_dataset(out)
+    assert ds["stable"].shape == (4, 3)
+    assert png.stat().st_size > 1000
+    assert "12 samples, 0 failed" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args", [
+    ["--grid", "B9.mass_kg=1:2:3"],
+    ["--grid", "B1.mass_kg=1:2"],
+    ["--vary", "B1.mass_kg=gauss(1,2)", "--samples", "3"],
+])
+def test_cli_bad_parameter_exits_2_without_file(tmp_path, capsys, args) -> None:
+    out = tmp_path / "x.nc"
+    assert main(["sweep", str(TABLE1), *args, "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("chainsat: error:") and "Traceback" not in err
+    assert not out.exists()
