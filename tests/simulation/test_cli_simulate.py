@@ -94,3 +94,12 @@ def test_simulation_error_without_partial_propagates(monkeypatch):
 
     monkeypatch.setattr(cmd, "simulate", boom)
     assert main(["simulate", str(TABLE1), "--no-progress"]) == 3
+
+
+def test_reports(capsys):
+    code = main(["simulate", str(TABLE1), "--orbits", "0.5", "--no-progress", "--terms",
+                 "--hinge-loads", "--compare", "paper", "--spectrum", "2"])
+    assert code == 0
+    out = capsys.readouterr().out
+    for text in ("spectral lines", "|quadratic| / |gravity|", "B3-B4", "paper vs exact"):
+        assert text in out

@@ -84,3 +84,10 @@ def test_constant_torque_static_offset(sc):
     lin = simulate(sc, 1, "linear", phi0=[g_small / (3 * w**2 * (I22 - I11))],
                    body_torque=[g_small], progress=False)
     assert np.ptp(lin.phi_abs[:, 0]) < 1e-15
+
+
+def test_spectrum_peak_is_libration_frequency(sc):
+    res = simulate(sc, 40, "linear", phi0=[1e-3], samples_per_orbit=20, progress=False)
+    (freq, amp), = res.spectrum_peaks(1)[0]
+    assert freq == pytest.approx(np.sqrt(3.0 * SIGMA), abs=2e-3)
+    assert amp == pytest.approx(np.degrees(1e-3), rel=0.02)

@@ -73,6 +73,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                      help="for --model paper: fast equivalent form or Eq. (45) literally")
     num.add_argument("--linear-solution", choices=("integrate", "modal"), default="integrate",
                      help="for --model linear: integrate, or closed-form modal superposition")
+    rep = p.add_argument_group("extra reports (printed after the summary)")
+    rep.add_argument("--spectrum", type=int, metavar="K", default=0,
+                     help="the K strongest spectral lines of each body's phi_0p, cycles/orbit")
+    rep.add_argument("--terms", action="store_true",
+                     help="size of the quadratic-rate terms (dropped by the paper model) "
+                          "relative to the kept terms along the trajectory")
+    rep.add_argument("--hinge-loads", action="store_true",
+                     help="peak hinge constraint forces, Eq. (31) vs Newton-Euler")
+    rep.add_argument("--compare", choices=MODELS, metavar="MODEL",
+                     help="also run MODEL from the same state and print the differences")
     bar = num.add_mutually_exclusive_group()
     bar.add_argument("--progress", dest="progress", action="store_true", default=None,
                      help="always show the progress bar (default: only on a terminal)")
@@ -132,6 +142,54 @@ def summary(res: SimulationResult) -> str:
     return "\n".join(lines)
 
 
+def spectrum_report(res: SimulationResult, count: int) -> str:
+    """The strongest lines of each body's phi_0p (Hann window, zero padding)."""
+    lines = [f"spectral lines of phi_0p (cycles/orbit: amplitude deg), {count} per body, "
+             f"resolution ~{2.0 / res.orbits[-1]:.3g} cycles/orbit:"]
+    for b, peaks in zip(res.spacecraft.body_names, res.spectrum_peaks(count), strict=True):
+        lines.append(f"{b:<8}" + "  ".join(f"{f:.4f}: {a:.3f}" for f, a in peaks))
+    return "\n".join(lines)
+
+
+def terms_report(res: SimulationResult) -> str:
+    """How large the centripetal (quadratic-rate) terms are against the kept terms."""
+    terms = res.rate_terms()
+    rms = {k: float(np.sqrt(np.mean(v**2))) for k, v in terms.items()}
+    lines = ["terms of M theta'' + gyroscopic + quadratic + gravity = Q along the trajectory "
+             "(RMS over samples and bodies, N m):"]
+    lines += [f"  {k:<11}{v:.4e}" for k, v in rms.items()]
+    for ref in ("inertia", "gravity", "gyroscopic"):
+        q = res.quadratic_term_ratio(ref)
+        lines.append(f"  |quadratic| / |{ref}|: max {np.nanmax(q):.3e}, median "
+                     f"{np.nanmedian(q):.3e}, RMS ratio {rms['quadratic'] / rms[ref]:.3e}")
+    return "\n".join(lines)
+
+
+def hinge_report(res: SimulationResult) -> str:
+    """Peak hinge constraint force per hinge, and what Eq. (31) leaves out."""
+    F, F31 = res.hinge_force_newton_euler, res.hinge_force_eq31
+    lines = [f"{'hinge':<8}{'max|F| N (Newton-Euler)':>26}{'max|F - F_Eq31| N':>20}"]
+    for j, h in enumerate(res.hinge_names):
+        lines.append(f"{h:<8}{np.max(np.linalg.norm(F[:, j], axis=1)):>26.4e}"
+                     f"{np.max(np.linalg.norm(F[:, j] - F31[:, j], axis=1)):>20.4e}")
+    lines.append("(the difference is the centripetal term -sum_n m_n sum_k theta_k'^2 R_k v_nk "
+                 "that Eq. 31 omits, as the paper model does)")
+    return "\n".join(lines)
+
+
+def compare_report(res: SimulationResult, other: SimulationResult) -> str:
+    """Largest differences of phi_0p and of the peaks between two runs."""
+    d = np.max(np.abs(other.phi_abs_deg - res.phi_abs_deg), axis=0)
+    peak = np.max(np.abs(res.phi_abs_deg), axis=0)
+    peak_o = np.max(np.abs(other.phi_abs_deg), axis=0)
+    lines = [f"{other.model} vs {res.model}:",
+             f"{'body':<8}{'max|diff phi_0p| deg':>22}{'peak ' + other.model:>16}"
+             f"{'peak ' + res.model:>16}"]
+    for j, b in enumerate(res.spacecraft.body_names):
+        lines.append(f"{b:<8}{d[j]:>22.4f}{peak_o[j]:>16.4f}{peak[j]:>16.4f}")
+    return "\n".join(lines)
+
+
 def _write(args: argparse.Namespace, res: SimulationResult) -> list[str]:
     written = []
     if args.out:
@@ -171,6 +229,19 @@ def run(args: argparse.Namespace) -> int:
         print(f"chainsat: {res.message}", file=sys.stderr)
         status = 130
     print(summary(res))
+    if args.spectrum:
+        print(spectrum_report(res, args.spectrum))
+    if args.terms:
+        print(terms_report(res))
+    if args.hinge_loads and sc.n_bodies > 1:
+        print(hinge_report(res))
+    if args.compare and res.complete:
+        other = simulate(sc, args.orbits, args.compare, phi0=phi0, dphi0=dphi0,
+                         absolute=args.angles == "absolute", rate_unit=unit, body_torque=body,
+                         hinge_torque=hinge, rtol=args.rtol, atol=args.atol,
+                         method=args.method, samples_per_orbit=args.samples_per_orbit,
+                         progress=args.progress)
+        print(compare_report(res, other))
     for line in _write(args, res):
         print(f"wrote {line}" + ("" if res.complete else " [INCOMPLETE]"))
     return status

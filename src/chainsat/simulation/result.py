@@ -157,20 +157,52 @@ class SimulationResult:
         return newton_euler_forces(self.spacecraft.arrays, self.phi_abs, self.dphi_abs,
                                    self.ddphi_abs)
 
-    def quadratic_term_ratio(self) -> np.ndarray:
-        """|dropped centripetal terms| / |kept rate and gravity terms| along the trajectory.
+    def rate_terms(self) -> dict[str, np.ndarray]:
+        """The terms of the exact equations along the trajectory, absolute angles, N m.
 
-        Per sample, ``||P'(theta'^2)|| / ||M theta''||`` in absolute angles (the left side
-        M theta'' equals the sum of every kept term), a measure of what the ``paper`` model
-        neglects. Returns (nt,).
+        ``M theta'' + gyroscopic + quadratic + gravity = Q``: returns (nt, n) arrays
+        ``inertia`` (M theta''), ``gyroscopic`` (2 Omega P' theta'), ``quadratic``
+        (P'(theta'^2), the centripetal terms the paper model drops) and ``gravity`` (dV/dtheta).
         """
         model = exact.PlanarModel.from_arrays(self.spacecraft.arrays)
-        out = np.zeros(len(self.t))
-        for k in range(len(self.t)):
+        nt, n = self.phi.shape
+        out = {k: np.zeros((nt, n)) for k in ("inertia", "gyroscopic", "quadratic", "gravity")}
+        for k in range(nt):
             terms = exact.planar_terms(model, self.phi_abs[k], self.dphi_abs[k])
-            kept = np.linalg.norm(terms.M @ self.ddphi_abs[k])
-            out[k] = np.linalg.norm(terms.quadratic) / kept if kept > 0 else 0.0
+            out["inertia"][k] = terms.M @ self.ddphi_abs[k]
+            out["gyroscopic"][k] = terms.gyro @ self.dphi_abs[k]
+            out["quadratic"][k] = terms.quadratic
+            out["gravity"][k] = terms.gravity
         return out
+
+    def quadratic_term_ratio(self, reference: str = "inertia") -> np.ndarray:
+        """|dropped centripetal terms| / |a kept term| per sample (Euclidean norms over bodies).
+
+        Parameters
+        ----------
+        reference : str
+            ``inertia`` (M theta'', which balances the sum of all kept terms), ``gravity`` or
+            ``gyroscopic`` (the kept rate terms). Samples where the reference vanishes give NaN.
+
+        Returns
+        -------
+        (nt,) array
+        """
+        terms = self.rate_terms()
+        if reference not in ("inertia", "gravity", "gyroscopic"):
+            raise ValueError(f"reference = {reference!r}: use inertia, gravity or gyroscopic")
+        num = np.linalg.norm(terms["quadratic"], axis=1)
+        den = np.linalg.norm(terms[reference], axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan)
+
+    def spectrum_peaks(self, count: int = 3,
+                       variable: str = "phi_abs_deg") -> list[list[tuple[float, float]]]:
+        """Strongest spectral lines per body, (cycles per orbit, amplitude); see
+        :func:`chainsat.simulation.analysis.spectrum_peaks`."""
+        from .analysis import spectrum_peaks
+
+        return spectrum_peaks(self, count, variable)
 
     # ---- exporters ------------------------------------------------------------------------
     def to_xarray(self, hinge_loads: bool = True):
