@@ -98,8 +98,9 @@ def test_simulation_error_without_partial_propagates(monkeypatch):
 
 def test_reports(capsys):
     code = main(["simulate", str(TABLE1), "--orbits", "0.5", "--no-progress", "--terms",
-                 "--hinge-loads", "--compare", "paper", "--spectrum", "2"])
+                 "--hinge-loads", "--compare", "paper", "--spectrum", "2", "--band", "0.1,1"])
     assert code == 0
     out = capsys.readouterr().out
-    for text in ("spectral lines", "|quadratic| / |gravity|", "B3-B4", "paper vs exact"):
+    for text in ("spectral lines", "between 0.1 and 1", "|quadratic| / |gravity|", "B3-B4",
+                 "paper vs exact"):
         assert text in out

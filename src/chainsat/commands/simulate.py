@@ -76,6 +76,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     rep = p.add_argument_group("extra reports (printed after the summary)")
     rep.add_argument("--spectrum", type=int, metavar="K", default=0,
                      help="the K strongest spectral lines of each body's phi_0p, cycles/orbit")
+    rep.add_argument("--band", type=_floats, metavar="LO,HI",
+                     help="largest spectral amplitude of each body's phi_0p between LO and HI "
+                          "cycles/orbit")
     rep.add_argument("--terms", action="store_true",
                      help="size of the quadratic-rate terms (dropped by the paper model) "
                           "relative to the kept terms along the trajectory")
@@ -133,11 +136,12 @@ def summary(res: SimulationResult) -> str:
     lines = [f"model: {res.model}, {res.orbits[-1]:.4g} orbits, {len(res.t)} samples, "
              f"status: {res.status}",
              f"{'body':<8}{'max|phi_0p| deg':>17}{'max|phi_p| deg':>16}"
-             f"{'max|dphi_0p/dtheta|':>21}"]
+             f"{'max|dphi_0p/dtheta|':>21}{'max|dphi_p/dtheta|':>20}"]
     for j, b in enumerate(names):
         lines.append(f"{b:<8}{np.max(np.abs(res.phi_abs_deg[:, j])):>17.4f}"
                      f"{np.max(np.abs(np.degrees(res.phi[:, j]))):>16.4f}"
-                     f"{np.max(np.abs(res.dphi_abs_dtheta[:, j])):>21.4f}")
+                     f"{np.max(np.abs(res.dphi_abs_dtheta[:, j])):>21.4f}"
+                     f"{np.max(np.abs(res.dphi[:, j])) / res.omega:>20.4f}")
     lines.append(f"Jacobi integral drift: {res.jacobi_drift():.3e} of the excitation energy")
     return "\n".join(lines)
 
@@ -148,6 +152,21 @@ def spectrum_report(res: SimulationResult, count: int) -> str:
              f"resolution ~{2.0 / res.orbits[-1]:.3g} cycles/orbit:"]
     for b, peaks in zip(res.spacecraft.body_names, res.spectrum_peaks(count), strict=True):
         lines.append(f"{b:<8}" + "  ".join(f"{f:.4f}: {a:.3f}" for f, a in peaks))
+    return "\n".join(lines)
+
+
+def band_report(res: SimulationResult, band: list[float]) -> str:
+    """Largest spectral amplitude per body in a frequency band, against its strongest line."""
+    from ..simulation.analysis import band_amplitude
+
+    if len(band) != 2 or not 0.0 <= band[0] < band[1]:
+        raise ModelError("--band", band, "must be LO,HI with 0 <= LO < HI (cycles/orbit)")
+    amp = band_amplitude(res, band[0], band[1])
+    top = [peaks[0][1] for peaks in res.spectrum_peaks(1)]
+    lines = [f"largest amplitude of phi_0p between {band[0]:g} and {band[1]:g} cycles/orbit "
+             "(deg; in brackets: fraction of the body's strongest line):"]
+    lines += [f"{b:<8}{a:.4f}  ({a / t:.2e})" for b, a, t in
+              zip(res.spacecraft.body_names, amp, top, strict=True)]
     return "\n".join(lines)
 
 
@@ -231,6 +250,8 @@ def run(args: argparse.Namespace) -> int:
     print(summary(res))
     if args.spectrum:
         print(spectrum_report(res, args.spectrum))
+    if args.band:
+        print(band_report(res, args.band))
     if args.terms:
         print(terms_report(res))
     if args.hinge_loads and sc.n_bodies > 1:

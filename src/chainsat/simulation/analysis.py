@@ -7,6 +7,32 @@ from typing import Any
 import numpy as np
 
 
+def _spectrum(res: Any, variable: str, pad: int) -> tuple[np.ndarray, np.ndarray]:
+    """Frequencies (cycles per orbit) and one-sided amplitude spectra (nfreq, n)."""
+    x = np.asarray(getattr(res, variable), dtype=float)
+    orbits = res.orbits
+    step = np.diff(orbits)
+    if len(orbits) < 8 or not np.allclose(step, step[0], rtol=1e-9, atol=0.0):
+        raise ValueError("the spectrum needs at least 8 uniformly spaced samples")
+    nt = len(orbits)
+    window = np.hanning(nt)
+    nfft = int(2 ** np.ceil(np.log2(nt * pad)))
+    freqs = np.fft.rfftfreq(nfft, d=float(step[0]))
+    mag = np.abs(np.fft.rfft((x - x.mean(axis=0)) * window[:, None], nfft, axis=0))
+    return freqs, mag * 2.0 / window.sum()
+
+
+def band_amplitude(res: Any, low: float, high: float, variable: str = "phi_abs_deg",
+                   pad: int = 16) -> np.ndarray:
+    """Largest spectral amplitude of each body's signal between ``low`` and ``high`` cycles
+    per orbit (same window and scaling as :func:`spectrum_peaks`). Returns (n,)."""
+    freqs, mag = _spectrum(res, variable, pad)
+    band = (freqs >= low) & (freqs <= high)
+    if not band.any():
+        raise ValueError(f"no frequency between {low} and {high} cycles per orbit")
+    return mag[band].max(axis=0)
+
+
 def spectrum_peaks(res: Any, count: int = 3, variable: str = "phi_abs_deg",
                    pad: int = 16) -> list[list[tuple[float, float]]]:
     """The strongest spectral lines of each body's signal, in cycles per orbit.
@@ -30,20 +56,10 @@ def spectrum_peaks(res: Any, count: int = 3, variable: str = "phi_abs_deg",
     -------
     list (one per body) of lists of (cycles_per_orbit, amplitude).
     """
-    x = np.asarray(getattr(res, variable), dtype=float)
-    orbits = res.orbits
-    step = np.diff(orbits)
-    if len(orbits) < 8 or not np.allclose(step, step[0], rtol=1e-9, atol=0.0):
-        raise ValueError("spectrum_peaks needs at least 8 uniformly spaced samples")
-    dt = float(step[0])
-    nt = len(orbits)
-    window = np.hanning(nt)
-    nfft = int(2 ** np.ceil(np.log2(nt * pad)))
-    freqs = np.fft.rfftfreq(nfft, d=dt)
+    freqs, spectra = _spectrum(res, variable, pad)
     out = []
-    for j in range(x.shape[1]):
-        sig = (x[:, j] - x[:, j].mean()) * window
-        mag = np.abs(np.fft.rfft(sig, nfft)) * 2.0 / window.sum()
+    for j in range(spectra.shape[1]):
+        mag = spectra[:, j]
         peaks = np.nonzero((mag[1:-1] > mag[:-2]) & (mag[1:-1] >= mag[2:]))[0] + 1
         peaks = peaks[np.argsort(mag[peaks])[::-1][:count]]
         lines = []
