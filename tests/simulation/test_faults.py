@@ -122,3 +122,17 @@ def test_progress_bar_only_when_asked_or_on_a_terminal(table1, capsys):
     assert capsys.readouterr().err == ""
     simulate(table1, 0.2, progress=True)
     assert "orbits" in capsys.readouterr().err
+
+
+def test_step_budget_exhausted_is_a_failure_with_partial(table1):
+    with pytest.raises(SimulationError, match="more than 50 steps") as info:
+        simulate(table1, 2, "exact", max_steps=50, progress=False)
+    assert info.value.partial.orbits[-1] > 0.0 and not info.value.partial.complete
+
+
+@pytest.mark.parametrize("method", ["RK45", "Radau", "BDF", "LSODA"])
+def test_other_solvers_agree(table1, exact10, method):
+    res = simulate(table1, 0.5, "exact", method=method, rtol=1e-9, atol=1e-11,
+                   samples_per_orbit=200, progress=False)
+    k = len(res.t)
+    np.testing.assert_allclose(res.phi, exact10.phi[:k], rtol=0, atol=1e-6)

@@ -207,20 +207,23 @@ def _format_state(sc: Spacecraft, y: np.ndarray) -> str:
 
 
 def _progress_bar(enabled: bool | None, total_orbits: float):
+    auto = enabled is None
     if enabled is None:
         enabled = bool(getattr(sys.stderr, "isatty", lambda: False)())
     if not enabled:
         return None
     from tqdm import tqdm
 
+    # in auto mode, runs shorter than half a second never show a bar
     return tqdm(total=round(total_orbits, 4), unit="orbit", file=sys.stderr, leave=False,
+                delay=0.5 if auto else 0.0,
                 bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} orbits [{elapsed}<{remaining}]")
 
 
 def _run_scipy(fun: Callable[[float, np.ndarray], np.ndarray], y0: np.ndarray,
                t_eval: np.ndarray, method: str, rtol: float, atol: np.ndarray,
                max_step: float, progress: bool | None, sc: Spacecraft,
-               ) -> tuple[np.ndarray, np.ndarray, str, str]:
+               max_steps: int = 10_000_000) -> tuple[np.ndarray, np.ndarray, str, str]:
     """Drive the solver step by step; returns (t, y, status, message) with t possibly short."""
     omega = sc.orbit.rate
     t_end = float(t_eval[-1])
@@ -232,7 +235,13 @@ def _run_scipy(fun: Callable[[float, np.ndarray], np.ndarray], y0: np.ndarray,
     bar = _progress_bar(progress, t_end * omega / (2 * np.pi))
     try:
         solver = METHODS[method](fun, 0.0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step)
+        steps = 0
         while solver.status == "running":
+            steps += 1
+            if steps > max_steps:
+                raise SimulationError(
+                    f"more than {max_steps} steps (is the problem stiff? try method='Radau' "
+                    "or 'BDF', or looser tolerances)")
             step_message = solver.step()
             if solver.status == "failed":
                 raise SimulationError(f"the {method} solver failed: {step_message}")
@@ -313,6 +322,7 @@ def simulate(
     backend: str = "scipy",
     progress: bool | None = None,
     max_step: float = np.inf,
+    max_steps: int = 10_000_000,
     paper_route: str = "lagrange",
     linear_solution: str = "integrate",
 ) -> SimulationResult:
@@ -354,6 +364,8 @@ def simulate(
         Progress bar on stderr; None shows it only when stderr is a terminal.
     max_step : float
         Largest solver step, s.
+    max_steps : int
+        Give up (``SimulationError`` with the partial result) after this many solver steps.
     paper_route : str
         For ``model="paper"``: ``lagrange`` (default, fast, equal to Eq. 45 to round-off) or
         ``literal`` (the paper's Eq. 45 matrices, ~45 times slower).
@@ -449,7 +461,7 @@ def simulate(
             return np.concatenate([dtheta, acc])
 
         t_out, y, status, message = _run_scipy(fun, y0, grid, method, rtol, atol_vec,
-                                               max_step, progress, sc)
+                                               max_step, progress, sc, max_steps)
     result = _assemble(sc, system, t_out, y, body, hinge, status, message, settings)
     if status == "failed":
         raise SimulationError(f"simulation failed: {message}", partial=result)
