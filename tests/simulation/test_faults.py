@@ -58,6 +58,7 @@ def test_ctrl_c_returns_partial_result_marked_incomplete(table1):
     ({"body_torque": lambda t, p, dp: [0.0]}, "body_torque"),
     ({"rate_unit": "deg/s"}, "rate_unit"),
     ({"backend": "gpu"}, "backend"),
+    ({"t_eval": [0.0, 10.0, 5.0]}, "t_eval"),
 ])
 def test_bad_arguments_name_the_field(table1, kwargs, field):
     with pytest.raises(ModelError) as info:

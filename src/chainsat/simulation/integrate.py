@@ -185,11 +185,15 @@ def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
 def _time_grid(sc: Spacecraft, orbits: float, samples_per_orbit: int,
                t_eval: Sequence[float] | np.ndarray | None) -> np.ndarray:
     if t_eval is not None:
-        grid = np.array(t_eval, dtype=float).ravel()
+        try:
+            grid = np.array(t_eval, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise ModelError("t_eval", t_eval, "must be an array of times in s") from None
+        shown = np.array2string(grid, threshold=6, precision=6)
         if grid.size < 1 or not np.all(np.isfinite(grid)) or grid[0] < 0.0:
-            raise ModelError("t_eval", "...", "must be finite times >= 0 s")
+            raise ModelError("t_eval", shown, "must be finite times >= 0 s")
         if np.any(np.diff(grid) <= 0.0) or grid[-1] <= 0.0:
-            raise ModelError("t_eval", "...", "must be strictly increasing and end after 0 s")
+            raise ModelError("t_eval", shown, "must be strictly increasing and end after 0 s")
         return grid
     if not (isinstance(orbits, int | float) and math.isfinite(orbits) and orbits > 0):
         raise ModelError("orbits", orbits, "must be a finite number > 0")
