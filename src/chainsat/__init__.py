@@ -22,6 +22,7 @@ from .linear import LinearModel, equilibrium, linearize
 from .modal import ModalResult, modes
 from .model import Body, Hinge, InitialState, Orbit, Spacecraft
 from .planets import EARTH, Planet
+from .simulation import SimulationResult, simulate
 
 __version__ = "0.1.0"
 
@@ -40,6 +41,7 @@ __all__ = [
     "Orbit",
     "Planet",
     "SimulationError",
+    "SimulationResult",
     "Spacecraft",
     "UnstableConfigurationWarning",
     "dumps",
@@ -49,4 +51,5 @@ __all__ = [
     "loads",
     "modes",
     "save",
+    "simulate",
 ]

@@ -38,8 +38,18 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    warnings.formatwarning = _format_warning
-    warnings.simplefilter("always", ChainsatWarning)
+    with warnings.catch_warnings():
+        # One plain line per physical warning, each time it applies; scoped to this call.
+        warnings.simplefilter("always", ChainsatWarning)
+        old_format = warnings.formatwarning
+        warnings.formatwarning = _format_warning
+        try:
+            return _dispatch(args)
+        finally:
+            warnings.formatwarning = old_format
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args) or 0)
     except ModelError as err:
