@@ -1,11 +1,15 @@
 """Control of the chain: state space and controllability, LQR hold, optimal maneuvers, estimates.
 
 The paper's two uses (Sec. I and VII): an initial estimate of control requirements in power
-and energy, and optimal large-angle maneuvers with gravity torques included, using a torque on
-the main body (G_E^0, reaction wheels or jets) and servo torques at the hinges (G_H^(n-1,n)).
+and energy (:func:`estimate`), and optimal large-angle maneuvers with gravity torques included
+(:func:`maneuver`), using a torque on the main body (G_E^0, reaction wheels or jets) and servo
+torques at the hinges (G_H^(n-1,n)). See ``docs/control.md``.
 """
 
+from .estimate import Estimate, estimate
+from .gramian import LinearSlew, gramian, min_energy_slew
 from .lqr import HoldResult, LQRDesign, hold, lqr, static_hold_torque
+from .maneuver import ManeuverError, ManeuverResult, Replay, maneuver
 from .statespace import (
     Controllability,
     controllability,
@@ -17,13 +21,22 @@ from .statespace import (
 
 __all__ = [
     "Controllability",
+    "Estimate",
     "HoldResult",
     "LQRDesign",
+    "LinearSlew",
+    "ManeuverError",
+    "ManeuverResult",
+    "Replay",
     "controllability",
     "default_actuators",
+    "estimate",
+    "gramian",
     "hold",
     "input_names",
     "lqr",
+    "maneuver",
+    "min_energy_slew",
     "resolve_actuators",
     "static_hold_torque",
     "to_statespace",

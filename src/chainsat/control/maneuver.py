@@ -18,10 +18,12 @@ tau)]; torques divided by a per-actuator scale (the limit, else the peak of the 
 minimum-energy solution); the objective divided by its value at the initial guess, which is
 the closed-form linear optimum of :mod:`chainsat.control.gramian`.
 
-The |P| objective is not differentiable at P = 0; it is replaced by sqrt(P^2 + eps^2) - eps
-with eps = 1e-3 times the guess's peak power (error below eps T per actuator), plus a small
-torque-squared term rho (default 1e-3 relative) that makes the optimum unique where the power is
-zero (torque without motion costs no mechanical energy).
+The |P| objective is not differentiable at P = 0; it is posed exactly with a positive/negative
+split: at every node and midpoint P_a = Pref_a (s+ - s-) with slacks s+, s- >= 0, and the
+Simpson sum of Pref_a (s+ + s-) is minimized (at the optimum one of the pair is zero, so the sum
+is |P|). A small torque-squared term rho (default 1e-3 relative to the guess's values) makes the
+optimum unique where the power is zero (torque without motion costs no mechanical energy); the
+reported energies are computed afterwards from the solution, without it.
 """
 
 from __future__ import annotations
@@ -225,9 +227,8 @@ class ManeuverResult:
             f"{self.max_violation:.2e}",
             "start  phi_deg = " + np.array2string(deg(self.phi_start), precision=4),
             "target phi_deg = " + np.array2string(deg(self.phi_target), precision=4),
-            "design final error phi_deg = "
-            + np.array2string(deg(self.phi[-1] - self.phi_target), precision=3)
-            + ", rate deg/s = " + np.array2string(deg(self.dphi[-1]), precision=3),
+            "design end state: at rest at the target by construction (boundary conditions); "
+            "see the replay for the achieved error",
             f"objective value {self.objective_value:.6g} "
             + ("N^2 m^2 s" if self.objective == "torque2" else "(J + rho term)"),
             "", "actuators (design; power = torque x rate of the driven coordinate, orbiting "
@@ -463,12 +464,11 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
             g_phi, g_dphi = _cubic_guess(phi0, phiT, T, t_nodes)
             g_u = np.zeros((N + 1, m))
     peak = np.abs(g_u).max(axis=0)
+    fallback = max(float(peak.max()), 1e-12)
+    uscale = np.where(peak > 1e-6 * fallback, peak, fallback)
     if umax is not None:
-        uscale = umax.copy()
+        uscale = np.where(np.isfinite(umax), umax, uscale)
         g_u = np.clip(g_u, -umax, umax)
-    else:
-        fallback = max(float(peak.max()), 1e-12)
-        uscale = np.where(peak > 1e-6 * fallback, peak, fallback)
     if hmax is not None:
         g_phi = g_phi.copy()
         g_phi[:, 1:] = np.clip(g_phi[:, 1:], -hmax, hmax)
@@ -508,27 +508,39 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
     J2_ref = float(J2_fn(_scaled_u(g_u, uscale)))
     if not J2_ref > 0:
         J2_ref = float(np.sum(np.diag(R) * uscale**2) * T)
+    g_list = [ca.vec(defects)]
+    z_parts = [X, V]
+    slack0: list[np.ndarray] = []
     if objective == "torque2":
         J = J2 / J2_ref
         Jsi = J2
     else:
-        P_nodes = power_fn.map(N + 1)(X, V)
-        P_mid = power_fn.map(N)(Xm, Vm)
-        Pg = np.abs(g_u * driven_rates(n, idx, g_dphi))
-        eps = 1e-3 * max(float(Pg.max()), 1e-30)
-
-        def smooth(p: ca.MX) -> ca.MX:
-            return ca.sqrt(p * p + eps**2) - eps
-
-        E = ca.sum1(ca.sum2(smooth(P_nodes[:, :-1]) + 4.0 * smooth(P_mid)
-                            + smooth(P_nodes[:, 1:]))) * (h * T / 6.0)
-        E_ref = max(float(np.sum(np.trapezoid(Pg, t_nodes, axis=0))), 1e-30)
+        # |P| by a positive/negative split: P = Pref (s+ - s-), s+- >= 0, minimize s+ + s-
+        # (exact at the optimum, smooth for IPOPT), at the nodes and the midpoints (Simpson).
+        P_pts = ca.horzcat(power_fn.map(N + 1)(X, V), power_fn.map(N)(Xm, Vm))
+        g_rates = driven_rates(n, idx, g_dphi)
+        Pg = g_u * g_rates
+        pmax = max(float(np.abs(Pg).max()), 1e-30)
+        Pref = np.maximum(np.abs(Pg).max(axis=0), 1e-3 * pmax)
+        Sp = ca.MX.sym("Sp", m, 2 * N + 1)
+        Sn = ca.MX.sym("Sn", m, 2 * N + 1)
+        z_parts += [Sp, Sn]
+        g_list.append(ca.vec(P_pts / ca.repmat(ca.DM(Pref), 1, 2 * N + 1) - Sp + Sn))
+        wts = np.concatenate([np.r_[1.0, np.full(N - 1, 2.0), 1.0], np.full(N, 4.0)])
+        wts = wts * (h * T / 6.0)
+        A = ca.DM(Pref[:, None] * wts[None, :])
+        E = ca.sum1(ca.sum2(A * (Sp + Sn)))
+        E_ref = max(float(np.sum(np.trapezoid(np.abs(Pg), t_nodes, axis=0))), 1e-30)
         J = E / E_ref + rho * J2 / J2_ref
         Jsi = E + rho * E_ref * J2 / J2_ref
+        # guess: midpoint powers by linear interpolation of the node powers
+        Pm = 0.5 * (Pg[:-1] + Pg[1:])
+        Pall = np.vstack([Pg, Pm]).T / Pref[:, None]
+        slack0 = [np.maximum(Pall, 0.0), np.maximum(-Pall, 0.0)]
 
-    z = ca.veccat(X, V)
-    g = ca.vec(defects)
-    ng = nx * N
+    z = ca.veccat(*z_parts)
+    g = ca.vertcat(*g_list)
+    ng = g.numel()
     nlp = {"x": z, "f": J, "g": g}
 
     # Bounds: fixed end states, hinge limits, torque limits.
@@ -541,14 +553,16 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
     xT = np.concatenate([phiT, np.zeros(n)])
     lbX[:, 0] = ubX[:, 0] = x0
     lbX[:, -1] = ubX[:, -1] = xT
-    lim = 1.0 if umax is not None else np.inf
-    lbV = np.full((m, N + 1), -lim)
-    ubV = np.full((m, N + 1), lim)
-    lbx = np.concatenate([lbX.ravel(order="F"), lbV.ravel(order="F")])
-    ubx = np.concatenate([ubX.ravel(order="F"), ubV.ravel(order="F")])
+    lim = umax / uscale if umax is not None else np.full(m, np.inf)
+    lbV = np.repeat(-lim[:, None], N + 1, axis=1)
+    ubV = np.repeat(lim[:, None], N + 1, axis=1)
+    n_s = sum(a.size for a in slack0)
+    lbx = np.concatenate([lbX.ravel(order="F"), lbV.ravel(order="F"), np.zeros(n_s)])
+    ubx = np.concatenate([ubX.ravel(order="F"), ubV.ravel(order="F"), np.full(n_s, np.inf)])
     gX = np.vstack([g_phi.T, (g_dphi * T).T])
     gX[:, 0], gX[:, -1] = x0, xT
-    z0 = np.concatenate([gX.ravel(order="F"), _scaled_u(g_u, uscale).ravel(order="F")])
+    z0 = np.concatenate([gX.ravel(order="F"), _scaled_u(g_u, uscale).ravel(order="F"),
+                         *[a.ravel(order="F") for a in slack0]])
     z0 = np.clip(z0, lbx, ubx)
 
     feas_tol = tol / 10.0
@@ -568,9 +582,9 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
     if not success and tracker.best is not None:
         zsol = tracker.best[2]  # the least-infeasible iterate, not IPOPT's last one
     gval = np.array(ca.Function("g", [z], [g])(zsol)).ravel()
-    viol = float(np.abs(gval).max()) if gval.size else 0.0
+    viol = float(np.abs(gval).max()) if gval.size else 0.0  # defects (rad) and power split
     Xs = zsol[: nx * (N + 1)].reshape((nx, N + 1), order="F")
-    Vs = zsol[nx * (N + 1):].reshape((m, N + 1), order="F")
+    Vs = zsol[nx * (N + 1): (nx + m) * (N + 1)].reshape((m, N + 1), order="F")
     Fs = np.array(fdyn.map(N + 1)(Xs, Vs))
     jsi = float(ca.Function("J", [z], [Jsi])(zsol))
     res = ManeuverResult(
@@ -599,7 +613,7 @@ def _failure_message(res: ManeuverResult, guess: LinearSlew | None,
                                                             strict=True)) + ")")
     if umax is not None and guess is not None:
         need = np.abs(guess.control(np.linspace(0, guess.duration, 41))).max(axis=0)
-        ratio = float(np.max(need / umax))
+        ratio = float(np.max(need / umax)) if need.shape == umax.shape else 0.0
         if ratio > 1.0:
             msg += (f"; the linear minimum-energy slew needs {ratio:.3g} times the torque "
                     f"limits, so the duration is likely too short: T >= "

@@ -33,6 +33,17 @@ def default_actuators(n: int) -> list[int]:
     return [0, *range(n, 2 * n - 1)]
 
 
+def aliases(body_names: Sequence[str]) -> dict[str, int]:
+    """Every accepted name of every input -> its index in u (full names, B0, B0-B1, H1)."""
+    n = len(body_names)
+    out = {name: k for k, name in enumerate(input_names(body_names))}
+    out.update({b: k for k, b in enumerate(body_names)})
+    for k in range(1, n):
+        out[f"{body_names[k - 1]}-{body_names[k]}"] = n - 1 + k
+        out[f"H{k}"] = n - 1 + k
+    return out
+
+
 def resolve_actuators(body_names: Sequence[str],
                       actuators: Sequence[str | int] | str | None) -> list[int]:
     """Indices into u of the chosen actuators.
@@ -60,18 +71,13 @@ def resolve_actuators(body_names: Sequence[str],
         if actuators.strip() == "all":
             return list(range(2 * n - 1))
         actuators = [a.strip() for a in actuators.split(",") if a.strip()]
-    short = {b: k for k, b in enumerate(body_names)}
-    for k in range(1, n):
-        short[f"{body_names[k - 1]}-{body_names[k]}"] = n - 1 + k
-        short[f"H{k}"] = n - 1 + k
+    short = aliases(body_names)
     out: list[int] = []
     for a in actuators:
         if isinstance(a, int | np.integer) and not isinstance(a, bool):
             if not 0 <= int(a) < 2 * n - 1:
                 raise ModelError("actuators", a, f"index must be in 0..{2 * n - 2}")
             out.append(int(a))
-        elif isinstance(a, str) and a in names:
-            out.append(names.index(a))
         elif isinstance(a, str) and a in short:
             out.append(short[a])
         else:

@@ -1,0 +1,81 @@
+"""``chainsat estimate MODEL --slew phi0=10deg --duration 0.1orbit --hold-torque B0=0.01``.
+
+Per-actuator torque, power and energy requirements (the paper's use 1): the linear model in
+closed form next to the exact model (optimizer for slews, static balance and an LQR closed loop
+for holds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..control.estimate import estimate
+from ..control.parsing import (
+    parse_angle_map,
+    parse_body_torques,
+    parse_duration,
+    parse_torque_limits,
+)
+from ..control.statespace import aliases, input_names, resolve_actuators
+from ..errors import ModelError
+from ..io.model_file import atomic_write_bytes, load
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``estimate`` subcommand."""
+    p = sub.add_parser("estimate", help="control requirements (torque, power, energy) per "
+                                        "actuator: linear closed form vs exact model")
+    p.add_argument("model", help="TOML model file")
+    p.add_argument("--slew", metavar="ANGLES", help="rest-to-rest slew from equilibrium, "
+                                                    "e.g. phi0=10deg")
+    p.add_argument("--duration", required=True, help="slew and hold time: 0.1orbit, 600s")
+    p.add_argument("--hold-torque", metavar="TORQUES",
+                   help="constant external torques to hold against, N m: B0=0.01")
+    p.add_argument("--hold-attitude", metavar="ANGLES",
+                   help="offset attitude to hold against gravity, e.g. phi1=10deg")
+    p.add_argument("--actuators", default="default", help="as for 'chainsat maneuver'")
+    p.add_argument("--torque-limit", metavar="LIMITS", help="N m, for the optimizer and LQR")
+    p.add_argument("--intervals", type=int, default=40, help="optimizer intervals (40)")
+    p.add_argument("--no-lqr", action="store_true", help="skip the LQR closed-loop rows")
+    p.add_argument("--csv", help="write the table to this CSV file")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse, estimate, print."""
+    sc = load(args.model)
+    names = sc.body_names
+    if not (args.slew or args.hold_torque or args.hold_attitude):
+        raise ModelError("estimate", None, "give --slew, --hold-torque or --hold-attitude")
+    duration = parse_duration("--duration", args.duration, sc.orbit.period)
+    slew = parse_angle_map("--slew", args.slew, names) if args.slew else None
+    hold_torque = (parse_body_torques("--hold-torque", args.hold_torque, names)
+                   if args.hold_torque else None)
+    hold_att = (parse_angle_map("--hold-attitude", args.hold_attitude, names)
+                if args.hold_attitude else None)
+    idx = resolve_actuators(names, args.actuators)
+    limits = None
+    if args.torque_limit:
+        act_names = [input_names(names)[k] for k in idx]
+        short = {a: idx.index(k) for a, k in aliases(names).items() if k in idx}
+        limits = parse_torque_limits("--torque-limit", args.torque_limit, act_names, short)
+    if args.csv and not args.csv.lower().endswith(".csv"):
+        raise ModelError("--csv", args.csv, "must end in .csv")
+    est = estimate(sc, slew=slew, duration=duration, hold_torque=hold_torque,
+                   hold_attitude=hold_att, actuators=idx, torque_limits=limits,
+                   intervals=args.intervals, lqr_hold=not args.no_lqr)
+    table = est.to_pandas()
+    if args.json:
+        rows = table.reset_index().to_dict(orient="records")
+        print(json.dumps({"model": sc.name, "rows": rows, "notes": est.notes}, indent=2))
+    else:
+        print(f"model: {sc.name}; power = torque x rate of the driven coordinate (orbiting "
+              "frame); energy_abs = integral |P| dt; torque2 = integral u^2 dt\n")
+        print(est.summary())
+    if args.csv:
+        atomic_write_bytes(args.csv, table.to_csv().encode("utf-8"))
+        print(f"table written to {args.csv}", file=sys.stderr)
+    return 0

@@ -1,0 +1,151 @@
+"""``chainsat maneuver MODEL --to phi0=20deg,phi1=-30deg --duration 0.25orbit``: optimal slew.
+
+Designs the rest-to-rest maneuver on the exact nonlinear model with IPOPT, replays the torque
+history open loop on the exact simulator, prints the errors and per-actuator requirements, and
+writes the time histories (NetCDF or CSV) and a figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..control.maneuver import OBJECTIVES, ManeuverError, maneuver
+from ..control.parsing import (
+    parse_angle,
+    parse_angle_map,
+    parse_duration,
+    parse_torque_limits,
+)
+from ..control.results import write_dataset, write_figure
+from ..control.statespace import aliases, input_names, resolve_actuators
+from ..errors import ModelError
+from ..io.model_file import load
+from ..linear import linearize
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``maneuver`` subcommand."""
+    p = sub.add_parser("maneuver", help="optimal rest-to-rest maneuver on the exact model "
+                                        "(CasADi + IPOPT), replayed in the simulator")
+    p.add_argument("model", help="TOML model file")
+    p.add_argument("--to", required=True, metavar="ANGLES",
+                   help="target relative angles, e.g. phi0=20deg,phi1=-30deg (others keep "
+                        "their start value)")
+    p.add_argument("--from", dest="start", metavar="ANGLES",
+                   help="start angles (default: the equilibrium, at rest)")
+    p.add_argument("--duration", required=True, help="maneuver time: 0.25orbit, 600s, 10min")
+    p.add_argument("--actuators", default="default",
+                   help="comma-separated: B0 (G_E on B0), H1 or B0-B1 (hinge torque), 'all'; "
+                        "default B0 and every hinge (Sec. VII)")
+    p.add_argument("--objective", choices=OBJECTIVES, default="torque2",
+                   help="torque2: integral of squared torques; energy: integral of "
+                        "|torque x rate| (mechanical energy, smoothed)")
+    p.add_argument("--torque-limit", metavar="LIMITS",
+                   help="N m, one value for all or per actuator: B0=0.02,H1=0.005")
+    p.add_argument("--hinge-limit", metavar="ANGLE",
+                   help="|phi_n| limit for every hinge angle, e.g. 60deg")
+    p.add_argument("--intervals", type=int, default=60, help="collocation intervals (60)")
+    p.add_argument("--paper-model", action="store_true",
+                   help="optimize on Eq. (45) without the centripetal terms")
+    p.add_argument("--no-replay", action="store_true", help="skip the open-loop replay")
+    p.add_argument("--tolerance", default="0.01deg",
+                   help="replay final-angle tolerance for the verdict (0.01deg)")
+    p.add_argument("--out", help="time histories: .nc (NetCDF) or .csv")
+    p.add_argument("--plot", help="figure: angles, rates, torques, power (.png, .pdf, .svg)")
+    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    p.set_defaults(func=run)
+
+
+def _best_iterate_path(path: str) -> Path:
+    p = Path(path)
+    return p.with_name(f"{p.stem}.best-iterate{p.suffix}")
+
+
+def _report(res, replay, tol_rad: float) -> dict:
+    table = res.actuators_table()
+    doc = {
+        "model": res.spacecraft.name, "objective": res.objective, "status": res.status,
+        "success": res.success, "iterations": res.iterations, "duration_s": res.duration,
+        "intervals": res.t.size - 1, "objective_value": res.objective_value,
+        "start_phi_deg": np.degrees(res.phi_start).tolist(),
+        "target_phi_deg": np.degrees(res.phi_target).tolist(),
+        "design_max_defect_rad": res.max_violation,
+        "actuators": {name: {k: float(v) for k, v in row.items()}
+                      for name, row in table.iterrows()},
+    }
+    if replay is not None:
+        err = replay.final_angle_error
+        doc["replay_final_angle_error_deg"] = np.degrees(err).tolist()
+        doc["replay_final_rate_error_deg_s"] = np.degrees(replay.final_rate_error).tolist()
+        doc["replay_within_tolerance"] = bool(np.abs(err).max() <= tol_rad)
+        doc["tolerance_deg"] = math.degrees(tol_rad)
+    return doc
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse, optimize, replay, print, write."""
+    sc = load(args.model)
+    names = sc.body_names
+    period = sc.orbit.period
+    duration = parse_duration("--duration", args.duration, period)
+    target = parse_angle_map("--to", args.to, names)
+    lin = linearize(sc, warn=False)
+    start = lin.phi_eq.copy()
+    if args.start:
+        for k, v in parse_angle_map("--from", args.start, names).items():
+            start[k] = v
+    full_target = start.copy()
+    for k, v in target.items():
+        full_target[k] = v
+    idx = resolve_actuators(names, args.actuators)
+    act_names = [input_names(names)[k] for k in idx]
+    limits = None
+    if args.torque_limit:
+        short = {a: idx.index(k) for a, k in aliases(names).items() if k in idx}
+        limits = parse_torque_limits("--torque-limit", args.torque_limit, act_names, short)
+    hinge = parse_angle("--hinge-limit", args.hinge_limit) if args.hinge_limit else None
+    tol = parse_angle("--tolerance", args.tolerance)
+    for path, kinds in ((args.out, (".nc", ".csv")), (args.plot, (".png", ".pdf", ".svg"))):
+        if path and Path(path).suffix.lower() not in kinds:
+            raise ModelError("--out" if kinds[0] == ".nc" else "--plot", path,
+                             f"must end in {' or '.join(kinds)}")
+    try:
+        res = maneuver(sc, full_target, duration, start=start, actuators=idx,
+                       objective=args.objective, torque_limits=limits, hinge_limits=hinge,
+                       intervals=args.intervals, quadratic=not args.paper_model)
+    except ManeuverError as err:
+        if args.out and err.partial is not None:
+            best = _best_iterate_path(args.out)
+            write_dataset(err.partial.to_xarray(), best)
+            print(f"chainsat: best iterate written to {best} (NOT a solution)", file=sys.stderr)
+        raise
+    replay = None if args.no_replay else res.replay()
+    doc = _report(res, replay, tol)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(res.summary())
+        if replay is not None:
+            err = np.degrees(replay.final_angle_error)
+            verdict = "within" if doc["replay_within_tolerance"] else "OUTSIDE"
+            print("\nopen-loop replay on the exact simulator (chainsat.simulation, DOP853, "
+                  "rtol 1e-10):")
+            print("  final angle error deg = " + np.array2string(err, precision=3)
+                  + f"  ({verdict} the tolerance {math.degrees(tol):g} deg)")
+            print("  final rate error deg/s = "
+                  + np.array2string(np.degrees(replay.final_rate_error), precision=3))
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+        print(f"time histories written to {args.out}", file=sys.stderr)
+    if args.plot:
+        write_figure(res.plot(replay), args.plot)
+        print(f"figure written to {args.plot}", file=sys.stderr)
+    if replay is not None and not doc["replay_within_tolerance"]:
+        return 4
+    return 0

@@ -1,0 +1,109 @@
+"""Command-line quantities with units: angles, durations, torques (SI out, ModelError on junk)."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+
+from ..errors import ModelError
+
+_NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+_TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
+
+
+def parse_angle(field: str, text: str) -> float:
+    """``"20deg"`` or ``"0.3rad"`` -> rad. A unit is required (degrees and radians both occur)."""
+    m = re.fullmatch(rf"\s*({_NUM})\s*(deg|rad)\s*", text)
+    if not m:
+        raise ModelError(field, text, "must be a number with a unit, e.g. 20deg or 0.35rad")
+    return float(m.group(1)) * _ANGLE_UNITS[m.group(2)]
+
+
+def parse_duration(field: str, text: str, period: float) -> float:
+    """``"0.25orbit"``, ``"600s"``, ``"10min"``, ``"1.5h"`` -> s (orbit = the orbital period)."""
+    m = re.fullmatch(rf"\s*({_NUM})\s*(orbits?|s|min|h)\s*", text)
+    if not m:
+        raise ModelError(field, text, "must be a time with a unit: 0.25orbit, 600s, 10min, 1h")
+    value = float(m.group(1))
+    unit = m.group(2)
+    seconds = value * (period if unit.startswith("orbit") else _TIME_UNITS[unit])
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise ModelError(field, text, "must be > 0")
+    return seconds
+
+
+def _pairs(field: str, text: str) -> list[tuple[str, str]]:
+    out = []
+    for item in text.split(","):
+        item = item.strip()
+        if not item:
+            continue
+        if "=" not in item:
+            raise ModelError(field, item, "expected NAME=VALUE (comma-separated)")
+        key, value = item.split("=", 1)
+        out.append((key.strip(), value.strip()))
+    if not out:
+        raise ModelError(field, text, "expected NAME=VALUE (comma-separated)")
+    return out
+
+
+def parse_angle_map(field: str, text: str, body_names: Sequence[str]) -> dict[int, float]:
+    """``"phi0=20deg,phi1=-30deg"`` (or body names, ``B1=-30deg``) -> {index: rad}."""
+    n = len(body_names)
+    out: dict[int, float] = {}
+    for key, value in _pairs(field, text):
+        if key in body_names:
+            k = list(body_names).index(key)
+        elif re.fullmatch(r"phi\d+", key) and int(key[3:]) < n:
+            k = int(key[3:])
+        else:
+            raise ModelError(f"{field}.{key}", value,
+                             f"unknown angle; use phi0..phi{n - 1} or a body name "
+                             f"({', '.join(body_names)})")
+        out[k] = parse_angle(f"{field}.{key}", value)
+    return out
+
+
+def parse_torque(field: str, text: str) -> float:
+    """``"0.01"`` or ``"0.01Nm"`` -> N m."""
+    m = re.fullmatch(rf"\s*({_NUM})\s*(N\s*m|Nm)?\s*", text)
+    if not m:
+        raise ModelError(field, text, "must be a torque in N m, e.g. 0.01 or 0.01Nm")
+    return float(m.group(1))
+
+
+def parse_body_torques(field: str, text: str, body_names: Sequence[str]) -> list[float]:
+    """``"B0=0.01,B2=-0.002"`` -> external torque per body (N m), zero elsewhere."""
+    out = [0.0] * len(body_names)
+    for key, value in _pairs(field, text):
+        if key not in body_names:
+            raise ModelError(f"{field}.{key}", value,
+                             f"unknown body; use one of {', '.join(body_names)}")
+        out[list(body_names).index(key)] = parse_torque(f"{field}.{key}", value)
+    return out
+
+
+def parse_torque_limits(field: str, text: str, actuator_names: Sequence[str],
+                        short: dict[str, int]) -> list[float]:
+    """One limit for all actuators (``"0.02"``) or per actuator (``"B0=0.02,H1=0.005"``).
+
+    ``short`` maps accepted names (full input names, ``B0``, ``H1``, ``B0-B1``) to positions in
+    ``actuator_names``; actuators without an entry get no limit (inf).
+    """
+    if "=" not in text:
+        value = parse_torque(field, text)
+        if not value > 0:
+            raise ModelError(field, text, "must be > 0 N m")
+        return [value] * len(actuator_names)
+    out = [math.inf] * len(actuator_names)
+    for key, value in _pairs(field, text):
+        if key not in short:
+            raise ModelError(f"{field}.{key}", value,
+                             f"not one of the chosen actuators ({', '.join(actuator_names)})")
+        v = parse_torque(f"{field}.{key}", value)
+        if not v > 0:
+            raise ModelError(f"{field}.{key}", value, "must be > 0 N m")
+        out[short[key]] = v
+    return out
