@@ -26,6 +26,20 @@ from .simulation import SimulationResult, simulate
 
 __version__ = "0.1.0"
 
+# Control pulls in python-control and CasADi (~1.5 s): loaded on first use.
+_LAZY = {name: "control" for name in
+         ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")}
+
+
+def __getattr__(name: str):
+    import importlib
+
+    if name == "control":
+        return importlib.import_module(".control", __name__)
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 __all__ = [
     "EARTH",
     "Body",
@@ -44,12 +58,19 @@ __all__ = [
     "SimulationResult",
     "Spacecraft",
     "UnstableConfigurationWarning",
+    "control",
+    "controllability",
     "dumps",
     "equilibrium",
+    "estimate",
+    "hold",
     "linearize",
     "load",
     "loads",
+    "lqr",
+    "maneuver",
     "modes",
     "save",
     "simulate",
+    "to_statespace",
 ]

@@ -80,6 +80,12 @@ class LinearModel:
 
         return modes(self, self.masses, self.I33, self.cm_vectors)
 
+    def to_statespace(self, actuators: object = "all", outputs: str = "both"):
+        """python-control StateSpace with named signals; see chainsat.control.statespace."""
+        from .control.statespace import to_statespace
+
+        return to_statespace(self, actuators, outputs)
+
     def state_matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """First-order (A, B) for the state x = [phi, dphi/dt] (SI units)."""
         n = self.n

@@ -11,14 +11,6 @@ import argparse
 import json
 import sys
 
-from ..control.estimate import estimate
-from ..control.parsing import (
-    parse_angle_map,
-    parse_body_torques,
-    parse_duration,
-    parse_torque_limits,
-)
-from ..control.statespace import aliases, input_names, resolve_actuators
 from ..errors import ModelError
 from ..io.model_file import atomic_write_bytes, load
 
@@ -46,6 +38,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Parse, estimate, print."""
+    # Control pulls in CasADi and python-control: import on use, not at CLI start-up.
+    from ..control.estimate import estimate
+    from ..control.parsing import (
+        parse_angle_map,
+        parse_body_torques,
+        parse_duration,
+        parse_torque_limits,
+    )
+    from ..control.statespace import aliases, input_names, resolve_actuators
+
     sc = load(args.model)
     names = sc.body_names
     if not (args.slew or args.hold_torque or args.hold_attitude):

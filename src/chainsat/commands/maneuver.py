@@ -15,15 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.maneuver import OBJECTIVES, ManeuverError, maneuver
-from ..control.parsing import (
-    parse_angle,
-    parse_angle_map,
-    parse_duration,
-    parse_torque_limits,
-)
-from ..control.results import write_dataset, write_figure
-from ..control.statespace import aliases, input_names, resolve_actuators
 from ..errors import ModelError
 from ..io.model_file import load
 from ..linear import linearize
@@ -43,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--actuators", default="default",
                    help="comma-separated: B0 (G_E on B0), H1 or B0-B1 (hinge torque), 'all'; "
                         "default B0 and every hinge (Sec. VII)")
-    p.add_argument("--objective", choices=OBJECTIVES, default="torque2",
+    p.add_argument("--objective", default="torque2",
                    help="torque2: integral of squared torques; energy: integral of "
                         "|torque x rate| (mechanical energy, smoothed)")
     p.add_argument("--torque-limit", metavar="LIMITS",
@@ -90,6 +81,12 @@ def _report(res, replay, tol_rad: float) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     """Parse, optimize, replay, print, write."""
+    # Control pulls in CasADi and python-control: import on use, not at CLI start-up.
+    from ..control.maneuver import ManeuverError, maneuver
+    from ..control.parsing import parse_angle, parse_angle_map, parse_duration, parse_torque_limits
+    from ..control.results import write_dataset, write_figure
+    from ..control.statespace import aliases, input_names, resolve_actuators
+
     sc = load(args.model)
     names = sc.body_names
     period = sc.orbit.period
