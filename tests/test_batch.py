@@ -18,10 +18,12 @@ def _random_spacecraft(rng: np.random.Generator, n: int, vertical: bool) -> Spac
     bodies = []
     for k in range(n):
         i11, i22 = rng.uniform(1, 50, 2)
+        i12 = 0.0 if vertical else rng.uniform(-0.3, 0.3) * min(i11, i22)
         l = [rng.uniform(0.5, 2.0), 0.0 if vertical else rng.normal(scale=0.3), 0.0]
         c = [0.0, 0.0, 0.0] if k == 0 else [rng.uniform(0.2, 1.5),
                                              0.0 if vertical else rng.normal(scale=0.3), 0.0]
-        bodies.append(Body(f"B{k}", rng.uniform(1, 50), (i11, i22, i11 + i22), l, c))
+        inertia = ((i11, i12, 0.0), (i12, i22, 0.0), (0.0, 0.0, i11 + i22))
+        bodies.append(Body(f"B{k}", rng.uniform(1, 50), inertia, l, c))
     hinges = [Hinge(rng.uniform(0, 1e-3), rng.uniform(0, 1e-2)) for _ in range(n - 1)]
     return Spacecraft(tuple(bodies), tuple(hinges), Orbit("altitude_km", rng.uniform(300, 900)))
 

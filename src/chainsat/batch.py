@@ -132,8 +132,8 @@ def matrices(batch: BatchArrays, phi: np.ndarray | None = None
     M = Gx + Gy
     M[..., idx, idx] += batch.I33
     Ip = batch.Ip
-    # (R Ip R^T)_22 - (R Ip R^T)_11 = (cos^2 - sin^2)(I22 - I11) - 4 sin cos I12
-    rot = (cs**2 - sn**2) * (Ip[..., 1, 1] - Ip[..., 0, 0]) - 4.0 * sn * cs * Ip[..., 0, 1]
+    # (R Ip R^T)_22 - (R Ip R^T)_11 = (cos^2 - sin^2)(I22 - I11) + 4 sin cos I12
+    rot = (cs**2 - sn**2) * (Ip[..., 1, 1] - Ip[..., 0, 0]) + 4.0 * sn * cs * Ip[..., 0, 1]
     H = -Gy
     H[..., idx, idx] += Gx.sum(axis=-1) + rot
     H *= (3.0 * batch.omega**2)[:, None, None]

@@ -16,13 +16,13 @@ import math
 from numba import njit
 
 NPROP = 11
-NWORK = 24
+NWORK = 26
 
 # props columns
 _M, _I33, _I11, _I12, _I22, _LX, _LY, _CX, _CY, _K, _D = range(NPROP)
 # workspace columns (per body)
 _RX, _RY, _CWX, _CWY, _W, _VX, _VY, _C1, _C2, _GX, _GY, _GVX, _GVY = range(13)
-_A00, _A01, _A02, _A11, _A12, _A22, _P0, _P1, _P2, _U = range(13, 23)
+_A00, _A01, _A02, _A11, _A12, _A22, _P0, _P1, _P2, _U, _COS, _SIN = range(13, 25)
 
 
 @njit(cache=True, fastmath=False, nogil=True)
@@ -46,15 +46,16 @@ def rhs_recursive(props, omega, ws, y, body_torque, hinge_torque, quadratic, out
     sgvx = 0.0
     sgvy = 0.0
     wprev = 0.0
+    csp = 1.0
+    snp = 0.0
     for k in range(n):
         th = y[k]
         wk = y[n + k]
         cs = math.cos(th)
         sn = math.sin(th)
+        ws[k, _COS] = cs
+        ws[k, _SIN] = sn
         if k > 0:
-            thp = y[k - 1]
-            csp = math.cos(thp)
-            snp = math.sin(thp)
             lx = props[k - 1, _LX]
             ly = props[k - 1, _LY]
             rx = csp * lx - snp * ly
@@ -89,6 +90,8 @@ def rhs_recursive(props, omega, ws, y, body_torque, hinge_torque, quadratic, out
         ws[k, _GY] = gy
         ws[k, _GVX] = gvx
         ws[k, _GVY] = gvy
+        csp = cs
+        snp = sn
         m = props[k, _M]
         mtot += m
         sgx += m * gx
@@ -109,8 +112,8 @@ def rhs_recursive(props, omega, ws, y, body_torque, hinge_torque, quadratic, out
         vx = ws[k, _VX]
         vy = ws[k, _VY]
         th = y[k]
-        cs = math.cos(th)
-        sn = math.sin(th)
+        cs = ws[k, _COS]
+        sn = ws[k, _SIN]
         # tidal + Coriolis force at the mass centre; gravity-gradient torque, Eq. (8)
         fx = w2 * m * (ws[k, _GX] - gx0) + tw * m * (ws[k, _GVY] - gvy0)
         fy = -tw * m * (ws[k, _GVX] - gvx0)
