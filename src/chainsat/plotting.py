@@ -53,8 +53,8 @@ def fig3(res: Any, path: str | os.PathLike | None = None, fig: Any = None) -> An
     fig.suptitle(title)
     fig.tight_layout()
     if path is not None:
-        from .simulation.result import _atomic
+        from .io.atomic import atomic_write
 
         fmt = Path(path).suffix.lstrip(".") or "png"
-        _atomic(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=120))
+        atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=120))
     return fig

@@ -7,7 +7,6 @@ import pytest
 
 from chainsat.errors import ModelError, SimulationError
 from chainsat.simulation import simulate
-from chainsat.simulation.result import _atomic
 
 
 def _after(sc, orbits: float, value):
@@ -103,19 +102,6 @@ def test_initial_conditions_absolute_and_rad_per_s(table1):
     # from the file: relative 2.5 deg, so absolute 2.5, 5, ..., 12.5 deg
     res = simulate(table1, 0.05, progress=False)
     np.testing.assert_allclose(res.phi_abs_deg[0], [2.5, 5.0, 7.5, 10.0, 12.5])
-
-
-def test_atomic_write_leaves_nothing_on_failure(tmp_path):
-    target = tmp_path / "out.nc"
-
-    def write(tmp: str) -> None:
-        with open(tmp, "w") as fh:
-            fh.write("half")
-        raise OSError("disk full")
-
-    with pytest.raises(OSError):
-        _atomic(target, write)
-    assert list(tmp_path.iterdir()) == []
 
 
 def test_progress_bar_only_when_asked_or_on_a_terminal(table1, capsys):

@@ -12,7 +12,8 @@ import json
 import sys
 
 from ..errors import ModelError
-from ..io.model_file import atomic_write_bytes, load
+from ..io.atomic import atomic_write_bytes
+from ..io.model_file import load
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         import matplotlib
 
         matplotlib.use("Agg")
-        from ..io.model_file import atomic_write_bytes
+        from ..io.atomic import atomic_write_bytes
 
         fig = plot(ds)
         buf = io.BytesIO()

@@ -12,15 +12,14 @@ hinge rate is frame-independent.
 from __future__ import annotations
 
 import os
-import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..errors import ModelError
-from ..io.model_file import atomic_write_bytes
+from ..io.atomic import atomic_write_bytes, write_netcdf
 
 
 def driven_rates(n: int, actuators: Sequence[int], dphi: np.ndarray) -> np.ndarray:
@@ -88,20 +87,6 @@ def actuator_table(t: np.ndarray, u: np.ndarray, rates: np.ndarray,
     return df
 
 
-def write_atomic(path: str | os.PathLike, writer: Callable[[str], None]) -> None:
-    """Call ``writer(tmp_path)`` then rename onto ``path``: the file is whole or absent."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    os.close(fd)
-    try:
-        writer(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_dataset(ds, path: str | os.PathLike) -> None:
     """Write time histories to ``.nc`` (NetCDF) or ``.csv``, atomically."""
     suffix = Path(path).suffix.lower()
@@ -111,13 +96,7 @@ def write_dataset(ds, path: str | os.PathLike) -> None:
     if suffix not in (".nc", ".nc4", ".netcdf"):
         raise ModelError("out", str(path), "must end in .nc (NetCDF) or .csv")
 
-    def netcdf(tmp: str) -> None:
-        try:
-            ds.to_netcdf(tmp, engine="h5netcdf")
-        except ImportError:  # h5netcdf without h5py: classic NetCDF3 through scipy
-            ds.to_netcdf(tmp, engine="scipy")
-
-    write_atomic(path, netcdf)
+    write_netcdf(ds, path)
 
 
 def write_figure(fig, path: str | os.PathLike, dpi: int = 120) -> None:

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -40,6 +39,7 @@ import tomli_w
 from ..errors import ModelError
 from ..model import ORBIT_KINDS, Body, Hinge, InitialState, Orbit, Spacecraft
 from ..planets import PLANETS
+from .atomic import atomic_write_bytes
 
 _TOP = {"name", "orbit", "body", "hinge", "initial"}
 _ORBIT = set(ORBIT_KINDS) | {"planet"}
@@ -225,20 +225,6 @@ def to_dict(sc: Spacecraft) -> dict:
 def dumps(sc: Spacecraft) -> str:
     """TOML text of a spacecraft."""
     return tomli_w.dumps(to_dict(sc))
-
-
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
-    """Write ``data`` to ``path`` completely or not at all (temporary file, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def save(sc: Spacecraft, path: str | os.PathLike) -> None:

@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass, field
 from functools import cached_property
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..dynamics import exact
+from ..io.atomic import atomic_write, atomic_write_bytes, netcdf_engine
 from ..model import Spacecraft
 
 UNITS = {
@@ -315,7 +314,7 @@ class SimulationResult:
         ds = self.to_xarray()
         if engine is None:
             engine = netcdf_engine()
-        _atomic(path, lambda tmp: ds.to_netcdf(tmp, engine=engine))
+        atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine=engine))
         return engine
 
     def to_csv(self, path: str | os.PathLike) -> None:
@@ -326,7 +325,6 @@ class SimulationResult:
         header = (f"# chainsat simulation model={self.model} complete={int(self.complete)} "
                   f"status={self.status} message={self.message!r}\n")
         text = header + self.to_pandas().to_csv()
-        from ..io.model_file import atomic_write_bytes
 
         atomic_write_bytes(path, text.encode("utf-8"))
 
@@ -341,26 +339,3 @@ class SimulationResult:
         from ..plotting import fig3
 
         return fig3(self, path=path, fig=fig)
-
-
-def netcdf_engine() -> str:
-    """``h5netcdf`` if its h5py backend is importable, else ``scipy`` (NetCDF-3)."""
-    import importlib.util
-
-    if importlib.util.find_spec("h5netcdf") and importlib.util.find_spec("h5py"):
-        return "h5netcdf"
-    return "scipy"
-
-
-def _atomic(path: str | os.PathLike, write) -> None:
-    """Call ``write(tmp)`` on a temporary name in the target directory, then rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
