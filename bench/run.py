@@ -159,7 +159,7 @@ def bench_table1(quick: bool) -> tuple[str, dict]:
     def f_scipy(_t, y):
         return np.r_[y[n:], exact.accelerations(model, y[:n], y[n:], np.zeros(n))]
 
-    peer_row("chainsat scipy backend (solve_ivp on exact.accelerations)", ivp(f_scipy, p.y0),
+    peer_row("scipy solve_ivp on chainsat's O(N^2) exact.accelerations", ivp(f_scipy, p.y0),
              ident, 3)
     try:
         from peers import pydy_kane
