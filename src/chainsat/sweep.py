@@ -460,3 +460,9 @@ def plot(ds, ax=None):
     fig.suptitle(f"{ds.attrs['model']}: dispersion of {var}")
     fig.tight_layout()
     return fig
+
+
+# ``chainsat.sweep`` may be exported as this function (shadowing the module attribute), so the
+# helpers stay reachable as ``chainsat.sweep.plot`` / ``chainsat.sweep.write_netcdf`` either way.
+sweep.plot = plot  # type: ignore[attr-defined]
+sweep.write_netcdf = write_netcdf  # type: ignore[attr-defined]
