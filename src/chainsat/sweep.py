@@ -32,7 +32,6 @@ from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from multiprocessing import get_context
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -394,26 +393,15 @@ def sweep(
     return xr.Dataset(data_vars, coords=coords, attrs=attrs)
 
 
-def write_netcdf(ds, path: str | os.PathLike) -> None:
-    """Write a sweep Dataset as NetCDF completely or not at all.
+def write_netcdf(ds, path: str | os.PathLike) -> str:
+    """Write a sweep Dataset as NetCDF completely or not at all; returns the engine used.
 
-    NetCDF-4 through h5netcdf when its h5py backend is importable, else NetCDF-3 (scipy).
+    NetCDF-4 through h5netcdf when its h5py backend is importable, else NetCDF-3 (scipy); the
+    shared writer of :mod:`chainsat.io.atomic`.
     """
-    import importlib.util
-    import tempfile
+    from .io.atomic import write_netcdf as _write
 
-    engine = "h5netcdf" if importlib.util.find_spec("h5py") else "scipy"
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    os.close(fd)
-    try:
-        ds.to_netcdf(tmp, engine=engine)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    return _write(ds, path)
 
 
 def plot(ds, ax=None):
