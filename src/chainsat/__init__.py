@@ -23,6 +23,7 @@ from .modal import ModalResult, modes
 from .model import Body, Hinge, InitialState, Orbit, Spacecraft
 from .planets import EARTH, Planet
 from .simulation import SimulationResult, simulate
+from .sweep import sweep
 
 __version__ = "0.1.0"
 
@@ -72,5 +73,6 @@ __all__ = [
     "modes",
     "save",
     "simulate",
+    "sweep",
     "to_statespace",
 ]

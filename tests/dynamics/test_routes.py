@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -131,3 +132,21 @@ def test_selection_functions_eq3():
     for ell in range(-5, 6):
         assert paper.H1(ell) == paper.H2(-ell - 1)
         assert paper.H1(ell) + paper.H2(ell) == 1
+
+
+@given(chains(), st.integers(0, 2**32 - 1))
+def test_batched_states_equal_one_at_a_time(sc, seed):
+    """accelerations and jacobi_integral over a (T, n) batch equal T separate calls."""
+    A = sc.arrays
+    model = exact.PlanarModel.from_arrays(A)
+    rng = np.random.default_rng(seed)
+    theta = rng.uniform(-np.pi, np.pi, (4, A.n))
+    dtheta = rng.normal(size=(4, A.n)) * A.omega
+    q = rng.normal(size=(4, A.n)) * 1e-3
+    acc = exact.accelerations(model, theta, dtheta, q)
+    h = exact.jacobi_integral(model, theta, dtheta)
+    for k in range(4):
+        np.testing.assert_allclose(acc[k], exact.accelerations(model, theta[k], dtheta[k], q[k]),
+                                   rtol=1e-12, atol=1e-300)
+        assert h[k] == pytest.approx(exact.jacobi_integral(model, theta[k], dtheta[k]),
+                                     rel=1e-12, abs=1e-300)

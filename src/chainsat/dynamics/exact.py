@@ -25,6 +25,7 @@ Lagrange's equations then give, with P'_kj = dP_kj/dtheta_j (antisymmetric),
 where the middle term is the gyroscopic (Coriolis) coupling and the third the centripetal terms
 quadratic in the relative rates that the paper drops. Q are generalized torques on the absolute
 angles. Everything is O(N^2) per call; :mod:`chainsat.dynamics.recursive` gives O(N).
+The per-state functions also accept a batch of states, shape (..., n), e.g. a trajectory.
 """
 
 from __future__ import annotations
@@ -134,7 +135,7 @@ def coupling(model: PlanarModel, theta: np.ndarray) -> tuple[np.ndarray, np.ndar
         P_kj = a_kj cos(theta_j - theta_k) + b_kj sin(theta_j - theta_k) (kg m^2, symmetric)
         and P'_kj = dP_kj / dtheta_j (antisymmetric).
     """
-    delta = theta[None, :] - theta[:, None]
+    delta = theta[..., None, :] - theta[..., :, None]
     cs, sn = np.cos(delta), np.sin(delta)
     return model.a * cs + model.b * sn, model.b * cs - model.a * sn
 
@@ -155,8 +156,8 @@ def gravity_torque_gradient(model: PlanarModel, theta: np.ndarray) -> np.ndarray
     """
     r, dr = _rows(theta)
     w2 = 3.0 * model.arrays.omega**2
-    trans = np.einsum("ka,kjab,jb->k", dr, model.W, r)
-    rot = np.einsum("ka,kab,kb->k", dr, model.arrays.Ip, r)
+    trans = np.einsum("...ka,kjab,...jb->...k", dr, model.W, r)
+    rot = np.einsum("...ka,kab,...kb->...k", dr, model.arrays.Ip, r)
     return w2 * (rot - trans)
 
 
@@ -177,9 +178,10 @@ def potential(model: PlanarModel, theta: np.ndarray) -> float:
     """
     r, _ = _rows(theta)
     w2 = 1.5 * model.arrays.omega**2
-    trans = np.einsum("ka,kjab,jb->", r, model.W, r)
-    rot = np.einsum("ka,kab,kb->", r, model.arrays.Ip, r)
-    return float(w2 * (rot - trans))
+    trans = np.einsum("...ka,kjab,...jb->...", r, model.W, r)
+    rot = np.einsum("...ka,kab,...kb->...", r, model.arrays.Ip, r)
+    value = w2 * (rot - trans)
+    return float(value) if np.ndim(value) == 0 else value
 
 
 def potential_hessian(model: PlanarModel, theta: np.ndarray) -> np.ndarray:
@@ -229,9 +231,14 @@ def planar_terms(model: PlanarModel, theta: np.ndarray, dtheta: np.ndarray) -> P
     return PlanarTerms(
         M=M,
         gyro=2.0 * model.arrays.omega * dP,
-        quadratic=dP @ (dtheta * dtheta),
+        quadratic=_matvec(dP, dtheta * dtheta),
         gravity=gravity_torque_gradient(model, theta),
     )
+
+
+def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """A @ x over any leading batch axes."""
+    return (A @ x[..., None])[..., 0]
 
 
 def relative_to_absolute(n: int) -> np.ndarray:
@@ -331,10 +338,10 @@ def accelerations(
         d^2 theta / dt^2, rad/s^2.
     """
     t = planar_terms(model, theta, dtheta)
-    rhs = q_theta - t.gyro @ dtheta - t.gravity
+    rhs = q_theta - _matvec(t.gyro, dtheta) - t.gravity
     if quadratic:
         rhs = rhs - t.quadratic
-    return np.linalg.solve(t.M, rhs)
+    return np.linalg.solve(t.M, rhs[..., None])[..., 0]
 
 
 def jacobi_integral(model: PlanarModel, theta: np.ndarray, dtheta: np.ndarray) -> float:
@@ -355,8 +362,9 @@ def jacobi_integral(model: PlanarModel, theta: np.ndarray, dtheta: np.ndarray) -
     P, _ = coupling(model, theta)
     M = P + np.diag(model.arrays.I33)
     phi = np.diff(theta, prepend=0.0)
-    springs = 0.5 * float(np.sum(model.arrays.k * phi**2))
-    return float(0.5 * dtheta @ M @ dtheta) + potential(model, theta) + springs
+    springs = 0.5 * np.sum(model.arrays.k * phi**2, axis=-1)
+    value = 0.5 * np.sum(dtheta * _matvec(M, dtheta), axis=-1) + potential(model, theta) + springs
+    return float(value) if np.ndim(value) == 0 else value
 
 
 def mass_centre_vectors(m: np.ndarray, l: np.ndarray, c: np.ndarray) -> np.ndarray:

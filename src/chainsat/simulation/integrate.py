@@ -62,6 +62,7 @@ class _System:
     jacobi_reference: float
     quadratic: bool
     lin: LinearModel | None = None
+    batched: bool = False  # accel and jacobi also take (nt, n) arrays of states
 
 
 def _q_theta(arrays, theta, dtheta, body_u, hinge_u):
@@ -98,7 +99,8 @@ def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _
                 return exact.accelerations(pm, theta, dtheta, q, quadratic=quadratic)
 
         return _System(model, accel, lambda a, b: exact.jacobi_integral(pm, a, b),
-                       exact.jacobi_integral(pm, theta_eq, np.zeros(n)), quadratic)
+                       exact.jacobi_integral(pm, theta_eq, np.zeros(n)), quadratic,
+                       batched=paper_route != "literal" or model == "exact")
 
     if model == "inverse-square":
         field = inverse_square.InverseSquareField.build(arrays, sc.orbit.planet.mu,
@@ -482,15 +484,20 @@ def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
     nt = len(t)
     bt, ht, acc = np.zeros((nt, n)), np.zeros((nt, n)), np.full((nt, n), np.nan)
     jac = np.full(nt, np.nan)
+    batched = system.batched and status == "complete"
     for k in range(nt):
         try:
             bt[k] = body(t[k], phi[k], dphi[k])
             ht[k] = hinge(t[k], phi[k], dphi[k])
-            acc[k] = system.accel(theta[k], dtheta[k], bt[k], ht[k])
-            jac[k] = system.jacobi(theta[k], dtheta[k])
+            if not batched:
+                acc[k] = system.accel(theta[k], dtheta[k], bt[k], ht[k])
+                jac[k] = system.jacobi(theta[k], dtheta[k])
         except (ArithmeticError, np.linalg.LinAlgError, ValueError):
             if status == "complete":
                 raise
+    if batched:  # one vectorized pass over the trajectory instead of nt Python calls
+        acc = system.accel(theta, dtheta, bt, ht)
+        jac = system.jacobi(theta, dtheta)
     springs = exact.spring_damper_torques(sc.arrays, phi, dphi)
     springs[:, 0] = 0.0
     return SimulationResult(
