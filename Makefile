@@ -9,6 +9,7 @@ $(BIN)/chainsat: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m chainsat.fast.warmup  # compile numba kernels once, into the disk cache
 	touch $@
 
 demo: $(BIN)/chainsat

@@ -1,0 +1,43 @@
+"""Compile every numba kernel once and store it in the on-disk cache.
+
+``python -m chainsat.fast.warmup`` (run by the Makefile's install step) moves the one-time
+compilation (about 4 s on a 2-core box) out of the user's first call: afterwards a new process
+loads the compiled code from disk and runs Table 1 for 10 orbits in well under a second.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..model import Body, Hinge, Orbit, Spacecraft
+
+
+def warmup() -> float:
+    """Compile (or load from the cache) the integrator and both right-hand-side kernels.
+
+    Returns
+    -------
+    float
+        Seconds taken.
+    """
+    from . import FastModel, integrate, rhs
+
+    start = time.perf_counter()
+    bodies = (Body("a", 10.0, (1.0, 2.0, 2.5), l=(1.0, 0.0, 0.0)),
+              Body("b", 1.0, (0.1, 0.2, 0.25), c=(0.5, 0.0, 0.0)))
+    sc = Spacecraft(bodies, (Hinge(),), Orbit.from_rate(1e-3))
+    arrays = sc.arrays
+    y0 = np.array([0.01, 0.02, 0.0, 0.0])
+    t = np.linspace(0.0, 10.0, 3)
+    for formulation in ("dense", "recursive"):
+        for quadratic in (True, False):
+            integrate(arrays, y0, t, quadratic=quadratic, formulation=formulation)
+        model = FastModel.from_arrays(arrays, formulation)
+        rhs(model, model.create_data(), y0)
+    return time.perf_counter() - start
+
+
+if __name__ == "__main__":
+    print(f"chainsat: compiled kernels ready ({warmup():.1f} s)")
