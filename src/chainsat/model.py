@@ -47,6 +47,32 @@ def _vector3(name: str, value: object) -> Vector3:
     return tuple(_finite(f"{name}[{k}]", v) for k, v in enumerate(items))  # type: ignore[return-value]
 
 
+def finite_array(name: str, value: object, n: int, unit: str = "") -> np.ndarray:
+    """``value`` as a finite float array of shape (n,), or a ModelError naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Field or argument name for the message.
+    value : array_like
+        The input.
+    n : int
+        Required length (one value per body).
+    unit : str
+        Unit named in the message, e.g. "N m".
+    """
+    what = f"{n} numbers{' in ' + unit if unit else ''} (one per body)"
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(name, value, f"must be {what}") from None
+    if arr.shape != (n,):
+        raise ModelError(name, value, f"must be {what}")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(name, value, "must be finite")
+    return arr
+
+
 def _inertia(name: str, value: object) -> Tensor3:
     """Accept principal moments [I11, I22, I33] or a full symmetric 3x3 tensor."""
     try:

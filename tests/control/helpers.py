@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from chainsat.model import Body, Hinge, Orbit, Spacecraft
+from chainsat.model import Spacecraft
+from tests.strategies import make_chain
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "examples" / "table1.toml"
@@ -16,19 +17,7 @@ TWO_BODY = ROOT / "examples" / "two_body_sec7.toml"
 # orbital coupling 2 Omega are negligible: "no gravity" through the public Orbit type.
 NO_GRAVITY_RATE = 1e-12
 
-
-def chain(masses, inertias, ls, cs, omega=1.1e-3, springs=None, dampers=None) -> Spacecraft:
-    """A spacecraft from plain lists (in-plane vectors as 2-lists, inertia as 3 moments)."""
-    n = len(masses)
-    bodies = []
-    for k in range(n):
-        l = (*ls[k], 0.0) if k < n - 1 else (0.0, 0.0, 0.0)
-        c = (*cs[k], 0.0) if k > 0 else (0.0, 0.0, 0.0)
-        bodies.append(Body(f"B{k}", masses[k], inertias[k], l=l, c=c))
-    springs = springs or [0.0] * (n - 1)
-    dampers = dampers or [0.0] * (n - 1)
-    hinges = [Hinge(springs[k], dampers[k]) for k in range(n - 1)]
-    return Spacecraft(tuple(bodies), tuple(hinges), Orbit.from_rate(omega))
+chain = make_chain  # plain-list builder shared with the core tests
 
 
 def random_chain(rng: np.random.Generator, n: int, omega: float = 1.1e-3,

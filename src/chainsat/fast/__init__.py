@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ModelError
-from ..model import ChainArrays
+from ..model import ChainArrays, finite_array
 from .workspace import DENSE_MAX_BODIES, FORMULATIONS, FastData, FastModel, rhs
 
 __all__ = [
@@ -36,13 +36,7 @@ _MESSAGES = {
 def _vector(name: str, value: object, n: int) -> np.ndarray:
     if value is None:
         return np.zeros(n)
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (n,):
-        raise ModelError(name, getattr(value, "tolist", lambda: value)(),
-                         f"must be a constant array of shape ({n},) in N m")
-    if not np.all(np.isfinite(arr)):
-        raise ModelError(name, arr.tolist(), "must be finite")
-    return np.ascontiguousarray(arr)
+    return np.ascontiguousarray(finite_array(name, value, n, "N m"))
 
 
 def integrate(

@@ -35,7 +35,7 @@ from scipy import integrate as spi
 from ..dynamics import exact, paper
 from ..errors import ModelError, SimulationError
 from ..linear import LinearModel, linearize
-from ..model import Spacecraft
+from ..model import Spacecraft, finite_array
 from . import inverse_square
 from .inputs import TorqueInput, TorqueSpec, torque_input
 from .result import SimulationResult
@@ -136,18 +136,6 @@ def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _
     raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")
 
 
-def _vector(name: str, value: object, n: int) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ModelError(name, value, f"must be {n} numbers (one per body)") from None
-    if arr.shape != (n,):
-        raise ModelError(name, value, f"must be {n} numbers (one per body)")
-    if not np.all(np.isfinite(arr)):
-        raise ModelError(name, value, "must be finite")
-    return arr
-
-
 def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
                   absolute: bool = False, rate_unit: str = "dtheta") -> tuple[np.ndarray,
                                                                                np.ndarray]:
@@ -175,8 +163,8 @@ def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
             return np.zeros(n), np.zeros(n)
         phi, rate = sc.initial.relative()
         return phi, rate * sc.orbit.rate
-    phi = np.zeros(n) if phi0 is None else _vector("phi0", phi0, n)
-    rate = np.zeros(n) if dphi0 is None else _vector("dphi0", dphi0, n)
+    phi = np.zeros(n) if phi0 is None else finite_array("phi0", phi0, n)
+    rate = np.zeros(n) if dphi0 is None else finite_array("dphi0", dphi0, n)
     if absolute:
         phi, rate = np.diff(phi, prepend=0.0), np.diff(rate, prepend=0.0)
     if rate_unit == "dtheta":
