@@ -40,7 +40,7 @@ def test_bad_file_exits_2_without_traceback(tmp_path):
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in out.stderr
-    assert "bad.toml" in lines[0] and "B0.mass_kg" in lines[0] and "> 0" in lines[0]
+    assert "bad.toml" in lines[0] and "body[0].mass_kg" in lines[0] and "> 0" in lines[0]
 
 
 def test_missing_file_exits_2():

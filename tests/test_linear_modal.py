@@ -125,3 +125,25 @@ def test_gyroscopic_stabilization_verdict_matches_closed_form():
         assert not res.stable
         assert res.gyroscopically_stable is expect
         assert ("gyroscopically stable" in res.verdict()) is expect
+
+
+def test_overdamped_and_divergent_modes_closed_form():
+    """One damped hinge dof x'' + c x' + k x = 0 (c, k per unit inertia): both regimes.
+
+    A two-body chain whose main body is pinned by a huge inertia leaves the arm's hinge
+    mode as a single oscillator; compare zeta = c / (2 sqrt(k)) from its own M, C, K.
+    """
+    for damping in (0.001, 5.0):  # under- and overdamped
+        sc = make_chain([1e6, 5.0], [[1e9, 2e9, 3e9], [1.0, 2.0, 2.5]],
+                        [(1.0, 0.0), (0.0, 0.0)], [(0.0, 0.0), (0.5, 0.0)], omega=1e-3,
+                        springs=[0.01], dampers=[damping])
+        lin = chainsat.linearize(sc)
+        res = lin.modes()
+        k = int(np.argmax(res.energy_share[:, 1]))  # the arm's mode
+        # reduce to the hinge coordinate with B0 fixed (B0 is 1e9 times heavier)
+        m11, c11, k11 = lin.M[1, 1], lin.C[1, 1], lin.K[1, 1]
+        wn = np.sqrt(k11 / m11)
+        z = c11 / (2 * np.sqrt(k11 * m11))
+        assert res.damping_ratio[k] == pytest.approx(z, rel=1e-4)
+        wd = wn * np.sqrt(max(0.0, 1 - z * z)) / lin.omega
+        assert res.damped_cycles_per_orbit[k] == pytest.approx(wd, rel=1e-4, abs=1e-9)

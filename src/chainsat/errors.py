@@ -8,9 +8,15 @@ from __future__ import annotations
 
 from typing import Any
 
+NO_VALUE = object()  # for errors about a field that is absent or has no single value
+
 
 class ModelError(ValueError):
-    """Invalid model input: one line naming the source, the field, the value and the rule."""
+    """Invalid model input: one line naming the source, the field, the value and the rule.
+
+    Pass ``value=NO_VALUE`` for a missing field or a file-level problem: the line then reads
+    ``source: field: rule``.
+    """
 
     def __init__(self, field: str, value: Any, rule: str, source: str | None = None) -> None:
         self.field = field
@@ -21,6 +27,8 @@ class ModelError(ValueError):
 
     def _line(self) -> str:
         where = f"{self.source}: " if self.source else ""
+        if self.value is NO_VALUE:
+            return f"{where}{self.field}: {self.rule}"
         return f"{where}{self.field} = {self.value!r}: {self.rule}"
 
     def with_source(self, source: str) -> ModelError:

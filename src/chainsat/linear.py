@@ -12,6 +12,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 from scipy import optimize
 
 from .dynamics import exact
@@ -130,6 +131,7 @@ def equilibrium(sc: Spacecraft, guess: np.ndarray | None = None) -> np.ndarray:
         phi = phi - np.linalg.solve(hess(phi), jac(phi))
     if np.max(np.abs(jac(phi))) > 1e-10:
         raise RuntimeError(f"equilibrium search failed: {sol.message}")
+    phi[np.abs(phi) < 1e-14] = 0.0  # round-off residue (e.g. 1e-78) is not an angle
     return phi
 
 
@@ -164,11 +166,12 @@ def linearize(sc: Spacecraft, phi: np.ndarray | None = None, warn: bool = True) 
         if np.max(np.abs(residual)) > 1e-12 * _torque_scale(sc):
             phi_eq = equilibrium(sc)
             if warn:
+                torques = ", ".join(f"{x:.3g}" for x in -residual)
+                angles = ", ".join(f"{x:.4f}" for x in np.degrees(phi_eq) + 0.0)
                 warnings.warn(
                     "phi = 0 is not an equilibrium (mass centres off the local vertical; "
-                    f"residual gravity torques {np.array2string(residual, precision=3)} N m); "
-                    "linearizing about the equilibrium phi_deg = "
-                    f"{np.array2string(np.degrees(phi_eq), precision=4)} instead.",
+                    f"gravity torques there [{torques}] N m on the relative angles); "
+                    f"linearizing about the equilibrium phi_deg = [{angles}] instead.",
                     NonEquilibriumWarning, stacklevel=2)
         else:
             phi_eq = np.zeros(n)
@@ -187,12 +190,15 @@ def linearize(sc: Spacecraft, phi: np.ndarray | None = None, warn: bool = True) 
                       masses=np.array(arrays.m), I33=np.array(arrays.I33),
                       cm_vectors=exact.mass_centre_vectors(arrays.m, arrays.l, arrays.c))
     if warn and not lin.is_statically_stable():
-        ev, vec = np.linalg.eigh(lin.K)
+        # The divergent direction is the lowest mode of K x = w^2 M x, as the verdict reports.
+        w2, vec = sla.eigh(lin.K, lin.M)
         worst = vec[:, 0] / vec[np.argmax(np.abs(vec[:, 0])), 0]
+        shape = ", ".join(f"{x:.3f}" for x in worst)
         warnings.warn(
-            f"stiffness K is not positive definite (lowest eigenvalue {ev[0]:.4g} N m/rad): "
-            "the configuration is statically unstable about the local vertical along "
-            f"phi ~ {np.array2string(worst, precision=3)}; unless gyroscopic coupling or "
-            "control stabilizes it, the chain will tumble away from this attitude.",
+            "stiffness K is not positive definite: the configuration is statically unstable "
+            f"about this attitude; mode 1 diverges (w^2/Omega^2 = {w2[0] / lin.omega**2:.4g}, "
+            f"e-folding in {lin.omega / (2 * np.pi * np.sqrt(-w2[0])):.3g} orbits) along "
+            f"relative angles phi ~ [{shape}]; unless gyroscopic coupling or control "
+            "stabilizes it, the chain tumbles away from this attitude.",
             UnstableConfigurationWarning, stacklevel=2)
     return lin

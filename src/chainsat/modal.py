@@ -191,6 +191,38 @@ def kinetic_energy_shares(lin: LinearModel, shapes_abs: np.ndarray, m: np.ndarra
     return energy / energy.sum(axis=1, keepdims=True)
 
 
+def _damped_modes(lin: LinearModel, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                   np.ndarray]:
+    """Damped frequency and damping ratio of each undamped mode, from the state matrix.
+
+    Each eigenvalue of the first-order system is assigned to the undamped mode its
+    eigenvector resembles most (M-weighted modal assurance criterion); a mode's two roots
+    l1, l2 (a conjugate pair, or two real roots when overdamped) give w_n^2 = l1 l2,
+    zeta = -(l1 + l2) / (2 w_n) and the damped frequency |Im l1|.
+    """
+    n = lin.n
+    A, _ = lin.state_matrices()
+    lam, V = np.linalg.eig(A)
+    X = V[:n]
+    cross = np.abs(X.conj().T @ lin.M @ shapes) ** 2
+    norm_x = np.real(np.einsum("ir,ij,jr->r", X.conj(), lin.M, X))
+    norm_s = np.einsum("ik,ij,jk->k", shapes, lin.M, shapes)
+    owner = np.argmax(cross / np.outer(norm_x, norm_s), axis=1)
+    damped = np.full(n, np.nan)
+    zeta = np.full(n, np.nan)
+    for k in range(n):
+        roots = lam[owner == k]
+        if roots.size != 2:
+            continue
+        wn2 = float(np.real(roots[0] * roots[1]))
+        if wn2 <= 0.0:  # a saddle (+a, -a): divergent, no frequency
+            continue
+        wn = np.sqrt(wn2)
+        zeta[k] = -float(np.real(roots.sum())) / (2.0 * wn)
+        damped[k] = float(np.max(np.abs(np.imag(roots)))) / lin.omega
+    return damped, zeta, lam
+
+
 def modes(lin: LinearModel, m: np.ndarray | None = None, I33: np.ndarray | None = None,
           v: np.ndarray | None = None) -> ModalResult:
     """Modal analysis of a linear model.
@@ -221,17 +253,13 @@ def modes(lin: LinearModel, m: np.ndarray | None = None, I33: np.ndarray | None 
         vr = np.stack([cs[None, :] * v[..., 0] - sn[None, :] * v[..., 1],
                        sn[None, :] * v[..., 0] + cs[None, :] * v[..., 1]], axis=-1)
         energy = kinetic_energy_shares(lin, shapes_abs, m, I33, vr)
-    A, _ = lin.state_matrices()
-    lam_all = np.linalg.eigvals(A)
-    lam = lam_all[np.imag(lam_all) >= -1e-14 * max(1.0, np.max(np.abs(lam_all)))]
-    lam = lam[np.argsort(np.abs(lam))][:n]
-    mag = np.abs(lam)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        zeta = np.where(mag > 0, -np.real(lam) / mag, 0.0)
-    damped = np.abs(np.imag(lam)) / lin.omega
+    damped, zeta, lam_all = _damped_modes(lin, shapes)
     if np.allclose(lin.C, 0.0) and np.allclose(lin.G, 0.0):
-        zeta = np.zeros(n)
-        damped = np.sqrt(np.clip(evals, 0.0, None)) / lin.omega
+        # Undamped and non-gyroscopic: exact from the symmetric problem; a divergent mode
+        # has no frequency or damping ratio (NaN), its growth rate is growth_rate_per_orbit.
+        with np.errstate(invalid="ignore"):
+            damped = np.where(evals >= 0, np.sqrt(np.abs(evals)), np.nan) / lin.omega
+        zeta = np.where(evals >= 0, 0.0, np.nan)
     return ModalResult(
         body_names=list(lin.body_names),
         omega=lin.omega,

@@ -14,24 +14,29 @@ all angles are zero.
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
-from .errors import ModelError, NonPhysicalInertiaWarning, NonPlanarWarning
+from .errors import ChainsatWarning, ModelError, NonPhysicalInertiaWarning, NonPlanarWarning
 from .planets import EARTH, Planet
 
 Vector3 = tuple[float, float, float]
 Tensor3 = tuple[Vector3, Vector3, Vector3]
 
 
+def _is_number(value: object) -> bool:
+    # bool is an int in Python and "300" converts with float(): neither is a number here.
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+
+
 def _finite(name: str, value: float) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ModelError(name, value, "must be a number") from None
+    if not _is_number(value):
+        raise ModelError(name, value, "must be a number")
+    x = float(value)
     if not math.isfinite(x):
         raise ModelError(name, value, "must be finite")
     return x
@@ -75,6 +80,9 @@ def finite_array(name: str, value: object, n: int, unit: str = "") -> np.ndarray
 
 def _inertia(name: str, value: object) -> Tensor3:
     """Accept principal moments [I11, I22, I33] or a full symmetric 3x3 tensor."""
+    flat = np.ravel(np.asarray(value, dtype=object)) if not isinstance(value, str) else [value]
+    if any(not _is_number(x) for x in flat):
+        raise ModelError(name, value, "must be [I11, I22, I33] or a 3x3 tensor of numbers")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -385,9 +393,16 @@ class Spacecraft:
         return arrays
 
     def physical_check(self) -> None:
-        """Warn about doubtful but usable input (non-physical inertia, out-of-plane offsets)."""
+        """Warn about doubtful but usable input (non-physical inertia, out-of-plane offsets,
+        an orbit below the planet's surface)."""
         for body in self.bodies:
             body.physical_check()
+        planet = self.orbit.planet
+        if self.orbit.radius < planet.radius:
+            warnings.warn(
+                f"orbit radius {self.orbit.radius / 1e3:.1f} km is inside {planet.name} "
+                f"(radius {planet.radius / 1e3:.1f} km): the rate follows Kepler's law, but no "
+                "such circular orbit exists.", ChainsatWarning, stacklevel=2)
         for body in self.bodies:
             if abs(body.l[2]) > 0.0 or abs(body.c[2]) > 0.0:
                 warnings.warn(

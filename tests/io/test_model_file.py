@@ -89,20 +89,25 @@ def test_orbit_kinds_agree():
 BAD = [
     ("mass_kg = 100.0", "mas_kg = 100.0", "body[0].mas_kg", "unknown field"),
     ("mass_kg = 100.0", "", "body[0].mass_kg", "missing required field"),
-    ("mass_kg = 100.0", "mass_kg = 0.0", "hub.mass_kg", "must be > 0"),
-    ("mass_kg = 100.0", "mass_kg = -3.0", "hub.mass_kg", "must be > 0"),
-    ("mass_kg = 100.0", "mass_kg = nan", "hub.mass_kg", "finite"),
+    ("mass_kg = 100.0", "mass_kg = 0.0", "body[0].mass_kg", "must be > 0"),
+    ("mass_kg = 100.0", "mass_kg = -3.0", "body[0].mass_kg", "must be > 0"),
+    ("mass_kg = 100.0", "mass_kg = nan", "body[0].mass_kg", "finite"),
     ("inertia_kg_m2 = [10.0, 20.0, 25.0]", "inertia_kg_m2 = [10.0, -20.0, 25.0]",
-     "hub.inertia_kg_m2", "positive definite"),
+     "body[0].inertia_kg_m2", "positive definite"),
     ("inertia_kg_m2 = [10.0, 20.0, 25.0]", "inertia_kg_m2 = [10.0, 20.0]",
-     "hub.inertia_kg_m2", "3x3"),
-    ("l_m = [1.0, 0.0, 0.0]", "l_m = [1.0, inf, 0.0]", "hub.l_m[1]", "finite"),
+     "body[0].inertia_kg_m2", "3x3"),
+    ("l_m = [1.0, 0.0, 0.0]", "l_m = [1.0, inf, 0.0]", "body[0].l_m[1]", "finite"),
     ("period_s = 5400.0", "period_s = 5400.0\naltitude_km = 400.0", "orbit", "exactly one"),
     ("period_s = 5400.0", "", "orbit", "exactly one"),
     ("period_s = 5400.0", "period_s = -1.0", "orbit.period_s", "> 0"),
     ("[[hinge]]", "", "stiffness_N_m_per_rad", "unknown field"),
-    ("stiffness_N_m_per_rad = 0.5", "stiffness_N_m_per_rad = -0.5", "hinge[0].stiffness",
-     ">= 0"),
+    ("stiffness_N_m_per_rad = 0.5", "stiffness_N_m_per_rad = -0.5",
+     "hinge[0].stiffness_N_m_per_rad", ">= 0"),
+    ("mass_kg = 100.0", "mass_kg = true", "body[0].mass_kg = True", "must be a number"),
+    ("mass_kg = 100.0", 'mass_kg = "100"', "body[0].mass_kg = '100'", "must be a number"),
+    ("inertia_kg_m2 = [10.0, 20.0, 25.0]", 'inertia_kg_m2 = [10.0, "20", 25.0]',
+     "body[0].inertia_kg_m2", "of numbers"),
+    ("l_m = [1.0, 0.0, 0.0]", "l_m = [false, 0.0, 0.0]", "body[0].l_m[0]", "must be a number"),
 ]
 
 
@@ -116,6 +121,27 @@ def test_bad_input_one_line_naming_field_value_rule(old, new, field, rule):
     assert "\n" not in msg
     assert msg.startswith("model.toml: ")
     assert field in msg and rule in msg
+
+
+def test_missing_field_line_has_no_value_placeholder():
+    with pytest.raises(ModelError) as info:
+        chainsat.loads(GOOD.replace("mass_kg = 100.0", ""), source="m.toml")
+    assert str(info.value) == "m.toml: body[0].mass_kg: missing required field"
+
+
+def test_initial_rates_in_rad_per_s_equal_dphi_dtheta():
+    """dphi_rad_s / Omega is dphi/dtheta (theta = Omega t): Omega = 2 pi / 5400 s here."""
+    omega = 2 * math.pi / 5400.0
+    a = chainsat.loads(GOOD + f"\n[initial]\ndphi_rad_s = [{omega!r}, {-2 * omega!r}]\n")
+    np.testing.assert_allclose(a.initial.dphi_dtheta, [1.0, -2.0], rtol=1e-15)
+    with pytest.raises(ModelError, match="give the rates once"):
+        chainsat.loads(GOOD + "\n[initial]\ndphi_rad_s = [0.0, 0.0]\ndphi_dtheta = [0.0, 0.0]\n")
+
+
+def test_unused_l_on_last_body_warns():
+    text = GOOD.replace('c_m = [0.5, 0.0, 0.0]', 'c_m = [0.5, 0.0, 0.0]\nl_m = [2.0, 0.0, 0.0]')
+    with pytest.warns(chainsat.ChainsatWarning, match="not used"):
+        chainsat.loads(text)
 
 
 def test_wrong_hinge_count():

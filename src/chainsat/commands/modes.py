@@ -46,15 +46,21 @@ def report(sc, lin, res) -> str:
     if np.any(lin.phi_eq != 0):
         out += ["", "linearized about the equilibrium phi_deg = "
                 + np.array2string(np.degrees(lin.phi_eq), precision=4)]
-    out += ["", "modes (lowest first):",
-            f"{'mode':>4} {'cyc/orbit':>10} {'rad/s':>12} {'period s':>10} {'zeta':>7}  "
-            "kinetic-energy share per body"]
-    share_head = " ".join(f"{n:>6}" for n in names)
-    out.append(" " * 48 + share_head)
+    out += ["", "modes (lowest first; damped values include hinge dampers and gyroscopic terms):",
+            f"{'mode':>4} {'cyc/orbit':>10} {'damped':>10} {'zeta':>8} {'rad/s':>12} "
+            f"{'period s':>10}  kinetic-energy share per body"]
+    out.append(" " * 60 + " ".join(f"{n:>6}" for n in names))
+    growth = res.growth_rate_per_orbit
     for k in range(lin.n):
         shares = " ".join(f"{100 * s:5.1f}%" for s in res.energy_share[k])
-        out.append(f"{k + 1:>4} {res.cycles_per_orbit[k]:>10.5f} {res.rad_per_s[k]:>12.5e} "
-                   f"{res.period_s[k]:>10.1f} {res.damping_ratio[k]:>7.4f}  {shares}")
+        if res.eigenvalues[k] < 0:
+            efold = 1.0 / (2 * np.pi * growth[k])
+            freq = f"{'divergent, e-folds in ' + format(efold, '.3g') + ' orbits':<56}"
+            out.append(f"{k + 1:>4} {freq}  {shares}")
+            continue
+        out.append(f"{k + 1:>4} {res.cycles_per_orbit[k]:>10.5f} "
+                   f"{res.damped_cycles_per_orbit[k]:>10.5f} {res.damping_ratio[k]:>8.4f} "
+                   f"{res.rad_per_s[k]:>12.5e} {res.period_s[k]:>10.1f}  {shares}")
     out += ["", "mode shapes, absolute angles phi_0p (columns: modes, largest relative entry 1):"]
     out.append(" " * 8 + "".join(f"{k + 1:>10}" for k in range(lin.n)))
     for j, n in enumerate(names):

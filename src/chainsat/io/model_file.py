@@ -30,13 +30,14 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import tomli_w
 
-from ..errors import ModelError
+from ..errors import NO_VALUE, ChainsatWarning, ModelError
 from ..model import ORBIT_KINDS, Body, Hinge, InitialState, Orbit, Spacecraft
 from ..planets import PLANETS
 from .atomic import atomic_write_bytes
@@ -45,7 +46,7 @@ _TOP = {"name", "orbit", "body", "hinge", "initial"}
 _ORBIT = set(ORBIT_KINDS) | {"planet"}
 _BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m"}
 _HINGE = {"stiffness_N_m_per_rad", "damping_N_m_s_per_rad"}
-_INITIAL = {"phi_deg", "phi_rad", "dphi_dtheta", "angles"}
+_INITIAL = {"phi_deg", "phi_rad", "dphi_dtheta", "dphi_rad_s", "angles"}
 
 
 def _check_keys(table: dict, allowed: set[str], where: str) -> None:
@@ -57,7 +58,7 @@ def _check_keys(table: dict, allowed: set[str], where: str) -> None:
 
 def _require(table: dict, key: str, where: str) -> Any:
     if key not in table:
-        raise ModelError(f"{where}{key}", None, "missing required field")
+        raise ModelError(f"{where}{key}", NO_VALUE, "missing required field")
     return table[key]
 
 
@@ -81,7 +82,7 @@ def from_dict(data: dict) -> Spacecraft:
     _check_keys(orbit_t, _ORBIT, "orbit.")
     given = [k for k in ORBIT_KINDS if k in orbit_t]
     if len(given) != 1:
-        raise ModelError("orbit", {k: orbit_t[k] for k in given} or None,
+        raise ModelError("orbit", {k: orbit_t[k] for k in given} or NO_VALUE,
                          f"give exactly one of {', '.join(ORBIT_KINDS)}")
     planet_name = orbit_t.get("planet", "earth")
     if planet_name not in PLANETS:
@@ -104,12 +105,22 @@ def from_dict(data: dict) -> Spacecraft:
         if k == 0 and "c_m" in bt and any(float(x) != 0.0 for x in bt["c_m"]):
             raise ModelError(f"{where}c_m", bt["c_m"], "B0 has no inboard hinge; omit c_m")
         if k > 0 and "c_m" not in bt:
-            raise ModelError(f"{where}c_m", None, "missing required field (outboard body)")
+            raise ModelError(f"{where}c_m", NO_VALUE, "missing required field (outboard body)")
         if k < len(bodies_t) - 1 and "l_m" not in bt:
-            raise ModelError(f"{where}l_m", None,
+            raise ModelError(f"{where}l_m", NO_VALUE,
                              "missing required field (every body but the last has one)")
-        bodies.append(Body(name, mass, inertia, l=bt.get("l_m", (0.0, 0.0, 0.0)),
-                           c=bt.get("c_m", (0.0, 0.0, 0.0))))
+        try:
+            bodies.append(Body(name, mass, inertia, l=bt.get("l_m", (0.0, 0.0, 0.0)),
+                               c=bt.get("c_m", (0.0, 0.0, 0.0))))
+        except ModelError as err:
+            # Name the field by its place in the file: body[k].mass_kg, body[k].l_m[1], ...
+            prefix = f"{name}." if isinstance(name, str) else ""
+            suffix = err.field[len(prefix):] if prefix and err.field.startswith(prefix) else (
+                err.field)
+            raise ModelError(f"{where}{suffix}", err.value, err.rule) from None
+        if k == len(bodies_t) - 1 and any(v != 0.0 for v in bodies[-1].l):
+            warnings.warn(f"{where}l_m = {list(bodies[-1].l)}: the last body has no outboard "
+                          "hinge, so l_m is not used", ChainsatWarning, stacklevel=2)
 
     hinges_t = data.get("hinge", [])
     if not isinstance(hinges_t, list):
@@ -125,8 +136,9 @@ def from_dict(data: dict) -> Spacecraft:
             hinges.append(Hinge(ht.get("stiffness_N_m_per_rad", 0.0),
                                 ht.get("damping_N_m_s_per_rad", 0.0)))
         except ModelError as err:
-            raise ModelError(f"hinge[{k}].{err.field.split('.')[-1]}", err.value,
-                             err.rule) from None
+            key = {"stiffness": "stiffness_N_m_per_rad",
+                   "damping": "damping_N_m_s_per_rad"}[err.field.split(".")[-1]]
+            raise ModelError(f"hinge[{k}].{key}", err.value, err.rule) from None
 
     initial = None
     if "initial" in data:
@@ -140,7 +152,13 @@ def from_dict(data: dict) -> Spacecraft:
         else:
             phi_rad = [math.radians(x) for x in
                        _number_list(it.get("phi_deg", [0.0] * n), "initial.phi_deg", n)]
-        rate = _number_list(it.get("dphi_dtheta", [0.0] * n), "initial.dphi_dtheta", n)
+        if "dphi_dtheta" in it and "dphi_rad_s" in it:
+            raise ModelError("initial", "dphi_dtheta and dphi_rad_s", "give the rates once")
+        if "dphi_rad_s" in it:  # stored as d/dtheta = (d/dt) / Omega
+            rate = [x / orbit.rate for x in
+                    _number_list(it["dphi_rad_s"], "initial.dphi_rad_s", n)]
+        else:
+            rate = _number_list(it.get("dphi_dtheta", [0.0] * n), "initial.dphi_dtheta", n)
         angles = it.get("angles", "relative")
         if angles not in ("relative", "absolute"):
             raise ModelError("initial.angles", angles, "must be 'relative' or 'absolute'")
@@ -156,7 +174,7 @@ def loads(text: str, source: str = "<string>") -> Spacecraft:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise ModelError("toml", None, f"not valid TOML: {err}", source) from None
+        raise ModelError("file", NO_VALUE, f"not valid TOML: {err}", source) from None
     try:
         return from_dict(data)
     except ModelError as err:
