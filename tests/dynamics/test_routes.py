@@ -150,3 +150,21 @@ def test_batched_states_equal_one_at_a_time(sc, seed):
                                    rtol=1e-12, atol=1e-300)
         assert h[k] == pytest.approx(exact.jacobi_integral(model, theta[k], dtheta[k]),
                                      rel=1e-12, abs=1e-300)
+
+
+@given(chains(aligned=True), st.integers(0, 2**32 - 1))
+def test_eq57b_inputs_equal_the_linear_input_matrix(sc, seed):
+    """G_E + G_H of Eq. (57b) equal B u of the linearized route 2 for the same torques."""
+    import chainsat
+
+    n = sc.n_bodies
+    rng = np.random.default_rng(seed)
+    body, hinge = rng.normal(size=n), rng.normal(size=n)
+    hinge[0] = 0.0
+    G_E, G_H = paper.input_vectors_57b(body, hinge)
+    lin = chainsat.linearize(sc, warn=False)
+    u = np.concatenate([body, hinge[1:]])
+    np.testing.assert_allclose(G_E + G_H, lin.B @ u, rtol=1e-12, atol=1e-12)
+    if n == 2:
+        np.testing.assert_allclose(paper.two_body_rhs_58(body[0], body[1], hinge[1]),
+                                   G_E + G_H, rtol=1e-14)

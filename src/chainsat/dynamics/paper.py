@@ -20,12 +20,32 @@ from ..model import ChainArrays
 
 
 def H1(ell: int) -> int:
-    """Selection function H1(l) = 1 if l >= 0 else 0 (Eq. 2)."""
+    """Selection function H1(l) = 1 if l >= 0 else 0 (Eq. 2).
+
+    Parameters
+    ----------
+    ell : int
+
+    Returns
+    -------
+    int
+        0 or 1.
+    """
     return 1 if ell >= 0 else 0
 
 
 def H2(ell: int) -> int:
-    """Selection function H2(l) = 0 if l >= 0 else 1 (Eq. 2)."""
+    """Selection function H2(l) = 0 if l >= 0 else 1 (Eq. 2).
+
+    Parameters
+    ----------
+    ell : int
+
+    Returns
+    -------
+    int
+        0 or 1.
+    """
     return 0 if ell >= 0 else 1
 
 
@@ -156,6 +176,17 @@ def gyro_lambda(arrays: ChainArrays, g: Geometry) -> np.ndarray:
     """lambda_pq (Eq. 50), the t3 component, exactly as printed.
 
     lambda_pq = -sum_n m_n { H1(n-p) (H1(n-q) + 1) R_tn c~_n R_nt l_qn + 2 l~_pn c_qn }_3.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    g : Geometry
+        From :func:`geometry` at the current attitude.
+
+    Returns
+    -------
+    (N+1, N+1) array
+        Indexed [p, q], kg m^2.
     """
     N = arrays.n - 1
     out = np.zeros((N + 1, N + 1))
@@ -202,6 +233,19 @@ def inertia_12_0q(arrays: ChainArrays, g: Geometry, phi: np.ndarray) -> np.ndarr
 
     I_0q^12 = H1(-q)(I_0^11 - I_0^22) s c(phi_00) + sum_n H1(n-q)(I_n^11 - I_n^22) s c(phi_0n)
               - sum_n m_n {c_0n}_1 {c_qn}_2.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    g : Geometry
+        From :func:`geometry` at ``phi``.
+    phi : (N+1,) array
+        Relative angles, rad.
+
+    Returns
+    -------
+    (N+1,) array
+        Indexed by q, kg m^2 (see errata E6 for products of inertia).
     """
     N = arrays.n - 1
     phi0 = absolute_angles(phi)
@@ -218,13 +262,37 @@ def inertia_12_0q(arrays: ChainArrays, g: Geometry, phi: np.ndarray) -> np.ndarr
 
 
 def inertia_12_0q_double_prime(arrays: ChainArrays, g: Geometry, phi: np.ndarray) -> np.ndarray:
-    """I''_0q^12 = I_0q^12 + (1/m) {M_00}_1 {M_0q}_2 (Eq. 52)."""
+    """I''_0q^12 = I_0q^12 + (1/m) {M_00}_1 {M_0q}_2 (Eq. 52).
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    g : Geometry
+    phi : (N+1,) array
+        Relative angles, rad.
+
+    Returns
+    -------
+    (N+1,) array
+        kg m^2; -3 Omega^2 I''_0q^12 is the gravity term of Eq. (45).
+    """
     m = arrays.m.sum()
     return inertia_12_0q(arrays, g, phi) + g.M[0, 0][0] * g.M[0, :, 1] / m
 
 
 def total_external_torques(body_torque: np.ndarray) -> np.ndarray:
-    """G_ET (Eq. 37) and G_ET^m (Eq. 39) for torques only: sum_n H1(n-m) G_E^n."""
+    """G_ET (Eq. 37) and G_ET^m (Eq. 39) for torques only: sum_n H1(n-m) G_E^n.
+
+    Parameters
+    ----------
+    body_torque : (N+1,) array
+        G_E^p . t3 on each body, N m.
+
+    Returns
+    -------
+    (N+1,) array
+        [G_ET, G_ET^1, ..., G_ET^N], N m (external forces F_E^n are not modelled).
+    """
     N = len(body_torque) - 1
     return np.array([sum(H1(n - m) * body_torque[n] for n in range(N + 1))
                      for m in range(N + 1)])
@@ -246,6 +314,7 @@ def eq45_residual(
     Parameters
     ----------
     arrays : ChainArrays
+        The chain.
     phi, dphi, ddphi : (N+1,) relative angles phi_p (rad), Omega_p (rad/s), dOmega_p/dt.
     body_torque : (N+1,) G_E^p . t3 on each body, N m.
     hinge_torque : (N+1,) G_H^(n-1,n) . t3 on B_n (index 0 unused), N m.
@@ -268,7 +337,21 @@ def eq45_matrices(arrays: ChainArrays, phi: np.ndarray) -> tuple[np.ndarray, np.
                                                                 np.ndarray]:
     """Mass I'^33 (Eq. 46), gyroscopic Omega lambda' (Eq. 51) and -3 Omega^2 I''^12 (Eq. 52).
 
-    Returns ``(M, G, f)`` with Eq. (45) reading ``M dOmega + G Omega + f = G_ET``.
+    Parameters
+    ----------
+    arrays : ChainArrays
+    phi : (N+1,) array
+        Relative angles, rad.
+
+    Returns
+    -------
+    M : (N+1, N+1) array
+        kg m^2, row m = equation of B_m.
+    G : (N+1, N+1) array
+        Omega lambda'_mp, N m s.
+    f : (N+1,) array
+        N m. Eq. (45) reads ``M dOmega + G Omega + f = G_ET`` (row 0) and
+        ``= G_ET^m + G_H^(m-1,m)`` (row m).
     """
     g = geometry(arrays, phi)
     w = arrays.omega
@@ -342,13 +425,52 @@ def linear_model_57(arrays: ChainArrays) -> tuple[np.ndarray, np.ndarray]:
     return inertia_33_prime(arrays, g), 3.0 * arrays.omega**2 * stiffness_K(arrays)
 
 
+def input_vectors_57b(body_torque: np.ndarray,
+                      hinge_torque: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """G_E and G_H of Eq. (57b), the right side of Eq. (57a).
+
+    Parameters
+    ----------
+    body_torque : (N+1,) array
+        G_E^p . t3 on each body, N m.
+    hinge_torque : (N+1,) array
+        G_H^(n-1,n) . t3, entry n at hinge O_n (entry 0 unused), N m.
+
+    Returns
+    -------
+    G_E : (N+1,) array
+        [G_ET, G_ET^1, ..., G_ET^N] (Eqs. 37, 39, 56c).
+    G_H : (N+1,) array
+        [0, G_H^01, ..., G_H^(N-1,N)].
+    """
+    G_H = np.array(hinge_torque, dtype=float)
+    G_H[0] = 0.0
+    return total_external_torques(np.asarray(body_torque, float)), G_H
+
+
+def two_body_rhs_58(G_E0: float, G_E1: float, G_H01: float) -> np.ndarray:
+    """Right side of the two-body Eq. (58): [G_E^0 + G_E^1, G_E^1 + G_H^01], N m."""
+    return np.array([G_E0 + G_E1, G_E1 + G_H01])
+
+
 def two_body_eq59(m0: float, m1: float, l0: float, c1: float,
                   I0: tuple[float, float, float],
                   I1: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
     """The two-body mass and stiffness matrices exactly as printed in Eq. (59).
 
-    I0, I1 are principal moments (I^11, I^22, I^33); l0 = l_0a, c1 = c_1a (m).
-    Returns (M, K) of Eq. (58); the physical stiffness is 3 Omega^2 K.
+    Parameters
+    ----------
+    m0, m1 : float
+        Masses, kg.
+    l0, c1 : float
+        l_0a and c_1a along the local vertical, m.
+    I0, I1 : tuple of float
+        Principal moments (I^11, I^22, I^33), kg m^2.
+
+    Returns
+    -------
+    M, K : (2, 2) arrays
+        Of Eq. (58), kg m^2; the physical stiffness is 3 Omega^2 K.
     """
     m = m0 + m1
     red = m0 * m1 / m
@@ -367,6 +489,16 @@ def two_body_corrected(m0: float, m1: float, l0: float, c1: float,
 
     K_00 = dI_0 + dI_1 + m0 m1 (l0 + c1)^2 / m,  K_01 = K_11 = dI_1 + m0 m1 c1 (l0 + c1) / m,
     dI = I^22 - I^11 (see docs/errata.md, E2). M is as printed.
+
+    Parameters
+    ----------
+    m0, m1, l0, c1, I0, I1
+        As in :func:`two_body_eq59`.
+
+    Returns
+    -------
+    M, K : (2, 2) arrays
+        kg m^2.
     """
     M, _ = two_body_eq59(m0, m1, l0, c1, I0, I1)
     red = m0 * m1 / (m0 + m1)
