@@ -27,28 +27,34 @@ def make_chain(masses, inertias, ls, cs, omega=1.1e-3, springs=None, dampers=Non
     return Spacecraft(tuple(bodies), tuple(hinges), Orbit.from_rate(omega))
 
 
+def _floats(lo: float, hi: float) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
 @st.composite
 def chains(draw, min_bodies=1, max_bodies=6, aligned=False, full_inertia=False):
     """Random chains: masses 1-500 kg, moments 1-1000 kg m^2, arms up to 3 m.
 
-    ``aligned`` puts every l and c on the local vertical (phi = 0 is then an equilibrium).
+    Every number is drawn by hypothesis (so failures shrink). I33 ranges over 0.6-1.3 times
+    I11 + I22, so inertias violating the triangle inequality (as Table 1's do) occur too; the
+    planar model only needs them positive. ``aligned`` puts every l and c on the local vertical
+    (phi = 0 is then an equilibrium).
     """
     n = draw(st.integers(min_bodies, max_bodies))
-    seed = draw(st.integers(0, 2**32 - 1))
-    rng = np.random.default_rng(seed)
-    masses = rng.uniform(1.0, 500.0, n)
+    masses = [draw(_floats(1.0, 500.0)) for _ in range(n)]
     inertias = []
     for _ in range(n):
-        a, b = rng.uniform(1.0, 1000.0, 2)
-        tensor = np.diag([a, b, rng.uniform(0.6, 1.0) * (a + b)])
+        a, b = draw(_floats(1.0, 1000.0)), draw(_floats(1.0, 1000.0))
+        tensor = np.diag([a, b, draw(_floats(0.6, 1.3)) * (a + b)])
         if full_inertia:
-            tensor[0, 1] = tensor[1, 0] = rng.uniform(-0.3, 0.3) * min(a, b)
+            tensor[0, 1] = tensor[1, 0] = draw(_floats(-0.3, 0.3)) * min(a, b)
         inertias.append(tensor)
+    arm = _floats(-3.0, 3.0)
     if aligned:
-        ls = [(rng.uniform(-3.0, 3.0), 0.0) for _ in range(n)]
-        cs = [(rng.uniform(-3.0, 3.0), 0.0) for _ in range(n)]
+        ls = [(draw(arm), 0.0) for _ in range(n)]
+        cs = [(draw(arm), 0.0) for _ in range(n)]
     else:
-        ls = [tuple(rng.uniform(-3.0, 3.0, 2)) for _ in range(n)]
-        cs = [tuple(rng.uniform(-3.0, 3.0, 2)) for _ in range(n)]
-    omega = rng.uniform(5e-4, 2e-3)
+        ls = [(draw(arm), draw(arm)) for _ in range(n)]
+        cs = [(draw(arm), draw(arm)) for _ in range(n)]
+    omega = draw(_floats(5e-4, 2e-3))
     return make_chain(masses, inertias, ls, cs, omega)

@@ -194,11 +194,15 @@ def linearize(sc: Spacecraft, phi: np.ndarray | None = None, warn: bool = True) 
         w2, vec = sla.eigh(lin.K, lin.M)
         worst = vec[:, 0] / vec[np.argmax(np.abs(vec[:, 0])), 0]
         shape = ", ".join(f"{x:.3f}" for x in worst)
+        if w2[0] < 0.0:
+            how = (f"mode 1 diverges (w^2/Omega^2 = {w2[0] / lin.omega**2:.4g}, e-folding in "
+                   f"{lin.omega / (2 * np.pi * np.sqrt(-w2[0])):.3g} orbits)")
+        else:
+            how = "mode 1 is neutral (K is singular: no restoring torque; it drifts)"
         warnings.warn(
             "stiffness K is not positive definite: the configuration is statically unstable "
-            f"about this attitude; mode 1 diverges (w^2/Omega^2 = {w2[0] / lin.omega**2:.4g}, "
-            f"e-folding in {lin.omega / (2 * np.pi * np.sqrt(-w2[0])):.3g} orbits) along "
-            f"relative angles phi ~ [{shape}]; unless gyroscopic coupling or control "
-            "stabilizes it, the chain tumbles away from this attitude.",
+            f"about this attitude; {how} along relative angles phi ~ [{shape}]; unless "
+            "gyroscopic coupling or control stabilizes it, the chain tumbles away from this "
+            "attitude.",
             UnstableConfigurationWarning, stacklevel=2)
     return lin
