@@ -10,6 +10,7 @@ import xarray as xr
 from chainsat.cli import main
 from chainsat.commands import simulate as cmd
 from chainsat.errors import SimulationError
+from chainsat.io.model_file import load, loads
 from tests.strategies import TABLE1
 
 # Table 1 violates the triangle inequality; the CLI warns, which is not under test here.
@@ -46,15 +47,88 @@ def test_command_line_initial_conditions(tmp_path):
     np.testing.assert_allclose(ds["phi_abs_deg"].values[0], [1, 2, 3, 4, 5])
     np.testing.assert_allclose(ds["dphi_abs_dtheta"].values[0], [0, 0.1, 0, 0, 0], atol=1e-15)
     assert ds.attrs["model"] == "paper"
+    # the stored model file carries the state used, not the file's [initial] (2.5 deg each)
+    stored = loads(ds.attrs["spacecraft_toml"])
+    ds.close()
+    phi, rate = stored.initial.relative()
+    np.testing.assert_allclose(phi, np.radians([1.0, 1.0, 1.0, 1.0, 1.0]), rtol=1e-15)
+    np.testing.assert_allclose(rate, [0.0, 0.1, -0.1, 0.0, 0.0], rtol=0, atol=1e-16)
+    assert load(TABLE1).initial.relative()[0] == pytest.approx(np.radians([2.5] * 5))
+
+
+def _one_body(tmp_path):
+    model = tmp_path / "single.toml"
+    model.write_text("[orbit]\nperiod_s = 5400.0\n\n[[body]]\nmass_kg = 100\n"
+                     "inertia_kg_m2 = [300, 900, 1100]\n")
+    return model
+
+
+def test_one_body_terms_report_and_files(tmp_path, capsys):
+    # used to end in ZeroDivisionError (exit 1) before anything was written
+    model = _one_body(tmp_path)
+    nc, png, csv = tmp_path / "s.nc", tmp_path / "s.png", tmp_path / "s.csv"
+    code = main(["simulate", str(model), "--orbits", "3", "--terms", "--out", str(nc),
+                 "--plot", str(png), "--csv", str(csv), "--no-progress"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    assert "one body: no relative rates" in captured.out and "coincide" in captured.out
+    assert "Traceback" not in captured.err and "warning" not in captured.err
+    # at rest in its equilibrium, the body stays there for the 3 orbits of 5400 s
+    ds = xr.open_dataset(nc)
+    assert float(ds["time"].values[-1]) == pytest.approx(3 * 5400.0)
+    np.testing.assert_array_equal(ds["phi_abs"].values, 0.0)
+    ds.close()
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert len(pd.read_csv(csv, comment="#", index_col=0)) == 601
+
+
+def test_one_body_other_reports(tmp_path, capsys):
+    # a pendulum from 5 deg: the terms exist but neither rate term; no hinges; at rest, no line
+    model = _one_body(tmp_path)
+    code = main(["simulate", str(model), "--orbits", "3", "--phi-deg", "5", "--terms",
+                 "--hinge-loads", "--compare", "paper", "--no-progress"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "one body: no relative rates" in out and "no hinge loads" in out
+    assert "paper vs exact" in out
+    code = main(["simulate", str(model), "--orbits", "3", "--band", "0.1,1", "--spectrum", "2",
+                 "--no-progress"])
+    out = capsys.readouterr().out
+    assert code == 0 and "no spectral line" in out
+
+
+def test_files_are_written_before_a_report_fails(tmp_path, monkeypatch, capsys):
+    def broken(res):
+        raise ZeroDivisionError("float division by zero")
+
+    monkeypatch.setattr(cmd, "terms_report", broken)
+    nc, png, csv = tmp_path / "s.nc", tmp_path / "s.png", tmp_path / "s.csv"
+    code = main(["simulate", str(TABLE1), "--orbits", "0.2", "--terms", "--hinge-loads",
+                 "--out", str(nc), "--plot", str(png), "--csv", str(csv), "--no-progress"])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert "--terms report failed" in captured.err and "ZeroDivisionError" in captured.err
+    assert "B3-B4" in captured.out  # the other reports still ran
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.csv", "s.nc", "s.png"]
+    for line in ("wrote " + str(nc), "wrote " + str(csv), "wrote " + str(png)):
+        assert line in captured.out
+    ds = xr.open_dataset(nc)
+    assert ds.attrs["complete"] == 1
+    np.testing.assert_allclose(ds["orbits"].values[-1], 0.2)
     ds.close()
 
 
-def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys):
+@pytest.mark.parametrize(("flags", "field"), [
+    (["--phi-deg", "1,2"], "--phi-deg"),
+    (["--band", "1,0.5"], "--band"),  # checked before the run, not after writing
+    (["--spectrum", "-2"], "--spectrum"),
+])
+def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, flags, field):
     nc = tmp_path / "run.nc"
-    code = main(["simulate", str(TABLE1), "--phi-deg", "1,2", "--out", str(nc)])
+    code = main(["simulate", str(TABLE1), *flags, "--out", str(nc), "--no-progress"])
     assert code == 2
     err = capsys.readouterr().err
-    assert "--phi-deg" in err and "Traceback" not in err
+    assert field in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
 
 

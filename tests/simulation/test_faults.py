@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from chainsat.errors import ModelError, SimulationError
+from chainsat.io.model_file import loads
 from chainsat.simulation import simulate
 
 
@@ -102,6 +103,30 @@ def test_initial_conditions_absolute_and_rad_per_s(table1):
     # from the file: relative 2.5 deg, so absolute 2.5, 5, ..., 12.5 deg
     res = simulate(table1, 0.05, progress=False)
     np.testing.assert_allclose(res.phi_abs_deg[0], [2.5, 5.0, 7.5, 10.0, 12.5])
+
+
+def test_exported_model_file_has_the_initial_state_used(table1):
+    # an explicit state replaces the file's [initial] (relative 2.5 deg) in spacecraft_toml
+    w = table1.orbit.rate
+    phi_abs = np.radians([1.0, 2.0, -1.0, 0.5, 3.0])
+    rate_abs = np.array([0.01, -0.02, 0.0, 0.03, 0.0]) * w
+    res = simulate(table1, 0.02, phi0=phi_abs, dphi0=rate_abs, absolute=True,
+                   rate_unit="rad/s", progress=False)
+    stored = loads(res.to_xarray(hinge_loads=False).attrs["spacecraft_toml"])
+    phi, rate = stored.initial.relative()
+    np.testing.assert_allclose(phi, np.diff(phi_abs, prepend=0.0), rtol=1e-15, atol=1e-18)
+    np.testing.assert_allclose(rate, np.diff(rate_abs, prepend=0.0) / w, rtol=1e-14)
+    # and it reproduces the run
+    again = simulate(stored, 0.02, progress=False)
+    np.testing.assert_allclose(again.phi_abs, res.phi_abs, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(again.dphi_abs, res.dphi_abs, rtol=0, atol=1e-18)
+    # only phi0 given: the rates are zero, as documented
+    res = simulate(table1, 0.02, phi0=[0.01] * 5, progress=False)
+    assert res.spacecraft.initial.dphi_dtheta == (0.0,) * 5
+    # nothing given: the file's own [initial] stays
+    res = simulate(table1, 0.02, progress=False)
+    stored = loads(res.to_xarray(hinge_loads=False).attrs["spacecraft_toml"])
+    np.testing.assert_allclose(np.degrees(stored.initial.relative()[0]), [2.5] * 5)
 
 
 def test_progress_bar_only_when_asked_or_on_a_terminal(table1, capsys):

@@ -13,6 +13,7 @@ import pytest
 from scipy.integrate import cumulative_simpson
 
 from chainsat.dynamics import exact, paper
+from chainsat.errors import ModelError, SimulationError
 from chainsat.simulation import simulate
 from tests.simulation.helpers import single_body
 
@@ -120,3 +121,46 @@ def test_time_function_torque_forced_linear_response():
     t = res.t
     x = G0 / (350.0 * (w0**2 - w**2)) * (np.sin(w * t) - (w / w0) * np.sin(w0 * t))
     np.testing.assert_allclose(res.phi_abs[:, 0], x, rtol=0, atol=1e-9 * np.max(np.abs(x)))
+
+
+RULE = "must be 0: B0 has no inboard hinge; entry n is the torque at hinge O_n on B_n"
+
+
+def test_hinge_torque_entry_0_is_refused_not_dropped(table1):
+    # [0.1, 0, 0, 0, 0] used to run as if no torque were given
+    with pytest.raises(ModelError) as info:
+        simulate(table1, 0.1, hinge_torque=[0.1, 0, 0, 0, 0], progress=False)
+    err = info.value
+    assert (err.field, err.value, err.rule) == ("hinge_torque[0]", 0.1, RULE)
+    # a callable is checked at its first evaluation, before any integration
+    calls = []
+
+    def early(t, phi, dphi):
+        calls.append(t)
+        return [1e-3, 0, 0, 0, 0]
+
+    with pytest.raises(ModelError, match=r"hinge_torque\[0\]"):
+        simulate(table1, 0.1, hinge_torque=early, progress=False)
+    assert calls == [0.0]
+    # ... and one that turns nonzero later fails the run there instead of being dropped
+    t_bad = 0.05 * table1.orbit.period
+
+    def late(t):
+        return [1e-3 if t > t_bad else 0.0, 0, 0, 0, 0]
+
+    with pytest.raises(SimulationError, match=r"hinge_torque\[0\] = 0\.001") as info:
+        simulate(table1, 0.1, hinge_torque=late, progress=False)
+    assert 0.0 < info.value.partial.orbits[-1] <= 0.05 + 1e-9  # stopped before it
+
+
+def test_hinge_torque_entry_n_acts_on_hinge_n(table1):
+    # what entry 0 was meant to do must go in entry n: one constant torque at O_1 turns phi_1
+    # by the static offset of Eq. (57a) (see test_static_offset_matches_eq55_stiffness), here
+    # from rest at phi = 0, so it swings about that offset
+    tau = np.array([0.0, 1e-4, 0.0, 0.0, 0.0])
+    res = simulate(table1, 0.5, phi0=np.zeros(5), hinge_torque=tau, progress=False)
+    rhs = np.zeros(5)
+    rhs[1] = tau[1]
+    phi_s = _static_offset(table1, rhs)
+    assert np.max(np.abs(res.phi[:, 1])) > 0.5 * abs(phi_s[1])
+    np.testing.assert_array_equal(res.hinge_torque[:, 1], 1e-4)

@@ -1,8 +1,11 @@
 """``chainsat simulate MODEL.toml``: integrate the planar equations, write NetCDF/CSV and Fig. 3.
 
-Exit status: 0 complete; 2 bad input; 3 the integration failed (the part computed is written,
-marked ``complete = 0``); 130 interrupted by Ctrl-C (the part computed is written likewise).
-Every file is written completely or not at all (temporary name, then rename).
+Exit status: 0 complete; 1 the run and its files are complete but an extra report failed
+(its error is printed, the other reports still run); 2 bad input (nothing is written); 3 the
+integration failed (the part computed is written, marked ``complete = 0``); 130 interrupted by
+Ctrl-C (the part computed is written likewise). The requested files are written before the
+summary and the extra reports, so no report can lose a run. Every file is written completely or
+not at all (temporary name, then rename).
 """
 
 from __future__ import annotations
@@ -130,8 +133,39 @@ def _torques(args: argparse.Namespace, n: int) -> tuple[np.ndarray | None, np.nd
     return body, hinge
 
 
+def energy_report(res: SimulationResult) -> list[str]:
+    """What the Jacobi integral h did, in the terms that apply to the run.
+
+    With inputs or hinge dampers (h is not meant to be conserved): the energy balance, the
+    change of h against the work they did, and its residual. Without: the drift of h, as a
+    fraction of the excitation energy if there is any, else in J.
+    """
+    if res.does_work:
+        bal = res.energy_balance()
+        lines = [f"energy balance (inputs or dampers do work; h is not conserved): "
+                 f"h(end) - h(0) = {bal.delta_h[-1]:.4e} J, work done = {bal.work[-1]:.4e} J "
+                 f"(inputs {bal.work_inputs[-1]:.4e} J, dampers {bal.work_dampers[-1]:.4e} J)"]
+        rel = bal.relative_residual
+        if np.isfinite(rel):
+            text = (f"energy balance residual max|h - h(0) - work|: {rel:.3e} of "
+                    f"max(|h - h(0)|, |work|) = {bal.scale:.3e} J")
+        else:
+            text = (f"energy balance residual max|h - h(0) - work|: {bal.max_residual:.3e} J "
+                    "(no energy was exchanged to compare it with)")
+        if res.model == "paper":
+            text += "; includes the paper model's own non-conservation of h"
+        return [*lines, text]
+    rel = res.jacobi_drift()
+    if np.isfinite(rel):
+        return [f"Jacobi integral drift: {rel:.3e} of the excitation energy "
+                f"({res.excitation_energy:.4e} J)"]
+    return [f"Jacobi integral drift: {res.jacobi_drift(relative=False):.3e} J (absolute: the "
+            f"run starts at rest in equilibrium, so there is no excitation energy, "
+            f"h(0) - h_eq = {res.excitation_energy:.3e} J)"]
+
+
 def summary(res: SimulationResult) -> str:
-    """A short report: peaks per body and the Jacobi drift."""
+    """A short report: peaks per body and the Jacobi drift or energy balance."""
     names = res.spacecraft.body_names
     lines = [f"model: {res.model}, {res.orbits[-1]:.4g} orbits, {len(res.t)} samples, "
              f"status: {res.status}",
@@ -142,7 +176,7 @@ def summary(res: SimulationResult) -> str:
                      f"{np.max(np.abs(np.degrees(res.phi[:, j]))):>16.4f}"
                      f"{np.max(np.abs(res.dphi_abs_dtheta[:, j])):>21.4f}"
                      f"{np.max(np.abs(res.dphi[:, j])) / res.omega:>20.4f}")
-    lines.append(f"Jacobi integral drift: {res.jacobi_drift():.3e} of the excitation energy")
+    lines += energy_report(res)
     return "\n".join(lines)
 
 
@@ -159,15 +193,20 @@ def band_report(res: SimulationResult, band: list[float]) -> str:
     """Largest spectral amplitude per body in a frequency band, against its strongest line."""
     from ..simulation.analysis import band_amplitude
 
-    if len(band) != 2 or not 0.0 <= band[0] < band[1]:
-        raise ModelError("--band", band, "must be LO,HI with 0 <= LO < HI (cycles/orbit)")
+    _check_band(band)
     amp = band_amplitude(res, band[0], band[1])
-    top = [peaks[0][1] for peaks in res.spectrum_peaks(1)]
+    top = [peaks[0][1] if peaks else 0.0 for peaks in res.spectrum_peaks(1)]
     lines = [f"largest amplitude of phi_0p between {band[0]:g} and {band[1]:g} cycles/orbit "
              "(deg; in brackets: fraction of the body's strongest line):"]
-    lines += [f"{b:<8}{a:.4f}  ({a / t:.2e})" for b, a, t in
-              zip(res.spacecraft.body_names, amp, top, strict=True)]
+    lines += [f"{b:<8}{a:.4f}  " + (f"({a / t:.2e})" if t > 0 else "(no spectral line: phi_0p "
+                                    "is constant)")
+              for b, a, t in zip(res.spacecraft.body_names, amp, top, strict=True)]
     return "\n".join(lines)
+
+
+def _check_band(band: list[float] | None) -> None:
+    if band is not None and (len(band) != 2 or not 0.0 <= band[0] < band[1]):
+        raise ModelError("--band", band, "must be LO,HI with 0 <= LO < HI (cycles/orbit)")
 
 
 def terms_report(res: SimulationResult) -> str:
@@ -177,8 +216,17 @@ def terms_report(res: SimulationResult) -> str:
     lines = ["terms of M theta'' + gyroscopic + quadratic + gravity = Q along the trajectory "
              "(RMS over samples and bodies, N m):"]
     lines += [f"  {k:<11}{v:.4e}" for k, v in rms.items()]
+    if res.n == 1:
+        # P'(theta) couples different bodies only: one body has neither rate term
+        lines.append("  one body: no relative rates, so no gyroscopic or quadratic-rate terms; "
+                     "the paper and exact models coincide")
+        return "\n".join(lines)
     for ref in ("inertia", "gravity", "gyroscopic"):
         q = res.quadratic_term_ratio(ref)
+        if rms[ref] == 0.0 or not np.any(np.isfinite(q)):
+            lines.append(f"  |quadratic| / |{ref}|: n/a (the {ref} terms are zero along the "
+                         "trajectory)")
+            continue
         lines.append(f"  |quadratic| / |{ref}|: max {np.nanmax(q):.3e}, median "
                      f"{np.nanmedian(q):.3e}, RMS ratio {rms['quadratic'] / rms[ref]:.3e}")
     return "\n".join(lines)
@@ -186,6 +234,8 @@ def terms_report(res: SimulationResult) -> str:
 
 def hinge_report(res: SimulationResult) -> str:
     """Peak hinge constraint force per hinge, and what Eq. (31) leaves out."""
+    if res.n == 1:
+        return "one body: no hinges, so no hinge loads"
     F, F31 = res.hinge_force_newton_euler, res.hinge_force_eq31
     lines = [f"{'hinge':<8}{'max|F| N (Newton-Euler)':>26}{'max|F - F_Eq31| N':>20}"]
     for j, h in enumerate(res.hinge_names):
@@ -223,13 +273,28 @@ def _write(args: argparse.Namespace, res: SimulationResult) -> list[str]:
     return written
 
 
+def _report(name: str, make) -> bool:
+    """Print one report; on failure print why (the run is already written). True if printed."""
+    try:
+        print(make())
+    except Exception as err:  # an optional report must not end the command
+        sys.stdout.flush()
+        print(f"chainsat: error: the {name} report failed ({type(err).__name__}: {err}); "
+              "the run and the requested files are not affected", file=sys.stderr)
+        return False
+    return True
+
+
 def run(args: argparse.Namespace) -> int:
-    """Load, simulate, write; see the module docstring for the exit status."""
+    """Load, simulate, write, report; see the module docstring for the exit status."""
     sc = load(args.model)
     sc.physical_check()
     n = sc.n_bodies
     phi0, dphi0, unit = _initial(args, n)
     body, hinge = _torques(args, n)
+    _check_band(args.band)
+    if args.spectrum < 0:
+        raise ModelError("--spectrum", args.spectrum, "must be >= 0 lines per body")
     status = 0
     try:
         res = simulate(sc, args.orbits, args.dynamics, phi0=phi0, dphi0=dphi0,
@@ -247,22 +312,32 @@ def run(args: argparse.Namespace) -> int:
     if status == 0 and not res.complete:
         print(f"chainsat: {res.message}", file=sys.stderr)
         status = 130
-    print(summary(res))
-    if args.spectrum:
-        print(spectrum_report(res, args.spectrum))
-    if args.band:
-        print(band_report(res, args.band))
-    if args.terms:
-        print(terms_report(res))
-    if args.hinge_loads and sc.n_bodies > 1:
-        print(hinge_report(res))
-    if args.compare and res.complete:
-        other = simulate(sc, args.orbits, args.compare, phi0=phi0, dphi0=dphi0,
-                         absolute=args.angles == "absolute", rate_unit=unit, body_torque=body,
-                         hinge_torque=hinge, rtol=args.rtol, atol=args.atol,
-                         method=args.method, samples_per_orbit=args.samples_per_orbit,
-                         progress=args.progress)
-        print(compare_report(res, other))
-    for line in _write(args, res):
+    # The files first: whatever a report does afterwards, the run is on disk.
+    written = _write(args, res)
+    ok = _report("summary", lambda: summary(res))
+    for line in written:
         print(f"wrote {line}" + ("" if res.complete else " [INCOMPLETE]"))
+    reports = []
+    if args.spectrum:
+        reports.append(("--spectrum", lambda: spectrum_report(res, args.spectrum)))
+    if args.band:
+        reports.append(("--band", lambda: band_report(res, args.band)))
+    if args.terms:
+        reports.append(("--terms", lambda: terms_report(res)))
+    if args.hinge_loads:
+        reports.append(("--hinge-loads", lambda: hinge_report(res)))
+    if args.compare and res.complete:
+        def compare() -> str:
+            other = simulate(sc, args.orbits, args.compare, phi0=phi0, dphi0=dphi0,
+                             absolute=args.angles == "absolute", rate_unit=unit,
+                             body_torque=body, hinge_torque=hinge, rtol=args.rtol,
+                             atol=args.atol, method=args.method,
+                             samples_per_orbit=args.samples_per_orbit, progress=args.progress)
+            return compare_report(res, other)
+
+        reports.append(("--compare", compare))
+    for name, make in reports:
+        ok = _report(name, make) and ok
+    if status == 0 and not ok:
+        status = 1
     return status

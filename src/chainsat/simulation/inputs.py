@@ -9,7 +9,11 @@ side evaluates as ``u(t, phi, dphi) -> (n,)`` (N m). Accepted forms:
 * a callable ``f(t, phi, dphi)``: feedback on the relative angles phi (rad) and relative rates
   dphi (rad/s), the state at time t (s). Feedback control is such a callable.
 
-For hinge torques, entry ``n`` acts on body B_n and its reaction on B_(n-1); entry 0 is ignored.
+For hinge torques, entry ``n`` is the torque at hinge O_n on body B_n (its reaction acts on
+B_(n-1)), so there are n entries of which entry 0 must be 0: B0 has no inboard hinge. A nonzero
+entry 0 is a :class:`~chainsat.errors.ModelError`, for constants when normalised, for callables
+at every evaluation (``simulate`` evaluates them once at t = 0, before integrating, so a callable
+that returns one from the start fails there), rather than being dropped silently.
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ModelError
+
+HINGE0_RULE = "must be 0: B0 has no inboard hinge; entry n is the torque at hinge O_n on B_n"
 
 TorqueSpec = None | Callable[..., object] | np.ndarray | list | tuple
 
@@ -65,9 +71,8 @@ class TorqueInput:
             raise ModelError(self.name, raw,
                              f"the callable must return {self.n} torques in N m, "
                              f"got shape {out.shape}")
-        if self.name == "hinge_torque":
-            out = out.copy()
-            out[0] = 0.0
+        if self.name == "hinge_torque" and out[0] != 0.0:
+            raise ModelError("hinge_torque[0]", float(out[0]), HINGE0_RULE)
         return out
 
 
@@ -105,7 +110,8 @@ def torque_input(spec: TorqueSpec, n: int, name: str) -> TorqueInput:
     Raises
     ------
     ModelError
-        If a constant has the wrong length or a non-finite entry.
+        If a constant has the wrong length or a non-finite entry, or a constant hinge torque
+        has a nonzero entry 0.
     """
     if spec is None:
         return TorqueInput(name, "zero", n, value=np.zeros(n))
@@ -120,7 +126,7 @@ def torque_input(spec: TorqueSpec, n: int, name: str) -> TorqueInput:
         raise ModelError(name, spec, f"must be {n} numbers in N m (one per body)")
     if not np.all(np.isfinite(value)):
         raise ModelError(name, spec, "torques must be finite")
-    if name == "hinge_torque":
-        value[0] = 0.0
+    if name == "hinge_torque" and value[0] != 0.0:
+        raise ModelError("hinge_torque[0]", float(value[0]), HINGE0_RULE)
     value.flags.writeable = False
     return TorqueInput(name, "zero" if not value.any() else "constant", n, value=value)

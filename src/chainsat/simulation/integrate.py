@@ -35,7 +35,7 @@ from scipy import integrate as spi
 from ..dynamics import exact, paper
 from ..errors import ModelError, SimulationError
 from ..linear import LinearModel, linearize
-from ..model import Spacecraft, finite_array
+from ..model import InitialState, Spacecraft, finite_array
 from . import inverse_square
 from .inputs import TorqueInput, TorqueSpec, torque_input
 from .result import SimulationResult
@@ -136,6 +136,22 @@ def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _
     raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")
 
 
+def _given_state(sc: Spacecraft, phi0: object, dphi0: object, absolute: bool,
+                 rate_unit: str) -> InitialState | None:
+    """The explicitly given initial state as an InitialState (rates in d/dtheta), or None."""
+    n = sc.n_bodies
+    if rate_unit not in ("dtheta", "rad/s"):
+        raise ModelError("rate_unit", rate_unit, "must be 'dtheta' or 'rad/s'")
+    if phi0 is None and dphi0 is None:
+        return None
+    phi = np.zeros(n) if phi0 is None else finite_array("phi0", phi0, n)
+    rate = np.zeros(n) if dphi0 is None else finite_array("dphi0", dphi0, n)
+    if rate_unit == "rad/s":
+        rate = rate / sc.orbit.rate
+    return InitialState(tuple(float(x) for x in phi), tuple(float(x) for x in rate),
+                        bool(absolute))
+
+
 def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
                   absolute: bool = False, rate_unit: str = "dtheta") -> tuple[np.ndarray,
                                                                                np.ndarray]:
@@ -156,20 +172,13 @@ def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
         ``dtheta`` or ``rad/s``.
     """
     n = sc.n_bodies
-    if rate_unit not in ("dtheta", "rad/s"):
-        raise ModelError("rate_unit", rate_unit, "must be 'dtheta' or 'rad/s'")
-    if phi0 is None and dphi0 is None:
-        if sc.initial is None:
-            return np.zeros(n), np.zeros(n)
-        phi, rate = sc.initial.relative()
-        return phi, rate * sc.orbit.rate
-    phi = np.zeros(n) if phi0 is None else finite_array("phi0", phi0, n)
-    rate = np.zeros(n) if dphi0 is None else finite_array("dphi0", dphi0, n)
-    if absolute:
-        phi, rate = np.diff(phi, prepend=0.0), np.diff(rate, prepend=0.0)
-    if rate_unit == "dtheta":
-        rate = rate * sc.orbit.rate
-    return phi, rate
+    state = _given_state(sc, phi0, dphi0, absolute, rate_unit)
+    if state is None:
+        state = sc.initial
+    if state is None:
+        return np.zeros(n), np.zeros(n)
+    phi, rate = state.relative()
+    return phi, rate * sc.orbit.rate
 
 
 def _time_grid(sc: Spacecraft, orbits: float, samples_per_orbit: int,
@@ -338,10 +347,12 @@ def simulate(
         ``dtheta`` (d/dtheta, dimensionless, as the paper) or ``rad/s`` for ``dphi0``.
     body_torque, hinge_torque : None, (n,) constants in N m, or callables
         ``f(t)`` or feedback ``f(t, phi, dphi)`` (t in s, relative phi in rad and dphi in
-        rad/s) returning (n,) N m. ``hinge_torque[n]`` acts on B_n, its reaction on B_(n-1);
-        entry 0 is ignored. Callables are evaluated again at the output samples to record the
-        applied torques, so they should not keep internal state. The model's hinge springs
-        and dampers act in addition.
+        rad/s) returning (n,) N m. ``hinge_torque[n]`` is the torque at hinge O_n on B_n, its
+        reaction on B_(n-1); entry 0 must be 0 (B0 has no inboard hinge), else ``ModelError``
+        (for a callable, at its first evaluation, at t = 0 before integrating, or as a
+        failure of the run if it turns nonzero later). Callables are evaluated again at the
+        output samples to record the applied torques, so they should not keep internal
+        state. The model's hinge springs and dampers act in addition.
     rtol, atol : float
         Solver tolerances. ``atol`` applies to angles in rad and to rates in rad per radian
         of orbit (so atol * Omega in rad/s).
@@ -370,6 +381,9 @@ def simulate(
     Returns
     -------
     SimulationResult
+        Its ``spacecraft`` is ``sc`` with the initial state actually used: ``sc`` itself if
+        neither ``phi0`` nor ``dphi0`` is given, else ``sc.with_initial`` of the given state
+        (rates in d/dtheta), so that the exported ``spacecraft_toml`` reproduces the run.
         ``complete=False`` (``status="interrupted"``) if Ctrl-C stopped the run: the samples
         computed up to then are returned.
 
@@ -400,7 +414,10 @@ def simulate(
     n = sc.n_bodies
     omega = sc.orbit.rate
     grid = _time_grid(sc, orbits, samples_per_orbit, t_eval)
-    phi, dphi = initial_state(sc, phi0, dphi0, absolute, rate_unit)
+    given = _given_state(sc, phi0, dphi0, absolute, rate_unit)
+    if given is not None:
+        sc = sc.with_initial(given)  # the exported model file reproduces this run
+    phi, dphi = initial_state(sc)
     body = torque_input(body_torque, n, "body_torque")
     hinge = torque_input(hinge_torque, n, "hinge_torque")
     # Evaluate the inputs once at t = 0 so that a bad callable fails before integrating.

@@ -22,6 +22,56 @@ UNITS = {
 
 
 @dataclass(frozen=True, eq=False)
+class EnergyBalance:
+    """The energy balance of a trajectory (:meth:`SimulationResult.energy_balance`).
+
+    Attributes
+    ----------
+    t : (m,) sample times, s.
+    delta_h : (m,) h(t) - h(0), J.
+    work_inputs : (m,) work done by the body and hinge torques from 0 to t, J.
+    work_dampers : (m,) work done by the hinge dampers from 0 to t (<= 0), J.
+    floor : float
+        Energies at or below this are round-off (:attr:`SimulationResult.energy_floor`), J.
+    """
+
+    t: np.ndarray
+    delta_h: np.ndarray
+    work_inputs: np.ndarray
+    work_dampers: np.ndarray
+    floor: float
+
+    @property
+    def work(self) -> np.ndarray:
+        """(m,) work of inputs and dampers from 0 to t, J."""
+        return self.work_inputs + self.work_dampers
+
+    @property
+    def residual(self) -> np.ndarray:
+        """(m,) h(t) - h(0) - work(t), J: zero for an energy-consistent trajectory."""
+        return self.delta_h - self.work
+
+    @property
+    def scale(self) -> float:
+        """The largest of max_t |h(t) - h(0)| and max_t |work(t)|, J."""
+        if not self.t.size:
+            return float("nan")
+        return float(max(np.max(np.abs(self.delta_h)), np.max(np.abs(self.work))))
+
+    @property
+    def max_residual(self) -> float:
+        """max_t |residual(t)|, J."""
+        return float(np.max(np.abs(self.residual))) if self.t.size else float("nan")
+
+    @property
+    def relative_residual(self) -> float:
+        """``max_residual / scale``; NaN if ``scale`` is not above ``floor`` (no energy was
+        exchanged, e.g. a damped chain at rest in equilibrium): use ``max_residual``."""
+        scale = self.scale
+        return self.max_residual / scale if scale > self.floor else float("nan")
+
+
+@dataclass(frozen=True, eq=False)
 class SimulationResult:
     """A simulated trajectory of the chain.
 
@@ -50,6 +100,13 @@ class SimulationResult:
     jacobi_reference : float
         The Jacobi integral at rest in equilibrium (J); ``jacobi_drift`` divides by the
         excitation energy h(0) - jacobi_reference.
+
+    Notes
+    -----
+    The energy diagnostics: :meth:`jacobi_drift` (how far h moved from h(0)) is a conservation
+    check only when nothing does work on the chain (:attr:`does_work` is False) and the model
+    conserves h (not ``paper``). When inputs or hinge dampers act, :meth:`energy_balance`
+    compares the change of h with the work they did along the trajectory.
     """
 
     t: np.ndarray
@@ -115,27 +172,112 @@ class SimulationResult:
                              for a, b in zip(self.phi_abs, self.dphi_abs, strict=True)])
         return self.jacobi_values
 
+    @property
+    def excitation_energy(self) -> float:
+        """h(0) - h_eq: the Jacobi integral of the initial state above rest in equilibrium, J."""
+        return float(self.jacobi()[0] - self.jacobi_reference)
+
+    @property
+    def energy_floor(self) -> float:
+        """Energies at or below this (J) are round-off: 1e-12 of Omega^2 (sum I33 + m L^2).
+
+        L is the sum of the hinge-vector lengths, so the bracket bounds the chain's moment of
+        inertia and Omega^2 times it is the size of the terms of h for a 1 rad excitation; h is
+        computed from terms that large, so energies far below it carry no information.
+        """
+        a = self.spacecraft.arrays
+        length = float(np.sum(np.abs(a.l)) + np.sum(np.abs(a.c)))
+        return 1e-12 * self.omega**2 * float(np.sum(a.I33) + np.sum(a.m) * length**2)
+
+    def _valid(self) -> int:
+        """Number of leading samples whose state, torques and h are all finite."""
+        h = self.jacobi()
+        rows = (np.isfinite(h) & np.all(np.isfinite(self.phi_abs), axis=1)
+                & np.all(np.isfinite(self.dphi_abs), axis=1)
+                & np.all(np.isfinite(self.body_torque), axis=1)
+                & np.all(np.isfinite(self.hinge_torque), axis=1))
+        bad = np.nonzero(~rows)[0]
+        return int(bad[0]) if bad.size else len(rows)
+
+    @property
+    def does_work(self) -> bool:
+        """True if inputs (body or hinge torques) or hinge dampers act on the chain.
+
+        Decided from the torques as applied (``body_torque``, ``hinge_torque``, any nonzero
+        sample) and the model's dampers (any ``damping_N_m_s_per_rad`` > 0). Springs do not
+        count: their energy is part of h.
+        """
+        m = self._valid()
+        return bool(np.any(self.body_torque[:m] != 0.0) or np.any(self.hinge_torque[:m] != 0.0)
+                    or np.any(self.spacecraft.arrays.d > 0.0))
+
     def jacobi_drift(self, relative: bool = True) -> float:
-        """Largest change of the Jacobi integral from its initial value.
+        """Largest change of the Jacobi integral from its initial value, max_t |h(t) - h(0)|.
 
         Parameters
         ----------
         relative : bool
-            Divide by the excitation energy h(0) - h_eq (h_eq: at rest in equilibrium), so the
-            number is the fraction of the motion's energy gained or lost; ``False`` gives J.
+            True (default): divided by the excitation energy h(0) - h_eq (h_eq: h at rest in
+            equilibrium), i.e. the fraction of the motion's energy gained or lost. If the
+            excitation energy is not above :attr:`energy_floor` (the run starts at rest in
+            equilibrium, to round-off) there is nothing to divide by and the result is NaN;
+            use ``relative=False``. False: the change itself, J.
+
+        Returns
+        -------
+        float
+            Over the samples up to the first non-finite one (a failed run's last rows may be
+            NaN).
 
         Notes
         -----
-        h is conserved by the ``exact``, ``inverse-square`` and ``linear`` models without
-        dampers or inputs; the ``paper`` model does not conserve the exact h (it drops the
-        centripetal terms, so dh/dt = theta'^T P'(theta'^2), cubic in the rates).
+        This measures conservation only where h is conserved: the ``exact``,
+        ``inverse-square`` and ``linear`` models without inputs or dampers
+        (:attr:`does_work` False). With inputs or dampers it is the change they caused, not an
+        error: use :meth:`energy_balance`. The ``paper`` model does not conserve the exact h
+        even then (it drops the centripetal terms, so dh/dt = theta'^T P'(theta'^2), cubic in
+        the rates), and this is the size of that.
         """
-        h = self.jacobi()
-        drift = float(np.max(np.abs(h - h[0])))
+        h = self.jacobi()[:self._valid()]
+        drift = float(np.max(np.abs(h - h[0]))) if h.size else float("nan")
         if not relative:
             return drift
-        scale = float(h[0] - self.jacobi_reference)
-        return drift / scale if scale > 0 else drift
+        scale = self.excitation_energy
+        return drift / scale if scale > self.energy_floor else float("nan")
+
+    def energy_balance(self) -> EnergyBalance:
+        """h(t) - h(0) against the work done by the inputs and the hinge dampers.
+
+        dh/dt = theta' . Q along any trajectory of the ``exact``, ``inverse-square`` and
+        ``linear`` models, with Q the generalized forces of the inputs and dampers (the hinge
+        springs are in h). That power is G_E . dphi_0/dt + G_H . dphi/dt - sum_n d_n
+        (dphi_n/dt)^2, from the applied torques (``body_torque``, ``hinge_torque``) and the
+        rates at the samples; it is integrated with Simpson's rule over the samples (up to the
+        first non-finite one), so the residual also holds that quadrature error, which falls
+        as the fourth power of the sample spacing. For the ``paper`` model the residual
+        includes its own non-conservation of h (see :meth:`jacobi_drift`).
+
+        Returns
+        -------
+        EnergyBalance
+        """
+        from scipy.integrate import cumulative_simpson, cumulative_trapezoid
+
+        m = self._valid()
+        t = self.t[:m]
+        dphi = self.dphi[:m]
+        p_in = (np.sum(self.body_torque[:m] * self.dphi_abs[:m], axis=1)
+                + np.sum(self.hinge_torque[:m] * dphi, axis=1))
+        p_d = -np.sum(self.spacecraft.arrays.d * dphi**2, axis=1)
+
+        def integral(p: np.ndarray) -> np.ndarray:
+            if m >= 3:
+                return cumulative_simpson(p, x=t, initial=0.0)
+            return cumulative_trapezoid(p, x=t, initial=0.0) if m else p
+
+        h = self.jacobi()[:m]
+        return EnergyBalance(t=t, delta_h=h - h[0] if m else h, work_inputs=integral(p_in),
+                             work_dampers=integral(p_d), floor=self.energy_floor)
 
     @cached_property
     def hinge_force_eq31(self) -> np.ndarray:
