@@ -57,7 +57,7 @@ def test_grid_matches_linearize_and_records_failures(sc, grid_serial) -> None:
     assert ds["eigenvalue"].dims == ("B1.inertia_kg_m2[0]", "B4.mass_kg", "mode")
     # the negative mass column failed with the model-file reason, and did not stop the sweep
     bad = ds["status"].sel({"B4.mass_kg": -1.0}).values
-    assert all("B4.mass_kg" in s and "> 0 kg" in s for s in bad)
+    assert all("body[4].mass_kg" in s and "> 0 kg" in s for s in bad)
     assert np.all(np.isnan(ds["eigenvalue"].sel({"B4.mass_kg": -1.0})))
     assert int(ds["ok"].sum()) == 9
     stable_seen = set()

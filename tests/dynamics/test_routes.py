@@ -61,7 +61,7 @@ def test_paper_matrix_properties_eqs_42_44(sc, seed):
     scale = np.max(np.abs(M))
     np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-12 * scale)
     assert np.linalg.eigvalsh(M)[0] > 0
-    gscale = max(np.max(np.abs(G)), 1e-300)
+    gscale = A.omega * scale  # gyroscopic terms are O(Omega M); G may be pure round-off
     np.testing.assert_allclose(G, -G.T, rtol=0, atol=1e-12 * gscale)
     np.testing.assert_allclose(np.diag(G), 0.0, atol=1e-12 * gscale)
 

@@ -117,7 +117,8 @@ def from_dict(data: dict) -> Spacecraft:
             prefix = f"{name}." if isinstance(name, str) else ""
             suffix = err.field[len(prefix):] if prefix and err.field.startswith(prefix) else (
                 err.field)
-            raise ModelError(f"{where}{suffix}", err.value, err.rule) from None
+            label = f" ({name})" if isinstance(name, str) and name != f"B{k}" else ""
+            raise ModelError(f"{where}{suffix}{label}", err.value, err.rule) from None
         if k == len(bodies_t) - 1 and any(v != 0.0 for v in bodies[-1].l):
             warnings.warn(f"{where}l_m = {list(bodies[-1].l)}: the last body has no outboard "
                           "hinge, so l_m is not used", ChainsatWarning, stacklevel=2)
