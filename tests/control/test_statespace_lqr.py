@@ -142,3 +142,35 @@ def test_static_hold_torque_balances_exact_gravity(table1):
     small = np.radians([0.01, 0.02, -0.01, 0.0, 0.01])
     np.testing.assert_allclose(static_hold_torque(table1, acts, small, linear=True),
                                static_hold_torque(table1, acts, small), rtol=1e-3)
+
+
+def test_long_chain_rank_agrees_with_pbh_and_exact_arithmetic():
+    """12 bodies: the double-precision Kalman matrix is numerically rank-deficient; the
+    staircase rank must agree with the PBH margins and with a 60-digit Kalman rank."""
+    import mpmath
+
+    from chainsat.control.statespace import normalized_state_matrices
+    from tests.strategies import make_chain
+
+    rng = np.random.default_rng(0)
+    n = 12
+    inertias = [np.diag([a, b, 0.9 * (a + b)]) for a, b in rng.uniform(10, 100, (n, 2))]
+    sc = make_chain(rng.uniform(10, 50, n), inertias, [(1.0, 0.0)] * n, [(0.5, 0.0)] * n)
+    lin = chainsat.linearize(sc, warn=False)
+    rep = controllability(lin, ["B0"])
+    As, Bs, _ = normalized_state_matrices(lin)
+    b = Bs[:, [0]]
+    mpmath.mp.dps = 60
+    A_mp, col = mpmath.matrix(As.tolist()), mpmath.matrix(b.tolist())
+    cols = []
+    for _ in range(As.shape[0]):
+        cols.append(col)
+        col = A_mp * col
+    kalman = mpmath.matrix(As.shape[0], As.shape[0])
+    for j, c in enumerate(cols):
+        for i in range(As.shape[0]):
+            kalman[i, j] = c[i]
+    sv = mpmath.svd_r(kalman, compute_uv=False)
+    exact_rank = sum(1 for x in sv if x > mpmath.mpf(10) ** -40 * max(sv))
+    assert exact_rank == rep.n_states == rep.rank
+    assert rep.controllable and rep.uncontrollable.size == 0

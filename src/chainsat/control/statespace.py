@@ -203,6 +203,39 @@ class Controllability:
                 f"uncontrollable eigenvalues (rad/s): {lam}")
 
 
+def controllable_dimension(A: np.ndarray, B: np.ndarray, tol: float = 1e-8) -> int:
+    """Dimension of the controllable subspace of (A, B) by a block-Arnoldi staircase.
+
+    Each step orthogonalizes A times the newest block against the subspace found so far
+    (twice, for stability) and keeps the directions whose singular values exceed ``tol``
+    times the norm of [A, B]; the subspace is complete when no new direction appears.
+
+    Parameters
+    ----------
+    A : (m, m) array
+    B : (m, k) array
+    tol : float
+        Relative threshold.
+
+    Returns
+    -------
+    int
+    """
+    m = A.shape[0]
+    scale = max(np.linalg.norm(A, 2), np.linalg.norm(B, 2), np.finfo(float).tiny)
+    U, s, _ = np.linalg.svd(B, full_matrices=False)
+    block = U[:, s > tol * scale]
+    Q = block
+    while block.shape[1] and Q.shape[1] < m:
+        W = A @ block
+        for _ in range(2):
+            W = W - Q @ (Q.T @ W)
+        U, s, _ = np.linalg.svd(W, full_matrices=False)
+        block = U[:, s > tol * scale]
+        Q = np.hstack([Q, block])
+    return int(min(Q.shape[1], m))
+
+
 def controllability(lin: LinearModel, actuators: Sequence[str | int] | str | None = None,
                     tol: float = 1e-8) -> Controllability:
     """Which modes of the linear model the chosen actuators can steer (Popov-Belevitch-Hautus).
@@ -230,10 +263,10 @@ def controllability(lin: LinearModel, actuators: Sequence[str | int] | str | Non
     for k, lam in enumerate(eig):
         s = np.linalg.svd(np.hstack([As - lam * np.eye(n2), Bs]), compute_uv=False)
         margin[k] = s[-1] / max(s[0], 1.0)
-    # Repeated eigenvalues need the geometric count: rank of the Kalman matrix decides.
-    kalman = np.hstack([np.linalg.matrix_power(As, k) @ Bs for k in range(n2)])
-    sv = np.linalg.svd(kalman, compute_uv=False)
-    rank = int(np.sum(sv > tol * sv[0])) if sv.size and sv[0] > 0 else 0
+    # Dimension of the controllable subspace by an orthogonal block-Krylov (staircase)
+    # iteration: the Kalman matrix [B, AB, ..., A^(2n-1) B] itself is numerically
+    # rank-deficient for long chains even when every mode passes the PBH test.
+    rank = controllable_dimension(As, Bs, tol)
     bad = eig[margin < tol] * w
     names = input_names(lin.body_names)
     return Controllability([names[k] for k in idx], rank, n2, eig * w, bad, margin)
