@@ -55,6 +55,22 @@ def test_rigid_body_min_mechanical_energy_is_bang_coast_bang():
     assert np.abs(r.u).max() <= umax * (1 + 1e-9)
 
 
+def test_electrical_energy_dominated_by_copper_loss_is_the_cubic_slew():
+    """With c u^2 >> |u w| the electrical optimum is the minimum int u^2 slew: linear torque."""
+    T, th = 100.0, 0.3
+    r = maneuver(single_body(I33), [th], T, objective="energy", loss_coefficient=1e6,
+                 intervals=20)
+    s = r.t / T
+    u_cubic = 6 * I33 * th / T**2 * (1 - 2 * s)
+    assert r.success
+    np.testing.assert_allclose(r.u[:, 0], u_cubic, atol=2e-3 * np.abs(u_cubic).max())
+
+
+def test_loss_coefficient_must_be_non_negative():
+    with pytest.raises(chainsat.ModelError, match="loss_coefficient"):
+        maneuver(single_body(I33), [0.1], 100.0, objective="energy", loss_coefficient=-1.0)
+
+
 def test_small_slew_tends_to_linear_gramian_optimum(table1):
     """As the amplitude shrinks the nonlinear optimum approaches the closed-form linear one."""
     lin = chainsat.linearize(table1)

@@ -35,8 +35,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="comma-separated: B0 (G_E on B0), H1 or B0-B1 (hinge torque), 'all'; "
                         "default B0 and every hinge (Sec. VII)")
     p.add_argument("--objective", default="torque2",
-                   help="torque2: integral of squared torques; energy: integral of "
-                        "|torque x rate| (mechanical energy, smoothed)")
+                   help="torque2 (integral of squared torques) or energy (electrical energy: "
+                        "integral of |torque x rate| + loss-coefficient x torque^2)")
+    p.add_argument("--loss-coefficient", type=float, default=0.0, metavar="C",
+                   help="motor copper loss R/k_t^2 in W/(N m)^2 for --objective energy (0)")
     p.add_argument("--torque-limit", metavar="LIMITS",
                    help="N m, one value for all or per actuator: B0=0.02,H1=0.005")
     p.add_argument("--hinge-limit", metavar="ANGLE",
@@ -115,7 +117,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         res = maneuver(sc, full_target, duration, start=start, actuators=idx,
                        objective=args.objective, torque_limits=limits, hinge_limits=hinge,
-                       intervals=args.intervals, quadratic=not args.paper_model)
+                       intervals=args.intervals, quadratic=not args.paper_model,
+                       loss_coefficient=args.loss_coefficient)
     except ManeuverError as err:
         if args.out and err.partial is not None:
             best = _best_iterate_path(args.out)
@@ -139,6 +142,7 @@ def run(args: argparse.Namespace) -> int:
                   + np.array2string(np.degrees(replay.final_rate_error), precision=3))
     if args.out:
         write_dataset(res.to_xarray(), args.out)
+        _best_iterate_path(args.out).unlink(missing_ok=True)  # from an earlier failed run
         print(f"time histories written to {args.out}", file=sys.stderr)
     if args.plot:
         write_figure(res.plot(replay), args.plot)

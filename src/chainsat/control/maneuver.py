@@ -4,7 +4,7 @@ The paper's use (2), Sec. VII: torques G_E^0 on the main body (wheels or jets) a
 G_H^(n-1,n) at the hinges steer the chain between attitudes. The problem
 
     minimize    int_0^T u^T R u dt                      ("torque2")
-             or int_0^T sum_a |u_a w_a| dt (+ rho u^2)  ("energy": mechanical energy spent)
+             or int_0^T sum_a (|u_a w_a| + c u_a^2) dt (+ rho u^2)  ("energy": electrical)
     subject to  the exact planar equations (casadi_model, Eq. (45) plus centripetal terms),
                 phi(0) = phi_start, phi(T) = phi_target, dphi(0) = dphi(T) = 0,
                 |u_a| <= u_max,a,   |phi_n| <= phi_max,n (hinge limits, at the nodes),
@@ -24,6 +24,10 @@ Simpson sum of Pref_a (s+ + s-) is minimized (at the optimum one of the pair is 
 is |P|). A small torque-squared term rho (default 1e-3 relative to the guess's values) makes the
 optimum unique where the power is zero (torque without motion costs no mechanical energy); the
 reported energies are computed afterwards from the solution, without it.
+
+"energy" is the electrical energy of motors that do not regenerate: the mechanical power |P|
+(drawn whether the motor drives or brakes) plus the copper loss c u^2, c = R_winding / k_t^2
+in W/(N m)^2 (``loss_coefficient``; 0 by default, leaving mechanical energy only).
 """
 
 from __future__ import annotations
@@ -356,7 +360,8 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
              hinge_limits: float | Sequence[float] | None = None,
              R: np.ndarray | None = None, intervals: int = 40, quadratic: bool = True,
              rho: float = 1e-3, tol: float = 1e-9, max_iter: int = 1000,
-             raise_on_failure: bool = True, warm_start: bool = True) -> ManeuverResult:
+             raise_on_failure: bool = True, warm_start: bool = True,
+             loss_coefficient: float = 0.0) -> ManeuverResult:
     """Design an optimal rest-to-rest maneuver on the exact nonlinear model with IPOPT.
 
     Parameters
@@ -372,7 +377,8 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
     actuators : see :func:`chainsat.control.statespace.resolve_actuators`; default G_E^0 and
         every hinge torque (Sec. VII).
     objective : {"torque2", "energy"}
-        Integral of u^T R u, or of sum |u_a w_a| (mechanical energy, smoothed; see module doc).
+        Integral of u^T R u, or the electrical energy int sum (|u_a w_a| + c u_a^2) dt (the
+        |P| part posed exactly by a positive/negative split; see the module doc).
     torque_limits : float or (m,), optional
         |u_a| <= limit, N m (at the nodes; torques are linear in between, so everywhere).
     hinge_limits : float or (n-1,), optional
@@ -394,6 +400,8 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
         return the result with ``success = False``.
     warm_start : bool
         For "energy", first solve "torque2" and start from it.
+    loss_coefficient : float
+        c of the "energy" objective: motor copper loss per squared torque, W/(N m)^2 (>= 0).
 
     Returns
     -------
@@ -426,6 +434,8 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
                 raise ModelError(f"{label}.phi{k}", f"{math.degrees(ph[k]):.4g} deg",
                                  f"outside the hinge limit +-{math.degrees(hmax[k - 1]):.4g} "
                                  "deg: unreachable within the limits")
+    if not (np.isfinite(loss_coefficient) and loss_coefficient >= 0.0):
+        raise ModelError("loss_coefficient", loss_coefficient, "must be >= 0 W/(N m)^2")
     if R is None:
         R = np.eye(m)
     R = np.asarray(R, dtype=float)
@@ -438,13 +448,14 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
                          raise_on_failure=raise_on_failure)
         return _solve(sc, lin, phi0, phiT, float(duration), idx, act_names, objective, umax,
                       hmax, R, intervals, quadratic, rho, tol, max_iter, raise_on_failure,
-                      warm=first)
+                      warm=first, loss=loss_coefficient)
     return _solve(sc, lin, phi0, phiT, float(duration), idx, act_names, objective, umax, hmax,
-                  R, intervals, quadratic, rho, tol, max_iter, raise_on_failure, warm=None)
+                  R, intervals, quadratic, rho, tol, max_iter, raise_on_failure, warm=None,
+                  loss=loss_coefficient)
 
 
 def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, quadratic,
-           rho, tol, max_iter, raise_on_failure, warm) -> ManeuverResult:
+           rho, tol, max_iter, raise_on_failure, warm, loss=0.0) -> ManeuverResult:
     n, m = sc.n_bodies, len(idx)
     nx = 2 * n
     t_nodes = np.linspace(0.0, T, N + 1)
@@ -531,8 +542,8 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
         A = ca.DM(Pref[:, None] * wts[None, :])
         E = ca.sum1(ca.sum2(A * (Sp + Sn)))
         E_ref = max(float(np.sum(np.trapezoid(np.abs(Pg), t_nodes, axis=0))), 1e-30)
-        J = E / E_ref + rho * J2 / J2_ref
-        Jsi = E + rho * E_ref * J2 / J2_ref
+        J = (E + loss * J2) / E_ref + rho * J2 / J2_ref
+        Jsi = E + loss * J2 + rho * E_ref * J2 / J2_ref
         # guess: midpoint powers by linear interpolation of the node powers
         Pm = 0.5 * (Pg[:-1] + Pg[1:])
         Pall = np.vstack([Pg, Pm]).T / Pref[:, None]
@@ -611,12 +622,13 @@ def _failure_message(res: ManeuverResult, guess: LinearSlew | None,
            "rad, peak torques "
            + ", ".join(f"{nm} {x:.3g} N m" for nm, x in zip(res.names, np.abs(res.u).max(axis=0),
                                                             strict=True)) + ")")
-    if umax is not None and guess is not None:
+    if umax is not None and guess is not None:  # a linear-model estimate, not a guarantee
         need = np.abs(guess.control(np.linspace(0, guess.duration, 41))).max(axis=0)
         ratio = float(np.max(need / umax)) if need.shape == umax.shape else 0.0
         if ratio > 1.0:
-            msg += (f"; the linear minimum-energy slew needs {ratio:.3g} times the torque "
-                    f"limits, so the duration is likely too short: T >= "
-                    f"{guess.duration * math.sqrt(ratio):.4g} s suffices for that profile, "
-                    "or raise the limits")
+            msg += (f"; the linear model's minimum-energy slew needs {ratio:.3g} times the "
+                    "torque limits, so the duration is likely too short: scaling that linear "
+                    f"profile suggests T >= {guess.duration * math.sqrt(ratio):.4g} s (an "
+                    "estimate that ignores the nonlinear gravity torques; not checked on the "
+                    "exact model), or raise the limits")
     return msg
