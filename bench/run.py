@@ -302,8 +302,9 @@ def bench_memory() -> tuple[str, dict]:
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    rows = [["5000-body right-hand side: most memory held during 100 calls (tracemalloc; one "
-             "state-sized array would be 80 kB)", f"{grown} B"],
+    rows = [["5000-body right-hand side: Python-side memory held during 100 calls (tracemalloc; "
+             "one state-sized array would be 80 kB; the compiled body's lack of heap "
+             "allocation is checked on its LLVM code by tests/fast/test_memory.py)", f"{grown} B"],
             ["5000-body model + data (workspace) size",
              f"{(m.props.nbytes + d.ws.nbytes + d.out.nbytes) / 2**20:.2f} MiB"],
             [f"500-body chain, 10 orbits, {len(t_eval)} outputs: result size",
