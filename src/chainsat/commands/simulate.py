@@ -71,7 +71,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                      help="absolute tolerance, rad and rad per radian of orbit (1e-12)")
     num.add_argument("--method", choices=list(METHODS), default="DOP853")
     num.add_argument("--samples-per-orbit", type=int, default=200)
-    num.add_argument("--backend", choices=("scipy", "compiled"), default="scipy")
+    num.add_argument("--backend", choices=("auto", "scipy", "compiled"), default="auto",
+                     help="auto (default): compiled for exact/paper with DOP853 and constant "
+                          "torques, else scipy")
+    num.add_argument("--formulation", choices=("auto", "recursive", "dense"), default="auto",
+                     help="compiled backend: O(N) recursion or O(N^2) dense form (auto)")
     num.add_argument("--paper-route", choices=("lagrange", "literal"), default="lagrange",
                      help="for --model paper: fast equivalent form or Eq. (45) literally")
     num.add_argument("--linear-solution", choices=("integrate", "modal"), default="integrate",
@@ -86,7 +90,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                      help="size of the quadratic-rate terms (dropped by the paper model) "
                           "relative to the kept terms along the trajectory")
     rep.add_argument("--hinge-loads", action="store_true",
-                     help="peak hinge constraint forces, Eq. (31) vs Newton-Euler")
+                     help="peak hinge constraint forces, Eq. (31) vs Newton-Euler; also "
+                          "puts them in --out for chains of any size (by default only up to "
+                          "12 bodies)")
     rep.add_argument("--compare", choices=MODELS, metavar="MODEL",
                      help="also run MODEL from the same state and print the differences")
     bar = num.add_mutually_exclusive_group()
@@ -262,7 +268,7 @@ def compare_report(res: SimulationResult, other: SimulationResult) -> str:
 def _write(args: argparse.Namespace, res: SimulationResult) -> list[str]:
     written = []
     if args.out:
-        engine = res.to_netcdf(args.out)
+        engine = res.to_netcdf(args.out, hinge_loads=True if args.hinge_loads else None)
         written.append(f"{args.out} (NetCDF, {engine})")
     if args.csv:
         res.to_csv(args.csv)
@@ -301,8 +307,8 @@ def run(args: argparse.Namespace) -> int:
                        absolute=args.angles == "absolute", rate_unit=unit, body_torque=body,
                        hinge_torque=hinge, rtol=args.rtol, atol=args.atol, method=args.method,
                        samples_per_orbit=args.samples_per_orbit, backend=args.backend,
-                       progress=args.progress, paper_route=args.paper_route,
-                       linear_solution=args.linear_solution)
+                       formulation=args.formulation, progress=args.progress,
+                       paper_route=args.paper_route, linear_solution=args.linear_solution)
     except SimulationError as err:
         res = err.partial
         if res is None:

@@ -154,3 +154,102 @@ def accelerations(
         a[k] = ap + S * ddphi
         ddtheta[k] = ddtheta[k - 1] + ddphi
     return ddtheta
+
+
+def _rotate(cs: np.ndarray, sn: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Components of R(theta) v for body-fixed vectors v (n, 2), over (..., n) angles."""
+    return cs * v[:, 0] - sn * v[:, 1], sn * v[:, 0] + cs * v[:, 1]
+
+
+def mass_centre_kinematics(
+    arrays: ChainArrays,
+    theta: np.ndarray,
+    dtheta: np.ndarray,
+    ddtheta: np.ndarray | None = None,
+    quadratic: bool = True,
+) -> tuple[np.ndarray, ...]:
+    """Mass-centre positions e_p, velocities e_p' (and accelerations e_p'') in O(N) per state.
+
+    With r_p = sum_(k<p) R_k l_k + R_p c_p (body p's mass centre from B0's), e_p = r_p -
+    sum_q m_q r_q / m is its offset from the composite mass centre (the paper's e_p, Eqs.
+    13-14); derivatives in the orbiting frame follow from d(R_k x)/dt = theta_k' J R_k x, by
+    prefix sums over the bodies instead of the O(N^2) vectors v_pk.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    theta, dtheta : (..., n) arrays
+        Absolute angles phi_0p (rad) and rates (rad/s).
+    ddtheta : (..., n) array, optional
+        Absolute angular accelerations (rad/s^2); if given, e_p'' is returned too.
+    quadratic : bool
+        Keep the centripetal terms -theta_k'^2 R_k x of e_p'' (``False`` drops them, as the
+        paper's Eq. 31 does).
+
+    Returns
+    -------
+    e, de[, dde] : (..., n, 2) arrays, m, m/s[, m/s^2], components along t1, t2.
+    """
+    theta = np.asarray(theta, dtype=float)
+    dtheta = np.asarray(dtheta, dtype=float)
+    cs, sn = np.cos(theta), np.sin(theta)
+    lx, ly = _rotate(cs, sn, arrays.l)
+    cx, cy = _rotate(cs, sn, arrays.c)
+    m = arrays.m
+    total = m.sum()
+
+    def place(hx, hy, bx, by):
+        # exclusive prefix sum of the hinge terms plus the body's own term, then centred
+        px = np.cumsum(hx, axis=-1) - hx + bx
+        py = np.cumsum(hy, axis=-1) - hy + by
+        px -= (px @ m / total)[..., None]
+        py -= (py @ m / total)[..., None]
+        return np.stack([px, py], axis=-1)
+
+    e = place(lx, ly, cx, cy)
+    # J (x, y) = (-y, x)
+    de = place(-dtheta * ly, dtheta * lx, -dtheta * cy, dtheta * cx)
+    if ddtheta is None:
+        return e, de
+    dd = np.asarray(ddtheta, dtype=float)
+    hx, hy, bx, by = -dd * ly, dd * lx, -dd * cy, dd * cx
+    if quadratic:
+        w2 = dtheta * dtheta
+        hx, hy, bx, by = hx - w2 * lx, hy - w2 * ly, bx - w2 * cx, by - w2 * cy
+    return e, de, place(hx, hy, bx, by)
+
+
+def jacobi_integral(arrays: ChainArrays, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+    """The Jacobi integral in O(N) per state, vectorized over (..., n) states.
+
+    Same value as :func:`chainsat.dynamics.exact.jacobi_integral` (to round-off) without the
+    (n, n) mass matrix: T = 1/2 sum_p m_p |e_p'|^2 + 1/2 sum_p I33_p theta_p'^2 from the
+    mass-centre velocities of :func:`mass_centre_kinematics`, V = 3 Omega^2/2 [sum_k (R_k Ip_k
+    R_k^T)_11 - sum_p m_p (e_p . t1)^2], plus the hinge springs 1/2 sum k_n phi_n^2.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    theta, dtheta : (..., n) arrays
+        Absolute angles (rad) and rates (rad/s).
+
+    Returns
+    -------
+    (...,) array (a float for one state), J.
+    """
+    theta = np.asarray(theta, dtype=float)
+    dtheta = np.asarray(dtheta, dtype=float)
+    e, de = mass_centre_kinematics(arrays, theta, dtheta)
+    m = arrays.m
+    kinetic = 0.5 * (np.sum(m * np.sum(de * de, axis=-1), axis=-1)
+                     + np.sum(arrays.I33 * dtheta * dtheta, axis=-1))
+    cs, sn = np.cos(theta), np.sin(theta)
+    Ip = arrays.Ip
+    # (R Ip R^T)_11 with the first row of R = (cos, -sin)
+    rot = cs * cs * Ip[:, 0, 0] - 2.0 * cs * sn * Ip[:, 0, 1] + sn * sn * Ip[:, 1, 1]
+    pot = 1.5 * arrays.omega**2 * (np.sum(rot, axis=-1)
+                                   - np.sum(m * e[..., 0] ** 2, axis=-1))
+    phi = np.diff(theta, axis=-1, prepend=0.0)
+    springs = 0.5 * np.sum(arrays.k * phi * phi, axis=-1)
+    value = kinetic + pot + springs
+    return float(value) if np.ndim(value) == 0 else value

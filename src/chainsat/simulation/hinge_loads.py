@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..dynamics import exact, paper
+from ..dynamics import exact, paper, recursive
 from ..model import ChainArrays
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -73,6 +73,8 @@ def newton_euler_forces(arrays: ChainArrays, theta: np.ndarray, dtheta: np.ndarr
     e_n = sum_k R(theta_k) v_nk, e_n' = sum_k theta_k' J R_k v_nk,
     e_n'' = sum_k (theta_k'' J R_k v_nk - theta_k'^2 R_k v_nk) (derivatives in the orbiting
     frame), and F_H^(i,i+1) = sum_(n>i) m_n [e_n'' + 2 Omega t3 x e_n' - 3 Omega^2 (e_n.t1) t1].
+    O(N) per sample: e_n and its derivatives come from prefix sums over the bodies
+    (:func:`chainsat.dynamics.recursive.mass_centre_kinematics`), the force from a suffix sum.
 
     Parameters
     ----------
@@ -90,16 +92,8 @@ def newton_euler_forces(arrays: ChainArrays, theta: np.ndarray, dtheta: np.ndarr
     theta, dtheta, ddtheta = (np.atleast_2d(np.asarray(x, float))
                               for x in (theta, dtheta, ddtheta))
     w = arrays.omega
-    v = exact.mass_centre_vectors(arrays.m, arrays.l, arrays.c)  # (n, n, 2): v[p, k]
-    cs, sn = np.cos(theta), np.sin(theta)
-    rot = np.stack([np.stack([cs, -sn], -1), np.stack([sn, cs], -1)], -2)  # (nt, n, 2, 2)
-    Rv = np.einsum("tkab,pkb->tpka", rot, v)  # R_k v_pk
-    JRv = Rv @ _J.T
-    e = Rv.sum(axis=2)
-    de = np.einsum("tk,tpka->tpa", dtheta, JRv)
-    dde = np.einsum("tk,tpka->tpa", ddtheta, JRv)
-    if quadratic:
-        dde = dde - np.einsum("tk,tpka->tpa", dtheta**2, Rv)
+    # O(N) per sample: e_n, e_n', e_n'' by prefix sums over the bodies (no (n, n) vectors v_nk)
+    e, de, dde = recursive.mass_centre_kinematics(arrays, theta, dtheta, ddtheta, quadratic)
     acc = dde + 2.0 * w * de @ _J.T
     acc[..., 0] -= 3.0 * w**2 * e[..., 0]
     per_body = arrays.m[None, :, None] * acc

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate as spi
 
-from ..dynamics import exact, paper
+from ..dynamics import exact, paper, recursive
 from ..errors import ModelError, SimulationError
 from ..linear import LinearModel, linearize
 from ..model import InitialState, Spacecraft, finite_array
@@ -43,7 +43,10 @@ from .result import SimulationResult
 MODELS = ("paper", "exact", "inverse-square", "linear")
 METHODS = {"DOP853": spi.DOP853, "RK45": spi.RK45, "RK23": spi.RK23, "Radau": spi.Radau,
            "BDF": spi.BDF, "LSODA": spi.LSODA}
-BACKENDS = ("scipy", "compiled")
+BACKENDS = ("auto", "scipy", "compiled")
+FORMULATIONS = ("auto", "recursive", "dense")
+#: Largest (chunk, n, n) array the batched O(N^2) post-processing builds at once, bytes.
+CHUNK_BYTES = 50_000_000
 
 Accel = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
@@ -63,6 +66,7 @@ class _System:
     quadratic: bool
     lin: LinearModel | None = None
     batched: bool = False  # accel and jacobi also take (nt, n) arrays of states
+    route: str = "lagrange"  # paper_route (exact/paper); "literal" keeps Eq. (45) itself
 
 
 def _q_theta(arrays, theta, dtheta, body_u, hinge_u):
@@ -100,7 +104,8 @@ def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _
 
         return _System(model, accel, lambda a, b: exact.jacobi_integral(pm, a, b),
                        exact.jacobi_integral(pm, theta_eq, np.zeros(n)), quadratic,
-                       batched=paper_route != "literal" or model == "exact")
+                       batched=paper_route != "literal" or model == "exact",
+                       route=paper_route if model == "paper" else "lagrange")
 
     if model == "inverse-square":
         field = inverse_square.InverseSquareField.build(arrays, sc.orbit.planet.mu,
@@ -277,8 +282,39 @@ def _run_scipy(fun: Callable[[float, np.ndarray], np.ndarray], y0: np.ndarray,
     return t_out, y_out, status, message
 
 
+def _fast_module():
+    """:mod:`chainsat.fast`, or None if it cannot be imported (numba missing)."""
+    try:
+        from .. import fast  # type: ignore[attr-defined]
+    except ImportError:
+        return None
+    return fast
+
+
+def choose_backend(backend: str, model: str, method: str, body: TorqueInput,
+                   hinge: TorqueInput, *, paper_route: str = "lagrange",
+                   linear_solution: str = "integrate", max_step: float = np.inf,
+                   progress: bool | None = None) -> str:
+    """The backend ``backend="auto"`` stands for (others are returned unchanged).
+
+    ``compiled`` when the model is ``exact`` or ``paper`` (Lagrange route), the method is
+    DOP853, the body and hinge torques are None or constant, no ``max_step`` is set, no
+    progress bar is asked for (``progress=True``; the compiled loop has none) and
+    :mod:`chainsat.fast` imports; ``scipy`` otherwise (time-varying or feedback inputs, other
+    methods, the inverse-square and linear models, the literal paper route).
+    """
+    if backend != "auto":
+        return backend
+    ok = (model == "exact" or (model == "paper" and paper_route == "lagrange"))
+    ok = ok and method == "DOP853" and body.is_constant and hinge.is_constant
+    ok = ok and not math.isfinite(max_step) and progress is not True
+    ok = ok and linear_solution == "integrate"
+    return "compiled" if ok and _fast_module() is not None else "scipy"
+
+
 def _run_compiled(sc: Spacecraft, system: _System, y0: np.ndarray, t_eval: np.ndarray,
                   rtol: float, atol: np.ndarray, body: TorqueInput, hinge: TorqueInput,
+                  formulation: str = "auto", max_steps: int = 10_000_000,
                   ) -> tuple[np.ndarray, np.ndarray, str, str]:
     try:
         from .. import fast  # type: ignore[attr-defined]
@@ -292,12 +328,15 @@ def _run_compiled(sc: Spacecraft, system: _System, y0: np.ndarray, t_eval: np.nd
         raise ModelError("backend", "compiled",
                          "supports constant torques only; use backend='scipy' for callables")
     y, code, msg = fast.integrate(sc.arrays, y0, t_eval, rtol, atol, system.quadratic,
-                                  body.value, hinge.value)
+                                  body.value, hinge.value, formulation=formulation,
+                                  max_steps=max_steps)
     y = np.asarray(y, dtype=float)
     if int(code) == 0:
         return t_eval, y, "complete", f"integrated (compiled backend): {msg}"
     # on failure fast.integrate returns the rows it reached
     good = len(y)
+    if int(code) == -2:
+        msg = f"more than {max_steps} steps (is the problem stiff? try method='Radau'); {msg}"
     last = y[-1] if good else y0
     t_last = t_eval[good - 1] if good else 0.0
     return (t_eval[:good], y, "failed",
@@ -322,7 +361,8 @@ def simulate(
     method: str = "DOP853",
     samples_per_orbit: int = 200,
     t_eval: Sequence[float] | np.ndarray | None = None,
-    backend: str = "scipy",
+    backend: str = "auto",
+    formulation: str = "auto",
     progress: bool | None = None,
     max_step: float = np.inf,
     max_steps: int = 10_000_000,
@@ -363,8 +403,16 @@ def simulate(
     t_eval : array, optional
         Output times, s, increasing, >= 0; integration runs from 0 to ``t_eval[-1]``.
     backend : str
-        ``scipy`` or ``compiled`` (:func:`chainsat.fast.integrate`; exact/paper models,
-        constant torques).
+        ``auto`` (default), ``scipy`` or ``compiled`` (:func:`chainsat.fast.integrate`, the
+        O(N) compiled DOP853 loop; exact/paper models, constant torques, ~60 times faster on
+        Table 1). ``auto`` picks ``compiled`` for the exact and paper (Lagrange route) models
+        with DOP853, torques None or constant, no ``max_step`` and ``progress`` not True, and
+        ``scipy`` otherwise (see :func:`choose_backend`). The backend used is recorded in
+        ``result.settings["backend"]`` (the request in ``backend_requested``).
+    formulation : str
+        For the compiled backend: ``auto`` (dense up to
+        :data:`chainsat.fast.DENSE_MAX_BODIES` bodies, else recursive), ``recursive`` (O(N)
+        articulated-body recursion) or ``dense`` (O(N^2) coefficient form). Ignored by scipy.
     progress : bool or None
         Progress bar on stderr; None shows it only when stderr is a terminal.
     max_step : float
@@ -402,6 +450,8 @@ def simulate(
         raise ModelError("method", method, f"must be one of {', '.join(METHODS)}")
     if backend not in BACKENDS:
         raise ModelError("backend", backend, f"must be one of {', '.join(BACKENDS)}")
+    if formulation not in FORMULATIONS:
+        raise ModelError("formulation", formulation, f"must be one of {', '.join(FORMULATIONS)}")
     if paper_route not in ("lagrange", "literal"):
         raise ModelError("paper_route", paper_route, "must be 'lagrange' or 'literal'")
     if linear_solution not in ("integrate", "modal"):
@@ -424,11 +474,19 @@ def simulate(
     body(0.0, phi, dphi)
     hinge(0.0, phi, dphi)
     system = build_system(sc, model, paper_route)
+    requested = backend
+    backend = choose_backend(backend, model, method, body, hinge, paper_route=paper_route,
+                             linear_solution=linear_solution, max_step=max_step,
+                             progress=progress)
+    if requested == "auto" and model == "linear" and linear_solution == "modal":
+        backend = "scipy"  # no integrator at all; recorded as the default one
     T = exact.relative_to_absolute(n)
     y0 = np.concatenate([T @ phi, T @ dphi])
     settings = {
         "model": model, "rtol": float(rtol), "atol": float(atol), "method": method,
-        "backend": backend, "paper_route": paper_route if model == "paper" else "n/a",
+        "backend": backend, "backend_requested": requested,
+        "formulation": _formulation_used(formulation, n) if backend == "compiled" else "n/a",
+        "paper_route": paper_route if model == "paper" else "n/a",
         "linear_solution": linear_solution if model == "linear" else "n/a",
         "body_torque_kind": body.kind, "hinge_torque_kind": hinge.kind,
         "initial_phi_rad": phi, "initial_dphi_rad_s": dphi,
@@ -460,7 +518,7 @@ def simulate(
         t_out, status, message = grid, "complete", "closed-form modal superposition"
     elif backend == "compiled":
         t_out, y, status, message = _run_compiled(sc, system, y0, grid, rtol, atol_vec, body,
-                                                  hinge)
+                                                  hinge, formulation, max_steps)
     else:
         def fun(t: float, yy: np.ndarray) -> np.ndarray:
             theta, dtheta = yy[:n], yy[n:]
@@ -479,6 +537,41 @@ def simulate(
     return result
 
 
+def _formulation_used(formulation: str, n: int) -> str:
+    fast = _fast_module()
+    if fast is None:
+        return formulation
+    from ..fast.workspace import resolve_formulation
+
+    return resolve_formulation(formulation, n)
+
+
+def _chunks(nt: int, n: int) -> list[slice]:
+    """Row blocks small enough that a (rows, n, n) float array stays within CHUNK_BYTES."""
+    rows = max(1, CHUNK_BYTES // (8 * n * n))
+    return [slice(s, min(s + rows, nt)) for s in range(0, nt, rows)]
+
+
+def _fast_accelerations(sc: Spacecraft, quadratic: bool, y: np.ndarray, bt: np.ndarray,
+                        ht: np.ndarray) -> np.ndarray | None:
+    """Accelerations along the samples by the compiled O(N) recursion, or None without numba."""
+    fast = _fast_module()
+    if fast is None:
+        return None
+    fm = fast.FastModel.from_arrays(sc.arrays, "recursive")
+    data = fm.create_data()
+    n = sc.n_bodies
+    acc = np.empty((len(y), n))
+    out = np.empty(2 * n)
+    for k in range(len(y)):
+        data.body_torque[:] = bt[k]
+        data.hinge_torque[:] = ht[k]
+        data.hinge_torque[0] = 0.0
+        fast.rhs(fm, data, np.ascontiguousarray(y[k]), out, quadratic=quadratic)
+        acc[k] = out[n:]
+    return acc
+
+
 def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
               body: TorqueInput, hinge: TorqueInput, status: str, message: str,
               settings: dict) -> SimulationResult:
@@ -489,20 +582,31 @@ def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
     nt = len(t)
     bt, ht, acc = np.zeros((nt, n)), np.zeros((nt, n)), np.full((nt, n), np.nan)
     jac = np.full(nt, np.nan)
-    batched = system.batched and status == "complete"
+    # exact/paper: O(N) per sample and (nt, n) memory (the compiled recursion, prefix sums)
+    lagrange = system.name in ("exact", "paper") and system.route == "lagrange"
     for k in range(nt):
         try:
             bt[k] = body(t[k], phi[k], dphi[k])
             ht[k] = hinge(t[k], phi[k], dphi[k])
-            if not batched:
+            if not lagrange:  # inverse-square, linear, literal paper: (n, n) per sample
                 acc[k] = system.accel(theta[k], dtheta[k], bt[k], ht[k])
                 jac[k] = system.jacobi(theta[k], dtheta[k])
         except (ArithmeticError, np.linalg.LinAlgError, ValueError):
             if status == "complete":
                 raise
-    if batched:  # one vectorized pass over the trajectory instead of nt Python calls
-        acc = system.accel(theta, dtheta, bt, ht)
-        jac = system.jacobi(theta, dtheta)
+    if lagrange:
+        fa = _fast_accelerations(sc, system.quadratic, y, bt, ht)
+        if fa is None:  # no numba: the batched O(N^2) form, in bounded chunks
+            fa = np.full((nt, n), np.nan)
+            for sl in _chunks(nt, n):
+                try:
+                    fa[sl] = system.accel(theta[sl], dtheta[sl], bt[sl], ht[sl])
+                except (ArithmeticError, np.linalg.LinAlgError, ValueError):
+                    if status == "complete":
+                        raise
+        acc = fa
+        if nt:
+            jac = np.asarray(recursive.jacobi_integral(sc.arrays, theta, dtheta), dtype=float)
     springs = exact.spring_damper_torques(sc.arrays, phi, dphi)
     springs[:, 0] = 0.0
     return SimulationResult(

@@ -13,6 +13,10 @@ from ..dynamics import exact
 from ..io.atomic import atomic_write, atomic_write_bytes, netcdf_engine
 from ..model import Spacecraft
 
+#: ``to_xarray(hinge_loads=None)`` includes the hinge forces up to this many bodies: the
+#: Eq. (31) route is the paper's literal O(N^3)-per-sample transcription.
+HINGE_LOADS_MAX_BODIES = 12
+
 UNITS = {
     "phi": "rad", "dphi": "rad/s", "phi_abs": "rad", "dphi_abs": "rad/s",
     "ddphi_abs": "rad/s^2", "phi_abs_deg": "deg", "dphi_abs_dtheta": "1",
@@ -167,9 +171,10 @@ class SimulationResult:
     def jacobi(self) -> np.ndarray:
         """The Jacobi integral h(t) along the trajectory, J (see ``jacobi_values``)."""
         if self.jacobi_values is None:
-            model = exact.PlanarModel.from_arrays(self.spacecraft.arrays)
-            return np.array([exact.jacobi_integral(model, a, b)
-                             for a, b in zip(self.phi_abs, self.dphi_abs, strict=True)])
+            from ..dynamics import recursive
+
+            return np.atleast_1d(recursive.jacobi_integral(self.spacecraft.arrays,
+                                                           self.phi_abs, self.dphi_abs))
         return self.jacobi_values
 
     @property
@@ -346,13 +351,17 @@ class SimulationResult:
         return spectrum_peaks(self, count, variable)
 
     # ---- exporters ------------------------------------------------------------------------
-    def to_xarray(self, hinge_loads: bool = True):
+    def to_xarray(self, hinge_loads: bool | None = None):
         """An xarray Dataset with dims (time, body, hinge), units and model settings as attrs.
 
         Parameters
         ----------
-        hinge_loads : bool
-            Include the hinge constraint forces (Eq. 31 and Newton-Euler), N.
+        hinge_loads : bool or None
+            Include the hinge constraint forces (Eq. 31 and Newton-Euler), N. None (default):
+            only for chains of at most :data:`HINGE_LOADS_MAX_BODIES` (12) bodies, because
+            the Eq. (31) route is the paper's literal transcription, O(N^3) per sample
+            (73 s for 50 bodies and 200 samples); True forces them for any size, False
+            leaves them out. Everything else in the Dataset is O(N) per sample.
         """
         import xarray as xr
 
@@ -377,6 +386,8 @@ class SimulationResult:
                                      {"units": "N m", "long_name": "-k phi_n - d dphi_n/dt"}),
             "jacobi": ("time", self.jacobi(), {"units": "J", "long_name": "Jacobi integral"}),
         }
+        if hinge_loads is None:
+            hinge_loads = self.n <= HINGE_LOADS_MAX_BODIES
         if hinge_loads and self.n > 1:
             desc = ("force of B_(n-1) on the sub-chain B_n..B_N at hinge O_n")
             for label, F in (("eq31", self.hinge_force_eq31),
@@ -438,7 +449,8 @@ class SimulationResult:
         cols["jacobi_J"] = self.jacobi()
         return pd.DataFrame(cols, index=pd.Index(self.t, name="time_s"))
 
-    def to_netcdf(self, path: str | os.PathLike, engine: str | None = None) -> str:
+    def to_netcdf(self, path: str | os.PathLike, engine: str | None = None,
+                  hinge_loads: bool | None = None) -> str:
         """Write :meth:`to_xarray` as NetCDF, completely or not at all (temp name, rename).
 
         Parameters
@@ -447,13 +459,15 @@ class SimulationResult:
         engine : str, optional
             ``h5netcdf`` (NetCDF-4; needs h5py) or ``scipy`` (NetCDF-3 64-bit offset). By
             default h5netcdf when h5py is importable, else scipy.
+        hinge_loads : bool or None
+            As in :meth:`to_xarray` (None: only for chains of at most 12 bodies).
 
         Returns
         -------
         str
             The engine used.
         """
-        ds = self.to_xarray()
+        ds = self.to_xarray(hinge_loads=hinge_loads)
         if engine is None:
             engine = netcdf_engine()
         atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine=engine))
