@@ -149,3 +149,26 @@ def test_500_body_boom_user_path_is_quick(tmp_path):
     assert res.jacobi_drift() < 1e-6
     res.to_netcdf(tmp_path / "boom.nc")
     assert (tmp_path / "boom.nc").stat().st_size > 0
+
+
+@pytest.mark.skipif(not HAVE_FAST, reason="numba not installed")
+def test_cli_backend_formulation_and_hinge_loads_in_out(tmp_path, capsys):
+    import xarray as xr
+
+    from chainsat.cli import main
+    from chainsat.io.model_file import save
+
+    model = tmp_path / "boom.toml"
+    save(_boom(13), model)
+    nc = tmp_path / "a.nc"
+    assert main(["simulate", str(model), "--orbits", "0.05", "--out", str(nc),
+                 "--formulation", "dense", "--no-progress"]) == 0
+    with xr.open_dataset(nc) as ds:
+        assert ds.attrs["backend"] == "compiled" and ds.attrs["formulation"] == "dense"
+        assert "hinge_force_t1_eq31" not in ds
+    nc2 = tmp_path / "b.nc"
+    assert main(["simulate", str(model), "--orbits", "0.05", "--out", str(nc2),
+                 "--backend", "scipy", "--hinge-loads", "--no-progress"]) == 0
+    with xr.open_dataset(nc2) as ds:
+        assert ds.attrs["backend"] == "scipy" and "hinge_force_t1_eq31" in ds
+    capsys.readouterr()
