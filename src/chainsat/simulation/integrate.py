@@ -1,8 +1,11 @@
 """Time simulation of the planar chain: :func:`simulate`.
 
 Internally every model integrates the state y = [theta (absolute angles phi_0p, rad),
-dtheta/dt (rad/s)] with a SciPy ODE solver driven step by step, so that a failure, a non-finite
-state or Ctrl-C keeps what was computed up to then (see ``docs/simulation.md``).
+dtheta/dt (rad/s)], either with a SciPy ODE solver driven step by step, so that a failure, a
+non-finite state or Ctrl-C keeps what was computed up to then, or (``backend="compiled"``, the
+default choice of ``backend="auto"`` for the exact and paper models with constant torques) with
+the compiled DOP853 loop of :func:`chainsat.fast.integrate` (see ``docs/simulation.md``).
+Post-processing (accelerations, Jacobi integral) is O(N) per sample for exact and paper.
 
 Models (the ``model`` argument):
 
