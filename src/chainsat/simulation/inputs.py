@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ModelError
+from ..model import finite_array
 
 HINGE0_RULE = "must be 0: B0 has no inboard hinge; entry n is the torque at hinge O_n on B_n"
 
@@ -118,14 +119,7 @@ def torque_input(spec: TorqueSpec, n: int, name: str) -> TorqueInput:
     if callable(spec):
         kind = "time" if _n_positional(spec) == 1 else "feedback"
         return TorqueInput(name, kind, n, func=spec)
-    try:
-        value = np.array(spec, dtype=float)
-    except (TypeError, ValueError):
-        raise ModelError(name, spec, f"must be None, {n} numbers in N m, or a callable") from None
-    if value.shape != (n,):
-        raise ModelError(name, spec, f"must be {n} numbers in N m (one per body)")
-    if not np.all(np.isfinite(value)):
-        raise ModelError(name, spec, "torques must be finite")
+    value = finite_array(name, spec, n, "N m")
     if name == "hinge_torque" and value[0] != 0.0:
         raise ModelError("hinge_torque[0]", float(value[0]), HINGE0_RULE)
     value.flags.writeable = False
