@@ -26,7 +26,9 @@ from chainsat.model import Body, Hinge, InitialState, Orbit, Spacecraft
 def boom(bodies: int, stiffness: float) -> Spacecraft:
     """Hub B0 plus ``bodies - 1`` identical segments along t1 (mass centres on the vertical)."""
     parts = [Body("hub", 300.0, (1000.0, 10000.0, 12000.0), (0.75, 0.0, 0.0))]
-    parts += [Body(f"S{k}", 30.0, (100.0, 1000.0, 1200.0), (1.5, 0.0, 0.0), (0.75, 0.0, 0.0))
+    parts += [Body(f"S{k}", 30.0, (100.0, 1000.0, 1200.0),
+                   (1.5, 0.0, 0.0) if k < bodies - 1 else (0.0, 0.0, 0.0),  # tip: no hinge out
+                   (0.75, 0.0, 0.0))
               for k in range(1, bodies)]
     hinges = [Hinge(stiffness, 0.0) for _ in range(bodies - 1)]
     phi = np.zeros(bodies)
