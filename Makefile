@@ -17,7 +17,7 @@ demo: $(BIN)/chainsat
 	$(BIN)/chainsat simulate examples/table1.toml --orbits 10 --plot out/fig3.png --out out/table1_run.nc
 
 test: $(BIN)/chainsat
-	$(BIN)/ruff check src tests bench
+	$(BIN)/ruff check src tests bench examples
 	$(BIN)/python -m pytest -q
 
 bench: $(BIN)/chainsat
