@@ -17,10 +17,6 @@ from . import commands
 from .errors import ChainsatWarning, ModelError, SimulationError
 
 
-def _format_warning(message, category, filename, lineno, line=None):
-    return f"warning: {message}\n"
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered subcommand."""
     parser = argparse.ArgumentParser(
@@ -43,7 +39,9 @@ def main(argv: list[str] | None = None) -> int:
         # One plain line per physical warning, each time it applies; scoped to this call.
         warnings.simplefilter("always", ChainsatWarning)
         old_format = warnings.formatwarning
-        warnings.formatwarning = _format_warning
+        source = getattr(args, "model", None)
+        prefix = f"{source}: " if isinstance(source, str) else ""
+        warnings.formatwarning = lambda message, *_a, **_k: f"warning: {prefix}{message}\n"
         try:
             return _dispatch(args)
         finally:
