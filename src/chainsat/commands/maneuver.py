@@ -48,7 +48,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="optimize on Eq. (45) without the centripetal terms")
     p.add_argument("--no-replay", action="store_true", help="skip the open-loop replay")
     p.add_argument("--tolerance", default="0.01deg",
-                   help="replay final-angle tolerance for the verdict (0.01deg)")
+                   help="replay tolerance for the verdict (0.01deg): on the final angles, and on "
+                        "the final rates times the duration (the drift they would cause over "
+                        "one maneuver time)")
     p.add_argument("--out", help="time histories: .nc (NetCDF) or .csv")
     p.add_argument("--plot", help="figure: angles, rates, torques, power (.png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="machine-readable summary")
@@ -76,7 +78,11 @@ def _report(res, replay, tol_rad: float) -> dict:
         err = replay.final_angle_error
         doc["replay_final_angle_error_deg"] = np.degrees(err).tolist()
         doc["replay_final_rate_error_deg_s"] = np.degrees(replay.final_rate_error).tolist()
-        doc["replay_within_tolerance"] = bool(np.abs(err).max() <= tol_rad)
+        # A rest-to-rest maneuver must also end at rest: a residual rate that would drift
+        # the angle by more than the tolerance within one maneuver time fails too.
+        drift = np.abs(replay.final_rate_error).max() * res.duration
+        doc["replay_rate_drift_deg"] = math.degrees(float(drift))
+        doc["replay_within_tolerance"] = bool(np.abs(err).max() <= tol_rad and drift <= tol_rad)
         doc["tolerance_deg"] = math.degrees(tol_rad)
     return doc
 
@@ -139,7 +145,8 @@ def run(args: argparse.Namespace) -> int:
             print("  final angle error deg = " + np.array2string(err, precision=3)
                   + f"  ({verdict} the tolerance {math.degrees(tol):g} deg)")
             print("  final rate error deg/s = "
-                  + np.array2string(np.degrees(replay.final_rate_error), precision=3))
+                  + np.array2string(np.degrees(replay.final_rate_error), precision=3)
+                  + f"  (x duration: {doc['replay_rate_drift_deg']:.3g} deg)")
     if args.out:
         write_dataset(res.to_xarray(), args.out)
         _best_iterate_path(args.out).unlink(missing_ok=True)  # from an earlier failed run
