@@ -45,6 +45,20 @@ def _fun(dense, props, omega, ws, a, b, W, Mw, y, bt, ht, quadratic, out):
 
 
 @njit(cache=True, nogil=True)
+def _stages(first, last, h, y, K, A, ytmp, dense, props, omega, ws, a, b, W, Mw, bt, ht,
+            quadratic):
+    """Runge-Kutta stages first..last-1: K[st] = f(y + h sum_j A[st, j] K[j])."""
+    n = y.shape[0]
+    for st in range(first, last):
+        for i in range(n):
+            acc = 0.0
+            for j in range(st):
+                acc += K[j, i] * A[st, j]
+            ytmp[i] = y[i] + h * acc
+        _fun(dense, props, omega, ws, a, b, W, Mw, ytmp, bt, ht, quadratic, K[st])
+
+
+@njit(cache=True, nogil=True)
 def _rms(x, scale):
     s = 0.0
     for i in range(x.shape[0]):
@@ -123,13 +137,8 @@ def dop853(dense, props, omega, ws, a, b, W, Mw, y0, t_eval, rtol, atol, bt, ht,
             # one Runge-Kutta step
             for i in range(n):
                 K[0, i] = f[i]
-            for st in range(1, N_STAGES):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(st):
-                        acc += K[j, i] * A[st, j]
-                    ytmp[i] = y[i] + h * acc
-                _fun(dense, props, omega, ws, a, b, W, Mw, ytmp, bt, ht, quadratic, K[st])
+            _stages(1, N_STAGES, h, y, K, A, ytmp, dense, props, omega, ws, a, b, W, Mw, bt, ht,
+                    quadratic)
             for i in range(n):
                 acc = 0.0
                 for j in range(N_STAGES):
@@ -174,13 +183,8 @@ def dop853(dense, props, omega, ws, a, b, W, Mw, y0, t_eval, rtol, atol, bt, ht,
         nsteps += 1
         # outputs inside (t, t_new]: 7th-order dense output (three extra stages)
         if ie < nt and t_eval[ie] <= t_new:
-            for st in range(N_STAGES + 1, 16):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(st):
-                        acc += K[j, i] * A[st, j]
-                    ytmp[i] = y[i] + h * acc
-                _fun(dense, props, omega, ws, a, b, W, Mw, ytmp, bt, ht, quadratic, K[st])
+            _stages(N_STAGES + 1, 16, h, y, K, A, ytmp, dense, props, omega, ws, a, b, W, Mw,
+                    bt, ht, quadratic)
             nfev += 3
             for i in range(n):
                 dy = ynew[i] - y[i]
