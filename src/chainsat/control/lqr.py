@@ -19,7 +19,7 @@ from ..dynamics import exact
 from ..errors import ModelError
 from ..linear import LinearModel
 from ..model import Spacecraft
-from .results import actuator_table, driven_rates, expand_inputs, new_figure
+from .results import actuator_table, driven_rates, expand_inputs, label_axes, new_figure
 from .statespace import input_names, resolve_actuators
 
 
@@ -261,13 +261,7 @@ class HoldResult:
         for j, nm in enumerate(self.design.names):
             ax[1].plot(x, self.u[:, j], label=nm)
             ax[2].plot(x, self.u[:, j] * rates[:, j], label=nm)
-        ax[0].set_ylabel("pointing error (deg)")
-        ax[1].set_ylabel("torque (N m)")
-        ax[2].set_ylabel("power (W)")
-        ax[2].set_xlabel("orbits")
-        for a in ax:
-            a.grid(True, alpha=0.3)
-            a.legend(fontsize=7, ncol=3)
+        label_axes(ax, ["pointing error (deg)", "torque (N m)", "power (W)"], "orbits")
         return fig
 
 

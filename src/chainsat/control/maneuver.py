@@ -47,7 +47,7 @@ from ..linear import linearize
 from ..model import Spacecraft
 from .casadi_model import accelerations_function
 from .gramian import LinearSlew, min_energy_slew
-from .results import actuator_table, driven_rates, expand_inputs, new_figure
+from .results import actuator_table, driven_rates, expand_inputs, label_axes, new_figure
 from .statespace import input_names, resolve_actuators
 
 OBJECTIVES = ("torque2", "energy")
@@ -288,14 +288,8 @@ class ManeuverResult:
         for j, nm in enumerate(self.names):
             ax[2].plot(tm, u[:, j], label=nm)
             ax[3].plot(tm, u[:, j] * rates[:, j], label=nm)
-        ax[0].set_ylabel("relative angle (deg)")
-        ax[1].set_ylabel("rate (deg/s)")
-        ax[2].set_ylabel("torque (N m)")
-        ax[3].set_ylabel("power (W)")
-        ax[3].set_xlabel("time (min)")
-        for a in ax:
-            a.grid(True, alpha=0.3)
-            a.legend(fontsize=7, ncol=3)
+        label_axes(ax, ["relative angle (deg)", "rate (deg/s)", "torque (N m)", "power (W)"],
+                   "time (min)")
         return fig
 
 

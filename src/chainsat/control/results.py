@@ -109,6 +109,15 @@ def write_figure(fig, path: str | os.PathLike, dpi: int = 120) -> None:
     atomic_write_bytes(path, buf.getvalue())
 
 
+def label_axes(ax, ylabels: Sequence[str], xlabel: str) -> None:
+    """Y labels top to bottom, the x label on the last axes, grid and legend on each."""
+    for a, label in zip(ax, ylabels, strict=True):
+        a.set_ylabel(label)
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7, ncol=3)
+    ax[-1].set_xlabel(xlabel)
+
+
 def new_figure(rows: int, title: str):
     """A stand-alone Agg figure (no pyplot state) with ``rows`` stacked axes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
