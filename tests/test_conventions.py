@@ -13,6 +13,7 @@ import chainsat
 from chainsat.cli import main
 from chainsat.errors import ModelError
 from chainsat.io import model_file
+from chainsat.simulation import Inputs
 from chainsat.sweep import _set, sweep
 from tests.strategies import TABLE1
 
@@ -95,9 +96,10 @@ def test_modes_accepts_a_spacecraft_or_says_to_linearize(table1):
 
 def test_hinge_torques_one_per_hinge_in_and_out(table1):
     # N values (O_1..O_N) as input give the same run as the equations' n-entry layout
-    per_hinge = chainsat.simulate(table1, 0.2, hinge_torque=[0, 2e-5, 0, 0])
-    layout = chainsat.simulate(table1, 0.2, hinge_torque=[0, 0, 2e-5, 0, 0])
-    feedback = chainsat.simulate(table1, 0.2, hinge_torque=lambda t, p, dp: [0, 2e-5, 0, 0])
+    per_hinge = chainsat.simulate(table1, 0.2, inputs=Inputs(hinge_torque=[0, 2e-5, 0, 0]))
+    layout = chainsat.simulate(table1, 0.2, inputs=Inputs(hinge_torque=[0, 0, 2e-5, 0, 0]))
+    feedback = chainsat.simulate(table1, 0.2,
+                                 inputs=Inputs(hinge_torque=lambda t, p, dp: [0, 2e-5, 0, 0]))
     np.testing.assert_array_equal(per_hinge.phi, layout.phi)
     np.testing.assert_allclose(feedback.phi, layout.phi, rtol=0, atol=1e-12)
     assert per_hinge.hinge_torque.shape == (len(per_hinge.t), 4)  # like the hinge dimension

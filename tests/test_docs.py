@@ -41,3 +41,7 @@ def test_python_page_runs_and_prints_what_it_says(tmp_path, monkeypatch, capsys)
         namespace: dict = {}
         exec(compile(blocks[1], "python.md", "exec"), namespace)  # the filter silences Table 1
     assert namespace["sc"] == chainsat.load(chainsat.examples.path("table1"))
+    for block in blocks[2:]:  # the later examples assert what they show
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            exec(compile(block, "python.md", "exec"), {})

@@ -72,7 +72,7 @@ def test_monte_carlo_histograms_count_every_sample_with_units(table1, samples):
 
 
 def test_fig3_labels_and_duration(table1):
-    res = chainsat.simulate(table1, orbits=0.5)
+    res = chainsat.simulate(table1, 0.5)
     fig = res.plot()
     assert "0.5 orbits" in fig._suptitle.get_text()
     assert fig.axes[0].get_ylabel().endswith(r"$\phi_{00}$ (deg)")

@@ -12,7 +12,7 @@ import chainsat
 
 @pytest.fixture(scope="module")
 def run(table1):
-    return chainsat.simulate(table1, orbits=10)
+    return chainsat.simulate(table1, 10)
 
 
 @pytest.fixture(scope="module")

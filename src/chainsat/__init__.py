@@ -31,6 +31,8 @@ _LAZY = {
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
     "SimulationResult": "simulation", "simulate": "simulation",
+    "Inputs": "simulation.options", "OutputTimes": "simulation.options",
+    "Solver": "simulation.options",
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
@@ -59,6 +61,7 @@ __all__ = [
     "ChainsatWarning",
     "Hinge",
     "InitialState",
+    "Inputs",
     "LinearModel",
     "ModalResult",
     "ModelError",
@@ -66,9 +69,11 @@ __all__ = [
     "NonPhysicalInertiaWarning",
     "NonPlanarWarning",
     "Orbit",
+    "OutputTimes",
     "Planet",
     "SimulationError",
     "SimulationResult",
+    "Solver",
     "Spacecraft",
     "UnstableConfigurationWarning",
     "control",

@@ -82,4 +82,4 @@ def test_tree_parent_must_come_first():
 def test_paper_model_refuses_a_tree():
     tree, _ = _hub_two_wings()
     with pytest.raises(ModelError, match="three-dimensional"):
-        chainsat.simulate(tree, orbits=0.1, model="paper")
+        chainsat.simulate(tree, 0.1, model="paper")

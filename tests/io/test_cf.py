@@ -139,7 +139,7 @@ def test_maneuver_file_follows_cf(tmp_path, units_system):
 @pytest.mark.parametrize("engine", ["h5netcdf", "scipy"])
 def test_python_api_files_follow_cf(tmp_path, units_system, table1, engine):
     pytest.importorskip(engine)
-    res = chainsat.simulate(table1, orbits=0.05)
+    res = chainsat.simulate(table1, 0.05)
     path = tmp_path / f"api-{engine}.nc"
     assert res.to_netcdf(path, engine=engine) == engine
     assert cf_problems(path, units_system) == []

@@ -12,10 +12,10 @@ from chainsat.simulation import simulate
 @pytest.fixture(scope="session")
 def exact10(table1):
     """10 orbits of Table 1, exact model, default tolerances (rtol 1e-10)."""
-    return simulate(table1, orbits=10, model="exact", progress=False)
+    return simulate(table1, 10, model="exact", progress=False)
 
 
 @pytest.fixture(scope="session")
 def paper10(table1):
     """10 orbits of Table 1, paper model (Eq. 45), default tolerances."""
-    return simulate(table1, orbits=10, model="paper", progress=False)
+    return simulate(table1, 10, model="paper", progress=False)

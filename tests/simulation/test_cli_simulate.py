@@ -11,6 +11,7 @@ from chainsat.cli import main
 from chainsat.commands import simulate as cmd
 from chainsat.errors import SimulationError
 from chainsat.io.model_file import load, loads
+from chainsat.simulation import Inputs
 from tests.strategies import TABLE1
 
 # Table 1 violates the triangle inequality; the CLI warns, which is not under test here.
@@ -137,7 +138,7 @@ def test_partial_run_writes_file_marked_incomplete(tmp_path, monkeypatch, capsys
                                                    expected):
     real = cmd.simulate
 
-    def broken(sc, orbits, model, **kw):
+    def broken(sc, times=None, model="exact", **kw):
         t = 0.3 * sc.orbit.period
 
         def torque(tt: float, p: np.ndarray, dp: np.ndarray) -> np.ndarray:
@@ -147,8 +148,8 @@ def test_partial_run_writes_file_marked_incomplete(tmp_path, monkeypatch, capsys
                 raise KeyboardInterrupt
             return np.zeros(5)
 
-        kw["body_torque"] = torque
-        return real(sc, orbits, model, **kw)
+        kw["inputs"] = Inputs(torque)
+        return real(sc, times, model, **kw)
 
     monkeypatch.setattr(cmd, "simulate", broken)
     nc = tmp_path / "run.nc"

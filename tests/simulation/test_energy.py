@@ -19,7 +19,8 @@ from scipy.integrate import cumulative_simpson
 import chainsat
 from chainsat.commands.simulate import summary
 from chainsat.linear import linearize
-from chainsat.simulation import simulate
+from chainsat.model import InitialState
+from chainsat.simulation import Inputs, OutputTimes, Solver, simulate
 from tests.simulation.helpers import single_body
 
 pytestmark = pytest.mark.filterwarnings("ignore::chainsat.errors.NonEquilibriumWarning")
@@ -37,8 +38,9 @@ def test_single_body_balance_against_closed_form(model):
     I11, I22, I33 = 100.0, 300.0, 350.0
     sc = single_body(I11, I22, I33)
     W, G = sc.orbit.rate, 2e-5  # G is about half the peak gravity torque at 3 deg
-    res = simulate(sc, 2, model, phi0=[np.radians(3.0)], body_torque=[G], rtol=1e-12,
-                   atol=1e-14, samples_per_orbit=400, progress=False)
+    res = simulate(sc, OutputTimes(2, 400), model,
+                   initial=InitialState((np.radians(3.0),), (0.0,) * sc.n_bodies),
+                   inputs=Inputs([G]), solver=Solver(rtol=1e-12, atol=1e-14), progress=False)
     th, dth = res.phi_abs[:, 0], res.dphi_abs[:, 0]
     E = 0.5 * I33 * dth**2 + 1.5 * W**2 * (I22 - I11) * np.sin(th) ** 2
     work = G * (th - th[0])
@@ -65,8 +67,8 @@ def test_chain_with_dampers_and_torques_balances(table1, model):
     sc = _damped(table1)
     G = np.array([1e-4, 0.0, 0.0, 0.0, 0.0])
     tau = np.array([0.0, 0.0, 2e-5, 0.0, -1e-5])
-    res = simulate(sc, 1, model, body_torque=G, hinge_torque=tau, rtol=1e-12, atol=1e-14,
-                   samples_per_orbit=400, progress=False)
+    res = simulate(sc, OutputTimes(1, 400), model, inputs=Inputs(G, tau),
+                   solver=Solver(rtol=1e-12, atol=1e-14), progress=False)
     work_in = (res.phi_abs - res.phi_abs[0]) @ G + (res.phi - res.phi[0]) @ tau
     loss = cumulative_simpson(5.0 * np.sum(res.dphi[:, 1:] ** 2, axis=1), x=res.t, initial=0.0)
     bal = res.energy_balance()
@@ -88,8 +90,8 @@ def test_paper_model_residual_is_its_dropped_centripetal_power(table1):
     # Eq. (45) lacks P'(theta'^2) on the left, so its trajectories gain
     # dh/dt = theta' . Q + theta' . P'(theta'^2): the balance residual is the integral of the
     # second term, which the exact model's term list gives sample by sample.
-    res = simulate(_damped(table1), 1, "paper", rtol=1e-12, atol=1e-14, samples_per_orbit=400,
-                   progress=False)
+    res = simulate(_damped(table1), OutputTimes(1, 400), "paper",
+                   solver=Solver(rtol=1e-12, atol=1e-14), progress=False)
     quad = np.sum(res.dphi_abs * res.rate_terms()["quadratic"], axis=1)
     expected = cumulative_simpson(quad, x=res.t, initial=0.0)
     bal = res.energy_balance()
@@ -122,7 +124,9 @@ def test_start_at_equilibrium_has_no_excitation_energy(model):
     phi_eq = linearize(free, warn=False).phi_eq
     assert np.max(np.abs(phi_eq)) > 1e-4
     # no dampers: h(0) - h_eq is round-off (it was ~1e-40 J and the drift ratio 3e5)
-    res = simulate(free, 1, model, phi0=phi_eq, progress=False)
+    res = simulate(free, 1, model,
+                   initial=InitialState(tuple(phi_eq), (0.0,) * free.n_bodies),
+                   progress=False)
     assert abs(res.excitation_energy) <= res.energy_floor
     assert np.isnan(res.jacobi_drift())
     assert res.jacobi_drift(relative=False) <= res.energy_floor
@@ -130,6 +134,7 @@ def test_start_at_equilibrium_has_no_excitation_energy(model):
     assert "J (absolute" in line and "of the excitation energy" not in line
     assert float(line.split()[3]) <= res.energy_floor
     # with a damper at rest in equilibrium nothing is exchanged: an absolute residual, no 0/0
-    res = simulate(sc, 1, model, phi0=phi_eq, progress=False)
+    res = simulate(sc, 1, model, initial=InitialState(tuple(phi_eq), (0.0,) * sc.n_bodies),
+                   progress=False)
     assert res.does_work and np.isnan(res.energy_balance().relative_residual)
     assert "no energy was exchanged" in summary(res)

@@ -16,20 +16,21 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import chainsat
-from chainsat.simulation import hinge_loads, simulate
+from chainsat.simulation import Inputs, OutputTimes, Solver, hinge_loads, simulate
 from tests.strategies import chains
 
 
 @pytest.fixture(scope="module")
 def short_runs(table1):
-    runs = {m: simulate(table1, 2, m, progress=False, rtol=1e-12, samples_per_orbit=40)
+    runs = {m: simulate(table1, OutputTimes(2, 40), m, solver=Solver(rtol=1e-12), progress=False)
             for m in ("paper", "exact")}
     # with external and hinge torques, springs and dampers as well
     hinges = tuple(chainsat.Hinge(stiffness=0.01, damping=2.0) for _ in range(4))
     sc = chainsat.Spacecraft(table1.bodies, hinges, table1.orbit, table1.initial)
-    runs["forced"] = simulate(sc, 2, "exact", progress=False, rtol=1e-12, samples_per_orbit=40,
-                              body_torque=[1e-3, 0, -2e-4, 0, 1e-4],
-                              hinge_torque=lambda t, p, dp: [0, -0.01 * p[1], 1e-4, 0, 0])
+    runs["forced"] = simulate(sc, OutputTimes(2, 40), "exact",
+                              inputs=Inputs([1e-3, 0, -2e-4, 0, 1e-4],
+                                            lambda t, p, dp: [0, -0.01 * p[1], 1e-4, 0, 0]),
+                              solver=Solver(rtol=1e-12), progress=False)
     return runs
 
 

@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 
 import chainsat
-from chainsat.simulation import simulate
+from chainsat.model import InitialState
+from chainsat.simulation import Inputs, OutputTimes, Solver, simulate
 
-TIGHT = {"progress": False, "rtol": 1e-13, "atol": 1e-18}
+TIGHT = {"progress": False, "solver": Solver(rtol=1e-13, atol=1e-18)}
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +28,8 @@ def small_runs(table1):
     out = {}
     for a_deg in (0.01, 0.02):
         phi0 = np.full(5, np.radians(a_deg))
-        out[a_deg] = {m: simulate(table1, 2, m, phi0=phi0, **TIGHT)
+        start = InitialState(tuple(phi0), (0.0,) * 5)
+        out[a_deg] = {m: simulate(table1, 2, m, initial=start, **TIGHT)
                       for m in ("linear", "paper", "exact")}
     return out
 
@@ -52,7 +54,7 @@ def test_differences_scale_as_predicted(small_runs):
 
 
 def test_modal_superposition_equals_integrated_linear(table1):
-    integ = simulate(table1, 10, "linear", progress=False, rtol=1e-12, atol=1e-15)
+    integ = simulate(table1, 10, "linear", solver=Solver(rtol=1e-12, atol=1e-15), progress=False)
     modal = simulate(table1, 10, "linear", linear_solution="modal", progress=False)
     assert modal.complete and modal.settings["linear_solution"] == "modal"
     np.testing.assert_allclose(modal.phi, integ.phi, rtol=0, atol=1e-9)
@@ -63,9 +65,10 @@ def test_modal_superposition_with_dampers_springs_and_torques(table1):
     # C != 0 takes the complex-mode branch; constant inputs give the particular solution.
     hinges = tuple(chainsat.Hinge(stiffness=0.02 * (k + 1), damping=5.0) for k in range(4))
     sc = chainsat.Spacecraft(table1.bodies, hinges, table1.orbit, table1.initial)
-    kw = {"body_torque": [1e-4, 0, 0, 0, -2e-5], "hinge_torque": [0, 3e-5, 0, -1e-5, 2e-5]}
-    integ = simulate(sc, 3, "linear", progress=False, rtol=1e-12, atol=1e-15, **kw)
-    modal = simulate(sc, 3, "linear", linear_solution="modal", progress=False, **kw)
+    inputs = Inputs([1e-4, 0, 0, 0, -2e-5], [0, 3e-5, 0, -1e-5, 2e-5])
+    integ = simulate(sc, 3, "linear", inputs=inputs, solver=Solver(rtol=1e-12, atol=1e-15),
+                     progress=False)
+    modal = simulate(sc, 3, "linear", inputs=inputs, linear_solution="modal", progress=False)
     np.testing.assert_allclose(modal.phi, integ.phi, rtol=0, atol=1e-9)
     np.testing.assert_allclose(modal.dphi, integ.dphi, rtol=0, atol=1e-9 * sc.orbit.rate)
 
@@ -75,8 +78,8 @@ def test_inverse_square_approaches_exact_as_radius_grows(table1):
     diffs = []
     for radius_km in (10.0, 100.0, 1000.0):
         sc = table1.with_orbit(chainsat.Orbit("radius_km", radius_km))
-        ex = simulate(sc, 1, "exact", progress=False, rtol=1e-12)
-        inv = simulate(sc, 1, "inverse-square", progress=False, rtol=1e-12)
+        ex = simulate(sc, 1, "exact", solver=Solver(rtol=1e-12), progress=False)
+        inv = simulate(sc, 1, "inverse-square", solver=Solver(rtol=1e-12), progress=False)
         diffs.append(np.max(np.abs(ex.phi - inv.phi)) / np.max(np.abs(ex.phi)))
         # the inverse-square model conserves its own Jacobi integral
         assert inv.jacobi_drift() < 1e-8
@@ -87,15 +90,17 @@ def test_inverse_square_approaches_exact_as_radius_grows(table1):
 
 def test_paper_literal_route_equals_fast_route(table1):
     # Eq. (45) coded literally vs exact.accelerations(quadratic=False): same equations.
-    lit = simulate(table1, 0.2, "paper", paper_route="literal", progress=False, rtol=1e-12,
-                   samples_per_orbit=50)
-    fast = simulate(table1, 0.2, "paper", progress=False, rtol=1e-12, samples_per_orbit=50)
+    lit = simulate(table1, OutputTimes(0.2, 50), "paper", solver=Solver(rtol=1e-12),
+                   paper_route="literal", progress=False)
+    fast = simulate(table1, OutputTimes(0.2, 50), "paper", solver=Solver(rtol=1e-12),
+                    progress=False)
     np.testing.assert_allclose(lit.phi, fast.phi, rtol=0, atol=1e-10)
 
 
 def test_doubling_accuracy_moves_final_state_less_than_stated(table1, exact10):
     # docs/simulation.md states: at the defaults (rtol 1e-10, atol 1e-12) the 10-orbit state of
     # Table 1 is good to 1e-9 rad in angle and 1e-9 in dphi/dtheta.
-    finer = simulate(table1, 10, "exact", progress=False, rtol=0.5e-10, atol=0.5e-12)
+    finer = simulate(table1, 10, "exact", solver=Solver(rtol=0.5e-10, atol=0.5e-12),
+                     progress=False)
     assert np.max(np.abs(finer.phi_abs[-1] - exact10.phi_abs[-1])) < 1e-9
     assert np.max(np.abs(finer.dphi_abs_dtheta[-1] - exact10.dphi_abs_dtheta[-1])) < 1e-9

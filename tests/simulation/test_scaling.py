@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import chainsat
 from chainsat.dynamics import exact, recursive
-from chainsat.simulation import hinge_loads, simulate
+from chainsat.simulation import Inputs, Solver, hinge_loads, simulate
 from tests.strategies import chains
 
 HAVE_FAST = importlib.util.find_spec("numba") is not None
@@ -92,8 +92,9 @@ def test_auto_backend_choice_is_recorded(table1):
     assert res.settings["backend"] == "compiled"
     assert res.settings["backend_requested"] == "auto"
     assert res.settings["formulation"] in ("recursive", "dense")
-    for kw in ({"body_torque": lambda t: [0.0] * 5}, {"method": "RK45"},
-               {"model": "inverse-square"}, {"model": "linear"}, {"max_step": 100.0},
+    for kw in ({"inputs": Inputs(lambda t: [0.0] * 5)}, {"solver": Solver(method="RK45")},
+               {"model": "inverse-square"}, {"model": "linear"},
+               {"solver": Solver(max_step=100.0)},
                {"model": "paper", "paper_route": "literal"}):
         kw = dict(kw)
         model = kw.pop("model", "exact")
@@ -106,21 +107,21 @@ def test_auto_backend_choice_is_recorded(table1):
 @pytest.mark.skipif(not HAVE_FAST, reason="numba not installed")
 @pytest.mark.parametrize("model", ["exact", "paper"])
 def test_auto_equals_scipy_and_formulations_agree(table1, model):
-    ref = simulate(table1, 0.3, model, backend="scipy", progress=False)
+    ref = simulate(table1, 0.3, model, solver=Solver(backend="scipy"), progress=False)
     for form in ("recursive", "dense"):
-        res = simulate(table1, 0.3, model, formulation=form, progress=False)
+        res = simulate(table1, 0.3, model, solver=Solver(formulation=form), progress=False)
         assert res.settings["formulation"] == form
         np.testing.assert_allclose(res.phi, ref.phi, rtol=0, atol=1e-9)
         # post-processing is the same O(N) route whatever integrated the states
         np.testing.assert_allclose(res.ddphi_abs, ref.ddphi_abs, rtol=0,
                                    atol=1e-6 * np.max(np.abs(ref.ddphi_abs)))
     with pytest.raises(chainsat.ModelError, match="formulation"):
-        simulate(table1, 0.1, model, formulation="sparse")
+        simulate(table1, 0.1, model, solver=Solver(formulation="sparse"))
 
 
 def test_postprocessing_matches_dense_model_along_trajectory(table1):
-    res = simulate(table1, 0.3, "exact", backend="scipy", progress=False,
-                   body_torque=[1e-4, 0, 0, 0, 0], hinge_torque=[0, 0, 2e-5, 0, 0])
+    res = simulate(table1, 0.3, "exact", inputs=Inputs([1e-4, 0, 0, 0, 0], [0, 0, 2e-5, 0, 0]),
+                   solver=Solver(backend="scipy"), progress=False)
     pm = exact.PlanarModel.from_arrays(table1.arrays)
     hinge = np.pad(res.hinge_torque + res.spring_damper_torque, ((0, 0), (1, 0)))  # B0: none
     q = exact.generalized_forces(res.body_torque, hinge)

@@ -20,7 +20,8 @@ import pytest
 from scipy.optimize import brentq
 from scipy.special import ellipk
 
-from chainsat.simulation import simulate
+from chainsat.model import InitialState
+from chainsat.simulation import Inputs, OutputTimes, Solver, simulate
 from tests.simulation.helpers import period, single_body
 
 I11, I22, I33 = 100.0, 300.0, 350.0
@@ -33,8 +34,9 @@ def sc():
 
 
 def _period_orbits(sc, amp: float) -> float:
-    res = simulate(sc, 5, "exact", phi0=[amp], samples_per_orbit=400, rtol=1e-12,
-                   progress=False)
+    res = simulate(sc, OutputTimes(5, 400), "exact",
+                   initial=InitialState((amp,), (0.0,) * sc.n_bodies),
+                   solver=Solver(rtol=1e-12), progress=False)
     return period(res.t, res.phi_abs[:, 0], res.dphi_abs[:, 0]) / sc.orbit.period
 
 
@@ -55,8 +57,9 @@ def test_large_amplitude_period_is_elliptic_integral(sc, amp_deg: float):
 def test_other_models_same_pendulum(sc, model: str):
     # one body: no relative rates, so paper == exact; inverse-square differs by O(size/R) ~ 0
     theta0 = np.radians(60.0)
-    res = simulate(sc, 3, model, phi0=[theta0], samples_per_orbit=400, rtol=1e-12,
-                   progress=False)
+    res = simulate(sc, OutputTimes(3, 400), model,
+                   initial=InitialState((theta0,), (0.0,) * sc.n_bodies),
+                   solver=Solver(rtol=1e-12), progress=False)
     expected = 2.0 * ellipk(np.sin(theta0) ** 2) / (np.pi * np.sqrt(3.0 * SIGMA))
     got = period(res.t, res.phi_abs[:, 0], res.dphi_abs[:, 0]) / sc.orbit.period
     assert got == pytest.approx(expected, rel=1e-8)
@@ -67,27 +70,32 @@ def test_constant_torque_static_offset(sc):
     G = 0.2 * 1.5 * w**2 * (I22 - I11)  # 20 % of the largest restoring torque
     theta_s = 0.5 * np.arcsin(2.0 * G / (3.0 * w**2 * (I22 - I11)))
     # starting at the predicted offset, at rest, the body stays there
-    res = simulate(sc, 3, "exact", phi0=[theta_s], body_torque=[G], rtol=1e-12,
-                   progress=False)
+    res = simulate(sc, 3, "exact",
+                   initial=InitialState((theta_s,), (0.0,) * sc.n_bodies),
+                   inputs=Inputs([G]), solver=Solver(rtol=1e-12), progress=False)
     assert np.max(np.abs(res.phi_abs[:, 0] - theta_s)) < 1e-9
     # from theta = 0 it swings between 0 and the turning point where V(theta) - G theta = V(0)
     def energy(x: float) -> float:
         return 1.5 * w**2 * (I22 - I11) * np.sin(x) ** 2 - G * x
 
     turn = brentq(energy, theta_s, np.pi / 2 - 1e-9)
-    res0 = simulate(sc, 3, "exact", phi0=[0.0], body_torque=[G], rtol=1e-12,
-                    samples_per_orbit=2000, progress=False)
+    res0 = simulate(sc, OutputTimes(3, 2000), "exact",
+                    initial=InitialState((0.0,), (0.0,) * sc.n_bodies),
+                    inputs=Inputs([G]), solver=Solver(rtol=1e-12), progress=False)
     assert np.max(res0.phi_abs[:, 0]) == pytest.approx(turn, rel=1e-6)
     assert np.min(res0.phi_abs[:, 0]) == pytest.approx(0.0, abs=1e-9)
     # the small-torque limit is the linear stiffness 3 Omega^2 (I22 - I11)
     g_small = 1e-3 * G
-    lin = simulate(sc, 1, "linear", phi0=[g_small / (3 * w**2 * (I22 - I11))],
-                   body_torque=[g_small], progress=False)
+    lin = simulate(sc, 1, "linear",
+                   initial=InitialState((g_small / (3 * w**2 * (I22 - I11)),), (0.0,)),
+                   inputs=Inputs([g_small]), progress=False)
     assert np.ptp(lin.phi_abs[:, 0]) < 1e-15
 
 
 def test_spectrum_peak_is_libration_frequency(sc):
-    res = simulate(sc, 40, "linear", phi0=[1e-3], samples_per_orbit=20, progress=False)
+    res = simulate(sc, OutputTimes(40, 20), "linear",
+                   initial=InitialState((1e-3,), (0.0,) * sc.n_bodies),
+                   progress=False)
     (freq, amp), = res.spectrum_peaks(1)[0]
     assert freq == pytest.approx(np.sqrt(3.0 * SIGMA), abs=2e-3)
     assert amp == pytest.approx(np.degrees(1e-3), rel=0.02)

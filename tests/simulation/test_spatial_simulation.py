@@ -17,7 +17,7 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 def test_planar_chain_is_the_exact_special_case(table1):
-    planar = chainsat.simulate(table1, orbits=2, samples_per_orbit=50)
+    planar = chainsat.simulate(table1, OutputTimes(2, 50))
     res = simulate_spatial(table1, OutputTimes(2, 50))
     np.testing.assert_allclose(res.euler_deg[:, :, 0], planar.phi_abs_deg, atol=1e-7)
     # out-of-plane motion stays exactly zero for planar geometry and state
@@ -30,15 +30,15 @@ def test_spherical_hinges_with_a_planar_state_stay_planar(table1):
     sc = dataclasses.replace(table1, hinges=tuple(chainsat.Hinge(kind="spherical")
                                                   for _ in table1.hinges))
     assert sc.needs_3d is False or not sc.is_planar
-    res = chainsat.simulate(sc, orbits=1, samples_per_orbit=40)
-    planar = chainsat.simulate(table1, orbits=1, samples_per_orbit=40)
+    res = chainsat.simulate(sc, OutputTimes(1, 40))
+    planar = chainsat.simulate(table1, OutputTimes(1, 40))
     np.testing.assert_allclose(res.euler_deg[:, :, 0], planar.phi_abs_deg, atol=1e-7)
     assert np.all(res.euler_deg[:, :, 1:] == 0.0)
 
 
 def test_example_conserves_its_jacobi_integral_and_quaternion_norms():
     sc = chainsat.load(EXAMPLES / "boom_gimbal.toml")
-    res = chainsat.simulate(sc, orbits=1, samples_per_orbit=100)
+    res = chainsat.simulate(sc, OutputTimes(1, 100))
     assert res.complete
     assert res.jacobi_drift() < 1e-8
     lay = res.model.layout
@@ -73,7 +73,7 @@ def test_energy_balance_with_dampers_and_hinge_torque():
 def test_paper_model_refuses_a_three_dimensional_spacecraft():
     sc = chainsat.load(EXAMPLES / "boom_gimbal.toml")
     with pytest.raises(chainsat.ModelError, match="three-dimensional"):
-        chainsat.simulate(sc, orbits=0.1, model="paper")
+        chainsat.simulate(sc, 0.1, model="paper")
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
@@ -105,11 +105,11 @@ def test_cli_modes_and_simulate_of_the_example(tmp_path):
 
 
 def test_inverse_square_planar_limit_and_conservation(table1):
-    planar = chainsat.simulate(table1, orbits=1, model="inverse-square", samples_per_orbit=40)
+    planar = chainsat.simulate(table1, OutputTimes(1, 40), model="inverse-square")
     res = simulate_spatial(table1, OutputTimes(1, 40), field="inverse-square")
     np.testing.assert_allclose(res.euler_deg[:, :, 0], planar.phi_abs_deg, atol=1e-7)
     boom = chainsat.load(EXAMPLES / "boom_gimbal.toml")
-    run = chainsat.simulate(boom, orbits=0.5, model="inverse-square", samples_per_orbit=100)
+    run = chainsat.simulate(boom, OutputTimes(0.5, 100), model="inverse-square")
     assert run.settings["field"] == "inverse-square"
     assert run.jacobi_drift() < 1e-9
 

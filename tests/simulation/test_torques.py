@@ -14,7 +14,8 @@ from scipy.integrate import cumulative_simpson
 
 from chainsat.dynamics import exact, paper
 from chainsat.errors import ModelError, SimulationError
-from chainsat.simulation import simulate
+from chainsat.model import InitialState
+from chainsat.simulation import Inputs, OutputTimes, Solver, simulate
 from tests.simulation.helpers import single_body
 
 
@@ -36,8 +37,9 @@ def test_static_offset_matches_eq55_stiffness(table1, body, hinge):
     rhs[1:] += hinge[1:]
     phi_s = _static_offset(table1, rhs)
     assert np.max(np.abs(phi_s)) > 1e-5  # a visible offset
-    res = simulate(table1, 2, "exact", phi0=phi_s, body_torque=body, hinge_torque=hinge,
-                   progress=False, rtol=1e-12)
+    res = simulate(table1, 2, "exact",
+                   initial=InitialState(tuple(phi_s), (0.0,) * table1.n_bodies),
+                   inputs=Inputs(body, hinge), solver=Solver(rtol=1e-12), progress=False)
     # starting at the linear static offset, only the O(phi_s^2) nonlinearity moves the chain
     assert np.max(np.abs(res.phi - phi_s)) < 1e-3 * np.max(np.abs(phi_s))
     np.testing.assert_array_equal(res.body_torque[0], body)
@@ -55,8 +57,8 @@ def test_hinge_torques_do_not_change_total_angular_momentum_balance(table1):
         return np.array([0.0, 2e-3 * np.sin(3 * w * t), 0.0, -1e-3, 1e-3 * np.cos(w * t)])
 
     body = np.array([1e-4, 0.0, 0.0, 0.0, 0.0])
-    res = simulate(table1, 2, "exact", hinge_torque=hinge, body_torque=body, progress=False,
-                   rtol=1e-12, samples_per_orbit=1000)
+    res = simulate(table1, OutputTimes(2, 1000), "exact", inputs=Inputs(body, hinge),
+                   solver=Solver(rtol=1e-12), progress=False)
     assert res.settings["hinge_torque_kind"] == "time"
     pm = exact.PlanarModel.from_arrays(table1.arrays)
     H = np.empty(len(res.t))
@@ -70,8 +72,8 @@ def test_hinge_torques_do_not_change_total_angular_momentum_balance(table1):
     assert swing > 0.01 * abs(H[0])  # the balance is not trivially zero
     np.testing.assert_allclose(H - H[0], balance, rtol=0, atol=1e-8 * swing)
     # and the hinge torques did act: the hinge angles differ from the run without them
-    free = simulate(table1, 2, "exact", body_torque=body, progress=False, rtol=1e-12,
-                    samples_per_orbit=1000)
+    free = simulate(table1, OutputTimes(2, 1000), "exact", inputs=Inputs(body),
+                    solver=Solver(rtol=1e-12), progress=False)
     assert np.max(np.abs(free.phi[:, 2] - res.phi[:, 2])) > 1e-2
 
 
@@ -82,8 +84,8 @@ def test_feedback_damping_energy_balance(table1):
     def feedback(t: float, phi: np.ndarray, dphi: np.ndarray) -> np.ndarray:
         return np.array([-kd * dphi[0], 0.0, 0.0, 0.0, 0.0])
 
-    res = simulate(table1, 2, "exact", body_torque=feedback, progress=False, rtol=1e-12,
-                   samples_per_orbit=1000)
+    res = simulate(table1, OutputTimes(2, 1000), "exact", inputs=Inputs(feedback),
+                   solver=Solver(rtol=1e-12), progress=False)
     assert res.settings["body_torque_kind"] == "feedback"
     np.testing.assert_allclose(res.body_torque[:, 0], -kd * res.dphi[:, 0])
     h = res.jacobi()
@@ -103,7 +105,7 @@ def test_hinge_springs_and_dampers_of_the_model(table1):
     np.testing.assert_allclose(res.spring_damper_torque, -0.05 * res.phi[:, 1:])
     dampers = tuple(chainsat.Hinge(damping=10.0) for _ in range(4))
     sc = chainsat.Spacecraft(table1.bodies, dampers, table1.orbit, table1.initial)
-    res = simulate(sc, 2, "exact", progress=False, rtol=1e-12, samples_per_orbit=1000)
+    res = simulate(sc, OutputTimes(2, 1000), "exact", solver=Solver(rtol=1e-12), progress=False)
     h = res.jacobi()
     loss = cumulative_simpson(10.0 * np.sum(res.dphi[:, 1:] ** 2, axis=1), x=res.t, initial=0.0)
     np.testing.assert_allclose(h - h[0], -loss, rtol=0, atol=1e-6 * loss[-1])
@@ -116,8 +118,10 @@ def test_time_function_torque_forced_linear_response():
     W = sc.orbit.rate
     w0 = W * np.sqrt(3 * 200.0 / 350.0)
     w, G0 = 0.37 * W, 1e-6
-    res = simulate(sc, 3, "linear", phi0=[0.0], body_torque=lambda t: [G0 * np.sin(w * t)],
-                   progress=False, rtol=1e-12, atol=1e-16)
+    res = simulate(sc, 3, "linear",
+                   initial=InitialState((0.0,), (0.0,) * sc.n_bodies),
+                   inputs=Inputs(lambda t: [G0 * np.sin(w * t)]),
+                   solver=Solver(rtol=1e-12, atol=1e-16), progress=False)
     t = res.t
     x = G0 / (350.0 * (w0**2 - w**2)) * (np.sin(w * t) - (w / w0) * np.sin(w0 * t))
     np.testing.assert_allclose(res.phi_abs[:, 0], x, rtol=0, atol=1e-9 * np.max(np.abs(x)))
@@ -129,7 +133,7 @@ RULE = "must be 0: B0 has no inboard hinge; entry n is the torque at hinge O_n o
 def test_hinge_torque_entry_0_is_refused_not_dropped(table1):
     # [0.1, 0, 0, 0, 0] used to run as if no torque were given
     with pytest.raises(ModelError) as info:
-        simulate(table1, 0.1, hinge_torque=[0.1, 0, 0, 0, 0], progress=False)
+        simulate(table1, 0.1, inputs=Inputs(hinge_torque=[0.1, 0, 0, 0, 0]), progress=False)
     err = info.value
     assert (err.field, err.value, err.rule) == ("hinge_torque[0]", 0.1, RULE)
     # a callable is checked at its first evaluation, before any integration
@@ -140,7 +144,7 @@ def test_hinge_torque_entry_0_is_refused_not_dropped(table1):
         return [1e-3, 0, 0, 0, 0]
 
     with pytest.raises(ModelError, match=r"hinge_torque\[0\]"):
-        simulate(table1, 0.1, hinge_torque=early, progress=False)
+        simulate(table1, 0.1, inputs=Inputs(hinge_torque=early), progress=False)
     assert calls == [0.0]
     # ... and one that turns nonzero later fails the run there instead of being dropped
     t_bad = 0.05 * table1.orbit.period
@@ -149,7 +153,7 @@ def test_hinge_torque_entry_0_is_refused_not_dropped(table1):
         return [1e-3 if t > t_bad else 0.0, 0, 0, 0, 0]
 
     with pytest.raises(SimulationError, match=r"hinge_torque\[0\] = 0\.001") as info:
-        simulate(table1, 0.1, hinge_torque=late, progress=False)
+        simulate(table1, 0.1, inputs=Inputs(hinge_torque=late), progress=False)
     assert 0.0 < info.value.partial.orbits[-1] <= 0.05 + 1e-9  # stopped before it
 
 
@@ -158,7 +162,9 @@ def test_hinge_torque_entry_n_acts_on_hinge_n(table1):
     # by the static offset of Eq. (57a) (see test_static_offset_matches_eq55_stiffness), here
     # from rest at phi = 0, so it swings about that offset
     tau = np.array([0.0, 1e-4, 0.0, 0.0, 0.0])
-    res = simulate(table1, 0.5, phi0=np.zeros(5), hinge_torque=tau, progress=False)
+    res = simulate(table1, 0.5,
+                   initial=InitialState(tuple(np.zeros(5)), (0.0,) * table1.n_bodies),
+                   inputs=Inputs(hinge_torque=tau), progress=False)
     rhs = np.zeros(5)
     rhs[1] = tau[1]
     phi_s = _static_offset(table1, rhs)

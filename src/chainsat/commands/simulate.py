@@ -15,13 +15,14 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from dataclasses import replace
 
 import numpy as np
 
 from ..errors import ModelError, SimulationError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
-from ..simulation import MODELS, SimulationResult, simulate
+from ..simulation import MODELS, Inputs, OutputTimes, SimulationResult, Solver, simulate
 from ..simulation.integrate import METHODS
 from ._types import floats, nonnegative_int, positive_float, positive_int, tolerance
 
@@ -401,18 +402,26 @@ def _report(name: str, make) -> bool:
     return True
 
 
-def _inputs(args: argparse.Namespace, sc) -> dict:
-    """The simulate() keyword arguments the command line gives (initial state, torques)."""
+def _initial_state(args: argparse.Namespace, sc):
+    """The initial state the command line gives (--phi, --dphi, --angles), or None."""
+    from ..simulation.integrate import _given_state
+
     phi0, dphi0, unit = _initial(args, sc.body_names)
+    return _given_state(sc, phi0, dphi0, args.angles == "absolute", unit)
+
+
+def _inputs(args: argparse.Namespace, sc) -> dict:
+    """The simulate() arguments the command line gives: output times, initial state, torques
+    and the solver's method and tolerances."""
     body, hinge = _torques(args, sc.n_bodies)
-    return dict(phi0=phi0, dphi0=dphi0, absolute=args.angles == "absolute", rate_unit=unit,
-                body_torque=body, hinge_torque=hinge, rtol=args.rtol, atol=args.atol,
-                method=args.method, samples_per_orbit=args.samples_per_orbit)
+    return dict(times=OutputTimes(args.orbits, args.samples_per_orbit),
+                initial=_initial_state(args, sc), inputs=Inputs(body, hinge),
+                solver=Solver(args.method, args.rtol, args.atol))
 
 
 def _rerun(args: argparse.Namespace, sc, res: SimulationResult, model: str) -> SimulationResult:
     """The same run with another model (for --compare)."""
-    return simulate(sc, args.orbits, model, progress=args.progress, **_inputs(args, sc))
+    return simulate(sc, model=model, progress=args.progress, **_inputs(args, sc))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -425,8 +434,9 @@ def run(args: argparse.Namespace) -> int:
     check_outputs(_requested(args))
     status = 0
     try:
-        res = simulate(sc, args.orbits, args.dynamics, backend=args.backend,
-                       formulation=args.formulation, progress=args.progress,
+        inputs["solver"] = replace(inputs["solver"], backend=args.backend,
+                                   formulation=args.formulation)
+        res = simulate(sc, model=args.dynamics, progress=args.progress,
                        paper_route=args.paper_route, linear_solution=args.linear_solution,
                        **inputs)
     except SimulationError as err:
@@ -482,8 +492,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_spatial(args: argparse.Namespace, sc) -> int:
     """The three-dimensional run: same flags for time, solver, initial angles and files."""
-    from ..simulation.spatial import OutputTimes, Solver, simulate_spatial
-
     unsupported = [flag for flag, value in (
         ("--csv", args.csv), ("--compare", args.compare), ("--terms", args.terms),
         ("--spectrum", args.spectrum), ("--band", args.band), ("--json", args.json)) if value]
@@ -511,18 +519,10 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
                              f"freedom ({len(names)}: {', '.join(names)})")
         hinge = np.array(args.hinge_torque)
     check_outputs(_requested(args))
-    phi0, dphi0, unit = _initial(args, sc.body_names)
-    y0 = None
-    if phi0 is not None or dphi0 is not None:
-        from ..dynamics.coordinates import StateLayout
-        from ..simulation.integrate import _given_state
-
-        phi, rate = _given_state(sc, phi0, dphi0, args.angles == "absolute", unit).relative()
-        y0 = StateLayout.from_spacecraft(sc).from_planar(phi, rate * sc.orbit.rate)
-    field = "inverse-square" if args.dynamics == "inverse-square" else "gravity-gradient"
-    res = simulate_spatial(sc, OutputTimes(args.orbits, args.samples_per_orbit),
-                           Solver(args.method, args.rtol, args.atol), field=field, y0=y0,
-                           body_torque=body, hinge_torque=hinge, progress=args.progress)
+    res = simulate(sc, OutputTimes(args.orbits, args.samples_per_orbit), args.dynamics,
+                   initial=_initial_state(args, sc), inputs=Inputs(body, hinge),
+                   solver=Solver(args.method, args.rtol, args.atol), progress=args.progress,
+                   spatial=True)
     status = 0 if res.complete else (130 if res.status == "interrupted" else 3)
     if not res.complete:
         print(f"chainsat: {res.message}", file=sys.stderr)

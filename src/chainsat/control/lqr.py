@@ -327,7 +327,8 @@ def hold(sc: Spacecraft, design: LQRDesign, orbits: float = 1.0, *,
                              "chainsat.control.spatial_hold.hold_spatial")
         return hold_spatial(sc, design, orbits, disturbance=disturbance, saturation=saturation,
                             samples_per_orbit=samples_per_orbit, rtol=rtol, atol=atol)
-    from ..simulation import simulate
+    from ..model import InitialState
+    from ..simulation import Inputs, OutputTimes, Solver, simulate
 
     n = sc.n_bodies
     phi_ref = design.lin.phi_eq.copy() if phi_ref is None else np.asarray(phi_ref, float)
@@ -350,10 +351,14 @@ def hold(sc: Spacecraft, design: LQRDesign, orbits: float = 1.0, *,
     dphi0 = dphi0_dtheta
     if dphi0_rad_s is not None:
         dphi0 = np.asarray(dphi0_rad_s, dtype=float) / sc.orbit.rate
-    res = simulate(sc, orbits=orbits, model="exact", phi0=phi0, dphi0=dphi0,
-                   body_torque=lambda t, p, d: torques(t, p, d)[0] + dist,
-                   hinge_torque=lambda t, p, d: torques(t, p, d)[1],
-                   rtol=rtol, atol=atol, samples_per_orbit=samples_per_orbit)
+    initial = None
+    if phi0 is not None or dphi0 is not None:
+        initial = InitialState(tuple(np.ravel(np.zeros(n) if phi0 is None else phi0)),
+                               tuple(np.ravel(np.zeros(n) if dphi0 is None else dphi0)))
+    inputs = Inputs(lambda t, p, d: torques(t, p, d)[0] + dist,
+                    lambda t, p, d: torques(t, p, d)[1])
+    res = simulate(sc, OutputTimes(orbits, samples_per_orbit), "exact", initial=initial,
+                   inputs=inputs, solver=Solver(rtol=rtol, atol=atol))
     u = np.array([law(p, d) for p, d in zip(np.asarray(res.phi), np.asarray(res.dphi),
                                              strict=True)])
     return HoldResult(design, res, phi_ref, u, sat, dist if disturbance is not None else None)

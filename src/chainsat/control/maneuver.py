@@ -263,16 +263,17 @@ class ManeuverResult:
     def replay(self, rtol: float = 1e-10, atol: float = 1e-12,
                per_interval: int = 10) -> Replay:
         """Fly the torque history open loop on the exact model with chainsat.simulation."""
-        from ..simulation import simulate
+        from ..model import InitialState
+        from ..simulation import Inputs, OutputTimes, Solver, simulate
 
         sc = self.spacecraft
         body, hinge = self.torque_functions()
         t_eval, *_ = self.sample(per_interval)
         t_eval[-1] = self.t[-1]
-        sim = simulate(sc, orbits=self.duration * sc.orbit.rate / (2.0 * math.pi),
-                       model="exact", phi0=self.phi_start, dphi0=self.dphi[0] / sc.orbit.rate,
-                       body_torque=body, hinge_torque=hinge, rtol=rtol, atol=atol,
-                       t_eval=t_eval)
+        start = InitialState(tuple(np.ravel(self.phi_start)),
+                             tuple(np.ravel(self.dphi[0] / sc.orbit.rate)))
+        sim = simulate(sc, OutputTimes(t=t_eval), "exact", initial=start,
+                       inputs=Inputs(body, hinge), solver=Solver(rtol=rtol, atol=atol))
         return Replay(sim, self.phi_target, sc.orbit.rate, self.names, self.actuators,
                       self.control(np.asarray(sim.t)))
 

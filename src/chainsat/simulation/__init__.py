@@ -5,6 +5,8 @@ hinge loads.
 """
 
 from .integrate import MODELS, initial_state, simulate
+from .options import Inputs, OutputTimes, Solver
 from .result import SimulationResult
 
-__all__ = ["MODELS", "SimulationResult", "initial_state", "simulate"]
+__all__ = ["MODELS", "Inputs", "OutputTimes", "SimulationResult", "Solver", "initial_state",
+           "simulate"]

@@ -28,11 +28,11 @@ Models (the ``model`` argument):
 from __future__ import annotations
 
 import math
-import os
 import sys
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Any, Literal, get_args
 
 import numpy as np
 from scipy import integrate as spi
@@ -40,9 +40,10 @@ from scipy import integrate as spi
 from ..dynamics import exact, paper, recursive
 from ..errors import ModelError, SimulationError
 from ..linear import LinearModel, linearize
-from ..model import InitialState, Spacecraft, finite_array
+from ..model import InitialState, Spacecraft, SpatialInitialState, finite_array
 from . import inverse_square
-from .inputs import TorqueInput, TorqueSpec, torque_input
+from .inputs import TorqueInput, torque_input
+from .options import MAX_SAMPLES, Inputs, OutputTimes, Solver  # noqa: F401 (MAX_SAMPLES: re-export)
 from .result import SimulationResult
 
 ModelName = Literal["paper", "exact", "inverse-square", "linear"]
@@ -54,8 +55,6 @@ METHODS = {"DOP853": spi.DOP853, "RK45": spi.RK45, "RK23": spi.RK23, "Radau": sp
            "BDF": spi.BDF, "LSODA": spi.LSODA}
 BACKENDS: tuple[str, ...] = get_args(Backend)
 FORMULATIONS: tuple[str, ...] = get_args(Formulation)
-#: Most output samples one simulation returns.
-MAX_SAMPLES = 1e8
 #: Largest (chunk, n, n) array the batched O(N^2) post-processing builds at once, bytes.
 CHUNK_BYTES = 50_000_000
 
@@ -153,15 +152,17 @@ def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _
 
 
 def _given_state(sc: Spacecraft, phi0: object, dphi0: object, absolute: bool,
-                 rate_unit: str) -> InitialState | None:
-    """The explicitly given initial state as an InitialState (rates in d/dtheta), or None."""
+                 rate_unit: str, names: tuple[str, str] = ("phi0", "dphi0")
+                 ) -> InitialState | None:
+    """The explicitly given initial state as an InitialState (rates in d/dtheta), or None;
+    ``names`` name the two fields in messages."""
     n = sc.n_bodies
     if rate_unit not in ("dtheta", "rad/s"):
         raise ModelError("rate_unit", rate_unit, "must be 'dtheta' or 'rad/s'")
     if phi0 is None and dphi0 is None:
         return None
-    phi = np.zeros(n) if phi0 is None else finite_array("phi0", phi0, n)
-    rate = np.zeros(n) if dphi0 is None else finite_array("dphi0", dphi0, n)
+    phi = np.zeros(n) if phi0 is None else finite_array(names[0], phi0, n)
+    rate = np.zeros(n) if dphi0 is None else finite_array(names[1], dphi0, n)
     if rate_unit == "rad/s":
         rate = rate / sc.orbit.rate
     return InitialState(tuple(float(x) for x in phi), tuple(float(x) for x in rate),
@@ -195,42 +196,6 @@ def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
         return np.zeros(n), np.zeros(n)
     phi, rate = state.relative()
     return phi, rate * sc.orbit.rate
-
-
-def _time_grid(sc: Spacecraft, orbits: float, samples_per_orbit: int,
-               t_eval: Sequence[float] | np.ndarray | None) -> np.ndarray:
-    if t_eval is not None:
-        try:
-            grid = np.array(t_eval, dtype=float).ravel()
-        except (TypeError, ValueError):
-            raise ModelError("t_eval", t_eval, "must be an array of times in s") from None
-        shown = np.array2string(grid, threshold=6, precision=6)
-        if grid.size < 1 or not np.all(np.isfinite(grid)) or grid[0] < 0.0:
-            raise ModelError("t_eval", shown, "must be finite times >= 0 s")
-        if np.any(np.diff(grid) <= 0.0) or grid[-1] <= 0.0:
-            raise ModelError("t_eval", shown, "must be strictly increasing and end after 0 s")
-        return grid
-    if not (isinstance(orbits, int | float) and math.isfinite(orbits) and orbits > 0):
-        raise ModelError("orbits", orbits, "must be a finite number > 0")
-    if not isinstance(samples_per_orbit, int | np.integer) or samples_per_orbit < 1:
-        raise ModelError("samples_per_orbit", samples_per_orbit, "must be an integer >= 1")
-    count = orbits * samples_per_orbit + 1.0
-    # about 16 float arrays of (samples, bodies) make the result; refuse what cannot fit
-    need = count * sc.n_bodies * 8.0 * 16
-    if count > MAX_SAMPLES or need > _memory_bytes():
-        raise ModelError("orbits * samples_per_orbit", f"{orbits:g} * {samples_per_orbit}",
-                         f"{count:.3g} output samples would need ~{need / 1e9:.3g} GB for the "
-                         f"result (at most {MAX_SAMPLES:.0e} samples that fit in memory); "
-                         "shorten the run or lower samples_per_orbit")
-    return np.linspace(0.0, orbits * sc.orbit.period, max(2, math.ceil(count)))
-
-
-def _memory_bytes() -> float:
-    """Physical memory, bytes (inf where the system does not say)."""
-    try:
-        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):
-        return math.inf
 
 
 def _format_state(sc: Spacecraft, y: np.ndarray) -> str:
@@ -398,104 +363,173 @@ def _run_compiled(sc: Spacecraft, system: _System, y0: np.ndarray, t_eval: np.nd
             f"{_format_state(sc, res.y_last)}; the result holds the {good} samples computed")
 
 
+#: The keywords :func:`simulate` took before its option objects, and what replaces each.
+LEGACY_KEYWORDS: dict[str, str] = {
+    "orbits": "times", "samples_per_orbit": "times", "t_eval": "times",
+    "phi0": "initial", "dphi0": "initial", "absolute": "initial", "rate_unit": "initial",
+    "body_torque": "inputs", "hinge_torque": "inputs",
+    "rtol": "solver", "atol": "solver", "method": "solver", "backend": "solver",
+    "formulation": "solver", "max_step": "solver", "max_steps": "solver",
+}
+_REPLACEMENT = {
+    "times": "times=OutputTimes(orbits, samples_per_orbit, t)",
+    "initial": "initial=InitialState(phi, dphi_dtheta, absolute)",
+    "inputs": "inputs=Inputs(body_torque, hinge_torque)",
+    "solver": "solver=Solver(method, rtol, atol, max_steps, backend, max_step, formulation)",
+}
+Initial = InitialState | SpatialInitialState | np.ndarray
+
+
+@dataclass(frozen=True)
+class _Request:
+    """One call's settings in normal form (the option objects, the explicit initial state)."""
+
+    times: OutputTimes
+    solver: Solver
+    inputs: Inputs
+    initial: Initial | None
+
+
+def _request(sc: Spacecraft, times: object, initial: object, inputs: object, solver: object,
+             legacy: dict[str, object], caller: str = "simulate") -> _Request:
+    """The option objects of a :func:`simulate` call, the deprecated keywords mapped onto them
+    (with one DeprecationWarning that names the replacements)."""
+    unknown = sorted(set(legacy) - set(LEGACY_KEYWORDS))
+    if unknown:
+        raise TypeError(f"{caller}() got an unexpected keyword argument {unknown[0]!r}")
+    groups = {LEGACY_KEYWORDS[k] for k in legacy}
+    if legacy:
+        warnings.warn(f"{caller}({', '.join(f'{k}=' for k in legacy)}) is deprecated; pass "
+                      + "; ".join(_REPLACEMENT[g] for g in sorted(groups)),
+                      DeprecationWarning, stacklevel=3)
+    for group, given in (("initial", initial), ("inputs", inputs), ("solver", solver)):
+        if group in groups and given is not None:
+            raise TypeError(f"{caller}() got both {group}= and the keywords it replaces ("
+                            + ", ".join(k for k in legacy if LEGACY_KEYWORDS[k] == group) + ")")
+    if isinstance(times, OutputTimes):
+        if "times" in groups:
+            raise TypeError(f"{caller}() got both times=OutputTimes(...) and "
+                            + ", ".join(k for k in legacy if LEGACY_KEYWORDS[k] == "times"))
+        out_times = times
+    else:
+        if times is not None and "orbits" in legacy:
+            raise TypeError(f"{caller}() got the duration twice (times and orbits=)")
+        orbits = legacy.get("orbits", 10.0) if times is None else times
+        if isinstance(orbits, bool) or not isinstance(orbits, int | float | np.number):
+            raise ModelError("times", orbits, "must be an OutputTimes or a number of orbits > 0")
+        t_eval = legacy.get("t_eval")
+        out_times = OutputTimes(float(orbits), legacy.get("samples_per_orbit", 200),  # type: ignore[arg-type]
+                                None if t_eval is None else t_eval)  # type: ignore[arg-type]
+    if "solver" in groups:
+        solver = Solver(**{k: v for k, v in legacy.items()  # type: ignore[arg-type]
+                           if LEGACY_KEYWORDS[k] == "solver"})
+    elif solver is None:
+        solver = Solver()
+    elif not isinstance(solver, Solver):
+        raise ModelError("solver", type(solver).__name__, "must be a chainsat.Solver")
+    if "inputs" in groups:
+        inputs = Inputs(legacy.get("body_torque"), legacy.get("hinge_torque"))
+    elif inputs is None:
+        inputs = Inputs()
+    elif not isinstance(inputs, Inputs):
+        raise ModelError("inputs", type(inputs).__name__, "must be a chainsat.Inputs")
+    if "initial" in groups:
+        initial = _given_state(sc, legacy.get("phi0"), legacy.get("dphi0"),
+                               bool(legacy.get("absolute", False)),
+                               str(legacy.get("rate_unit", "dtheta")))
+    elif isinstance(initial, InitialState):
+        initial = _given_state(sc, initial.phi, initial.dphi_dtheta, initial.absolute,
+                               "dtheta", names=("initial.phi", "initial.dphi_dtheta"))
+    elif initial is not None and not isinstance(initial, SpatialInitialState | np.ndarray):
+        raise ModelError("initial", type(initial).__name__, "must be an InitialState, a "
+                         "SpatialInitialState or a state vector (three-dimensional layout)")
+    return _Request(out_times, solver, inputs, initial)  # type: ignore[arg-type]
+
+
 def simulate(
     sc: Spacecraft,
-    orbits: float = 10.0,
+    times: OutputTimes | float | None = None,
     model: ModelName = "exact",
     *,
-    phi0: object = None,
-    dphi0: object = None,
-    absolute: bool = False,
-    rate_unit: Literal["dtheta", "rad/s"] = "dtheta",
-    body_torque: TorqueSpec = None,
-    hinge_torque: TorqueSpec = None,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    method: Method = "DOP853",
-    samples_per_orbit: int = 200,
-    t_eval: Sequence[float] | np.ndarray | None = None,
-    backend: Backend = "auto",
-    formulation: Formulation = "auto",
+    initial: Initial | None = None,
+    inputs: Inputs | None = None,
+    solver: Solver | None = None,
     progress: bool | None = None,
-    max_step: float = np.inf,
-    max_steps: int = 10_000_000,
+    spatial: bool | None = None,
     paper_route: Literal["lagrange", "literal"] = "lagrange",
     linear_solution: Literal["integrate", "modal"] = "integrate",
-    spatial: bool | None = None,
+    **deprecated: Any,
 ) -> SimulationResult:
     """Integrate the equations of the chain from an initial state.
 
-    Models that need three dimensions (:attr:`Spacecraft.needs_3d`: hinges other than
-    revolute about t3, out-of-plane geometry or initial state), or ``spatial=True``, are
-    integrated by :func:`chainsat.simulation.spatial.simulate_spatial` (roll, pitch and yaw;
-    the exact model) and return a :class:`SpatialSimulationResult`; there ``body_torque`` is
-    (n, 3) in body components and ``hinge_torque`` one value per hinge degree of freedom
-    (constants or callables ``f(t, y)``).
+    One entry point for the planar chain and the three-dimensional model: models that need
+    three dimensions (:attr:`Spacecraft.needs_3d`: hinges other than revolute about t3,
+    out-of-plane geometry or initial state), ``spatial=True`` or a three-dimensional
+    ``initial`` are integrated by :func:`chainsat.simulation.spatial.simulate_spatial` (roll,
+    pitch and yaw) and return a :class:`SpatialSimulationResult`; the planar chain, its
+    special case, keeps the paper's routes (Eq. 45, Eq. 57) and returns a
+    :class:`SimulationResult`. Settings that belong together come as small option objects
+    (:mod:`chainsat.simulation.options`), as in diffrax, so the signature stays short as the
+    model grows: when to sample, how to integrate, what acts, where to start. The model and
+    its route (``paper_route``, ``linear_solution``) stay plain arguments: they choose the
+    equations, not their numerics.
 
     Parameters
     ----------
     sc : Spacecraft
-    orbits : float
-        Duration in orbits (ignored if ``t_eval`` is given).
+    times : OutputTimes or float, optional
+        Duration and output sampling; a number is a duration in orbits at the default 200
+        samples per orbit. Default ``OutputTimes()`` (10 orbits).
     model : str
         ``paper`` (Eq. 45), ``exact``, ``inverse-square`` or ``linear`` (Eq. 57); see
-        ``docs/simulation.md`` for the four side by side.
-    phi0, dphi0 : (n,) arrays, optional
-        Initial angles (rad) and rates; default ``sc.initial``. See :func:`initial_state`.
-    absolute : bool
-        ``phi0``/``dphi0`` are absolute angles phi_0p from the local vertical (else relative).
-    rate_unit : str
-        ``dtheta`` (d/dtheta, dimensionless, as the paper) or ``rad/s`` for ``dphi0``.
-    body_torque, hinge_torque : None, (n,) constants in N m, or callables
-        ``f(t)`` or feedback ``f(t, phi, dphi)`` (t in s, relative phi in rad and dphi in
-        rad/s) returning (n,) N m. Hinge torques: N values, one per hinge O_1..O_N (as in the
-        result), or n values where ``hinge_torque[n]`` is the torque at hinge O_n on B_n, its
-        reaction on B_(n-1); entry 0 must be 0 (B0 has no inboard hinge), else ``ModelError``
-        (for a callable, at its first evaluation, at t = 0 before integrating, or as a
-        failure of the run if it turns nonzero later). Callables are evaluated again at the
-        output samples to record the applied torques, so they should not keep internal
-        state. The model's hinge springs and dampers act in addition.
-    rtol, atol : float
-        Solver tolerances. ``atol`` applies to angles in rad and to rates in rad per radian
-        of orbit (so atol * Omega in rad/s).
-    method : str
-        ``DOP853`` (default), ``RK45``, ``RK23``, ``Radau``, ``BDF`` or ``LSODA``.
-    samples_per_orbit : int
-        Output samples per orbit (uniform in time), unless ``t_eval`` (s) is given.
-    t_eval : array, optional
-        Output times, s, increasing, >= 0; integration runs from 0 to ``t_eval[-1]``.
-    backend : str
-        ``auto`` (default), ``scipy`` or ``compiled`` (:func:`chainsat.fast.integrate`, the
-        O(N) compiled DOP853 loop; exact/paper models, constant torques, ~60 times faster on
-        Table 1). ``auto`` picks ``compiled`` for the exact and paper (Lagrange route) models
-        with DOP853, torques None or constant and no ``max_step``, and
-        ``scipy`` otherwise (see :func:`choose_backend`). The backend used is recorded in
+        ``docs/simulation.md`` for the four side by side. The three-dimensional model is
+        ``exact`` or ``inverse-square``.
+    initial : InitialState, SpatialInitialState or array, optional
+        The initial state; default ``sc.initial`` (else rest at phi = 0). An
+        :class:`~chainsat.model.InitialState` gives angles (rad, relative or absolute) and
+        rates in d/dtheta; a :class:`~chainsat.model.SpatialInitialState` or a state vector in
+        the layout of :mod:`chainsat.dynamics.coordinates` selects the three-dimensional
+        model.
+    inputs : Inputs, optional
+        Applied body and hinge torques (:class:`~chainsat.simulation.options.Inputs`), N m;
+        the model's hinge springs and dampers act in addition. Planar: per body (n,) and per
+        hinge O_1..O_N (N values, or n with entry 0 zero, else ``ModelError``), constants,
+        ``f(t)`` or feedback ``f(t, phi, dphi)`` (relative phi in rad, dphi in rad/s), checked
+        at t = 0 before integrating and evaluated again at the output samples to record the
+        applied torques (so they should keep no internal state). Three-dimensional: (n, 3) in
+        body components and one value per hinge degree of freedom, constants or ``f(t, y)``.
+    solver : Solver, optional
+        Method, tolerances, step limits and backend
+        (:class:`~chainsat.simulation.options.Solver`; default DOP853, rtol 1e-10, atol
+        1e-12). ``backend="auto"`` picks the compiled O(N) DOP853 loop for the exact and paper
+        (Lagrange route) models with constant torques and no ``max_step`` (see
+        :func:`choose_backend`); the backend used is recorded in
         ``result.settings["backend"]`` (the request in ``backend_requested``).
-    formulation : str
-        For the compiled backend: ``auto`` (dense up to
-        :data:`chainsat.fast.DENSE_MAX_BODIES` bodies, else recursive), ``recursive`` (O(N)
-        articulated-body recursion) or ``dense`` (O(N^2) coefficient form). Ignored by scipy.
     progress : bool or None
         Progress bar on stderr; None shows it only when stderr is a terminal.
-    max_step : float
-        Largest solver step, s.
-    max_steps : int
-        Give up (``SimulationError`` with the partial result) after this many solver steps.
+    spatial : bool, optional
+        Force the three-dimensional model (True) for a planar spacecraft.
     paper_route : str
         For ``model="paper"``: ``lagrange`` (default, fast, equal to Eq. 45 to round-off) or
         ``literal`` (the paper's Eq. 45 matrices, ~45 times slower).
     linear_solution : str
         For ``model="linear"``: ``integrate`` or ``modal`` (closed-form modal superposition;
         constant torques only).
+    **deprecated
+        The keywords of earlier versions (``orbits``, ``samples_per_orbit``, ``t_eval``,
+        ``phi0``, ``dphi0``, ``absolute``, ``rate_unit``, ``body_torque``, ``hinge_torque``,
+        ``rtol``, ``atol``, ``method``, ``backend``, ``formulation``, ``max_step``,
+        ``max_steps``) still work: they are mapped onto the option objects, with a
+        DeprecationWarning naming the replacement (:data:`LEGACY_KEYWORDS`).
 
     Returns
     -------
-    SimulationResult
+    SimulationResult or SpatialSimulationResult
         Its ``spacecraft`` is ``sc`` with the initial state actually used: ``sc`` itself if
-        neither ``phi0`` nor ``dphi0`` is given, else ``sc.with_initial`` of the given state
-        (rates in d/dtheta), so that the exported ``spacecraft_toml`` reproduces the run.
-        ``complete=False`` (``status="interrupted"``) if Ctrl-C stopped the run: the samples
-        computed up to then are returned.
+        no ``initial`` is given, else ``sc.with_initial`` of it (rates in d/dtheta), so that
+        the exported ``spacecraft_toml`` reproduces the run. ``complete=False``
+        (``status="interrupted"``) if Ctrl-C stopped the run: the samples computed up to then
+        are returned.
 
     Raises
     ------
@@ -505,40 +539,46 @@ def simulate(
         The integration failed (solver failure, singular mass matrix, non-finite state); the
         message names the time and the state, and ``err.partial`` is the result up to then,
         marked ``complete=False``, ``status="failed"``.
+
+    Examples
+    --------
+    >>> from chainsat import OutputTimes, Solver, Inputs, InitialState
+    >>> res = simulate(sc, OutputTimes(orbits=2, samples_per_orbit=100),
+    ...                initial=InitialState(phi=(0.01,) * sc.n_bodies,
+    ...                                     dphi_dtheta=(0.0,) * sc.n_bodies),
+    ...                solver=Solver(rtol=1e-9))  # doctest: +SKIP
     """
     if model not in MODELS:
         raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")
-    if method not in METHODS:
-        raise ModelError("method", method, f"must be one of {', '.join(METHODS)}")
-    if backend not in BACKENDS:
-        raise ModelError("backend", backend, f"must be one of {', '.join(BACKENDS)}")
-    if formulation not in FORMULATIONS:
-        raise ModelError("formulation", formulation, f"must be one of {', '.join(FORMULATIONS)}")
     if paper_route not in ("lagrange", "literal"):
         raise ModelError("paper_route", paper_route, "must be 'lagrange' or 'literal'")
     if linear_solution not in ("integrate", "modal"):
         raise ModelError("linear_solution", linear_solution, "must be 'integrate' or 'modal'")
-    if spatial or (spatial is None and sc.needs_3d):
-        return _simulate_spatial(sc, orbits, model, phi0, dphi0, absolute, rate_unit,
-                                 body_torque, hinge_torque, rtol, atol, method,
-                                 samples_per_orbit, t_eval, progress, max_steps)
-    for name, value in (("rtol", rtol), ("atol", atol)):
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise ModelError(name, value, "must be a finite number > 0")
-    if not (max_step > 0):
-        raise ModelError("max_step", max_step, "must be > 0 s")
-    if backend == "compiled" and method != "DOP853":
-        raise ModelError("method", method, "the compiled backend integrates with DOP853 only; "
-                         "use --backend scipy (backend='scipy') for other methods")
+    req = _request(sc, times, initial, inputs, solver, deprecated)
+    if spatial is None:
+        spatial = sc.needs_3d or isinstance(req.initial, SpatialInitialState | np.ndarray)
+    if spatial:
+        return _simulate_spatial(sc, model, req, progress)
+    if isinstance(req.initial, SpatialInitialState | np.ndarray):
+        raise ModelError("initial", type(req.initial).__name__, "is a three-dimensional state; "
+                         "the planar model (spatial=False) takes an InitialState")
+    return _simulate_planar(sc, model, req, progress, paper_route, linear_solution)
+
+
+def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool | None,
+                     paper_route: str, linear_solution: str) -> SimulationResult:
+    """The planar run of :func:`simulate` (the paper's variables)."""
+    opts = req.solver
+    method, rtol, atol, backend = opts.method, opts.rtol, opts.atol, opts.backend
+    max_step, max_steps, formulation = opts.max_step, opts.max_steps, opts.formulation
     n = sc.n_bodies
     omega = sc.orbit.rate
-    grid = _time_grid(sc, orbits, samples_per_orbit, t_eval)
-    given = _given_state(sc, phi0, dphi0, absolute, rate_unit)
-    if given is not None:
-        sc = sc.with_initial(given)  # the exported model file reproduces this run
+    grid = req.times.grid(sc)
+    if req.initial is not None:
+        sc = sc.with_initial(req.initial)  # the exported model file reproduces this run
     phi, dphi = initial_state(sc)
-    body = torque_input(body_torque, n, "body_torque")
-    hinge = torque_input(hinge_torque, n, "hinge_torque")
+    body = torque_input(req.inputs.body_torque, n, "body_torque")
+    hinge = torque_input(req.inputs.hinge_torque, n, "hinge_torque")
     # Evaluate the inputs once at t = 0 so that a bad callable fails before integrating.
     body(0.0, phi, dphi)
     hinge(0.0, phi, dphi)
@@ -685,25 +725,26 @@ def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
         settings=settings, jacobi_values=jac, jacobi_reference=system.jacobi_reference)
 
 
-def _simulate_spatial(sc, orbits, model, phi0, dphi0, absolute, rate_unit, body_torque,
-                      hinge_torque, rtol, atol, method, samples_per_orbit, t_eval, progress,
-                      max_steps):
-    """:func:`simulate`'s arguments mapped onto the three-dimensional simulation."""
-    from .spatial import OutputTimes, Solver, simulate_spatial
+def _simulate_spatial(sc: Spacecraft, model: str, req: _Request, progress: bool | None):
+    """:func:`simulate`'s request mapped onto the three-dimensional simulation."""
+    from .spatial import simulate_spatial
 
     if model not in ("exact", "inverse-square"):
         raise ModelError("model", model, "this spacecraft needs the three-dimensional model, "
                          "which is 'exact' or 'inverse-square' (the paper's Eq. 45 and the "
                          "linear model are planar)")
-    times = OutputTimes(orbits, samples_per_orbit,
-                        None if t_eval is None else tuple(np.ravel(t_eval)))
-    solver = Solver(method, rtol, atol, max_steps)
     y0 = None
-    if phi0 is not None or dphi0 is not None:
-        phi, rate = _given_state(sc, phi0, dphi0, absolute, rate_unit).relative()
+    if isinstance(req.initial, InitialState):
         from ..dynamics.coordinates import StateLayout
 
+        phi, rate = req.initial.relative()
         y0 = StateLayout.from_spacecraft(sc).from_planar(phi, rate * sc.orbit.rate)
+    elif isinstance(req.initial, SpatialInitialState):
+        sc = sc.with_initial(req.initial)  # type: ignore[arg-type]
+    elif req.initial is not None:
+        y0 = req.initial
     field = "inverse-square" if model == "inverse-square" else "gravity-gradient"
-    return simulate_spatial(sc, times, solver, field=field, y0=y0, body_torque=body_torque,
-                            hinge_torque=hinge_torque, progress=progress)
+    return simulate_spatial(sc, req.times, req.solver, field=field, y0=y0,
+                            body_torque=req.inputs.body_torque,  # type: ignore[arg-type]
+                            hinge_torque=req.inputs.hinge_torque,  # type: ignore[arg-type]
+                            progress=progress)

@@ -3,15 +3,14 @@
 The state is the layout of :mod:`chainsat.dynamics.coordinates` (quaternions for B0 and
 spherical hinges, angles for revolute and universal hinges, and their speeds); the right-hand
 side is the O(N) articulated-body recursion (:mod:`chainsat.dynamics.articulated`, compiled).
-Settings that belong together are small objects: :class:`Solver` (method and tolerances) and
-:class:`OutputTimes` (duration and sampling).
+Settings that belong together are the small objects of :mod:`chainsat.simulation.options`,
+shared with the planar run: :class:`Solver` (method and tolerances) and :class:`OutputTimes`
+(duration and sampling).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -19,67 +18,13 @@ from ..dynamics import articulated as ab
 from ..dynamics.spatial_model import SpatialModel
 from ..errors import ModelError
 from ..model import InitialState, Spacecraft, SpatialInitialState
+from .options import OutputTimes, Solver
 from .spatial_result import SpatialSimulationResult
+
+__all__ = ["FIELDS", "OutputTimes", "Solver", "initial_state_spatial", "simulate_spatial"]
 
 #: A torque input: None, a constant array, or ``f(t, y) -> array`` (t in s, y the state).
 SpatialTorque = None | np.ndarray | Callable[[float, np.ndarray], np.ndarray]
-
-
-@dataclass(frozen=True)
-class Solver:
-    """ODE solver settings.
-
-    Attributes
-    ----------
-    method : str
-        A SciPy solver name (``DOP853`` default, ``RK45``, ``Radau``, ...).
-    rtol, atol : float
-        Relative and absolute tolerances; ``atol`` applies to quaternion components and
-        angles (rad) and to speeds in rad per radian of orbit.
-    max_steps : int
-        Step budget; exceeding it ends the run as a failure with the partial result.
-    backend : {"auto", "scipy", "compiled"}
-        ``compiled`` runs the whole DOP853 loop in numba (:mod:`chainsat.fast.integrator`,
-        circular orbits with constant torques); ``scipy`` steps SciPy's solver over the
-        compiled right-hand side; ``auto`` picks ``compiled`` when it applies.
-    """
-
-    method: str = "DOP853"
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    max_steps: int = 10_000_000
-    backend: str = "auto"
-
-    def __post_init__(self) -> None:
-        from .integrate import METHODS
-
-        if self.method not in METHODS:
-            raise ModelError("method", self.method, f"must be one of {', '.join(METHODS)}")
-        if self.backend not in ("auto", "scipy", "compiled"):
-            raise ModelError("backend", self.backend, "must be 'auto', 'scipy' or 'compiled'")
-        if self.backend == "compiled" and self.method != "DOP853":
-            raise ModelError("backend", "compiled", f"integrates with DOP853 only, not "
-                             f"{self.method}; use backend='scipy' for other methods")
-        for name in ("rtol", "atol"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ModelError(name, value, "must be a finite number > 0")
-
-
-@dataclass(frozen=True)
-class OutputTimes:
-    """Duration and output sampling: ``orbits`` long at ``samples_per_orbit``, or the
-    explicit times ``t`` (s)."""
-
-    orbits: float = 10.0
-    samples_per_orbit: int = 200
-    t: tuple[float, ...] | None = None
-
-    def grid(self, sc: Spacecraft) -> np.ndarray:
-        """The output times, s."""
-        from .integrate import _time_grid
-
-        return _time_grid(sc, self.orbits, self.samples_per_orbit, self.t)
 
 
 def initial_state_spatial(sc: Spacecraft, model: SpatialModel,
