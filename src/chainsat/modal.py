@@ -14,24 +14,50 @@ from .model import Spacecraft
 
 @dataclass(frozen=True)
 class ModalResult:
-    """Modes of ``M x'' + (C + G) x' + K x = 0``, lowest first.
+    """Modes of ``M x'' + (C + G) x' + K x = 0``, lowest first: one result for the planar
+    chain and the three-dimensional model, whose fields mean the same for both.
 
     Attributes
     ----------
     body_names : list of str
     omega : float
         Orbital rate, rad/s.
-    eigenvalues : (n,) array
-        omega_k^2 / Omega^2 from the undamped problem K x = w^2 M x (negative: unstable).
-    shapes : (n, n) array
-        Mode shapes in relative angles phi, one column per mode, largest entry +1.
-    shapes_absolute : (n, n) array
-        The same in absolute angles phi_0p from the local vertical.
+    eigenvalues : (n_modes,) array
+        omega_k^2 / Omega^2 (negative: divergent with growth sqrt(-value) per radian of
+        orbit). Planar: from the undamped problem K x = w^2 M x (Eq. 57; G = 0 on the
+        vertical); three-dimensional: the squared frequency |Im l| / Omega of the state
+        matrix, where the gyroscopic roll-yaw coupling makes K x = w^2 M x meaningless.
+    shapes : (n_dof, n_modes) array
+        Mode shapes in the minimal coordinates ``dof_names`` (planar: relative angles phi_p),
+        one column per mode, largest entry +1 (the real part of ``complex_shapes``).
+    shapes_absolute : array
+        Planar: the shapes in absolute angles phi_0p from the local vertical, (n, n_modes);
+        three-dimensional: equal to ``shapes``.
     energy_share : (n_modes, n_bodies) array
         Each body's share of the mode's kinetic energy (rows sum to 1).
-    damped_cycles_per_orbit, damping_ratio : (n,) arrays
+    damped_cycles_per_orbit, damping_ratio : (n_modes,) arrays
         From the full quadratic eigenproblem with C and G (equal to the undamped ones and 0
         when there are no dampers and G = 0).
+    stable : bool
+        K is positive definite and no mode grows (the planar chain with dampers >= 0: K
+        positive definite).
+    state_eigenvalues : (2 n_dof,) complex array
+        Eigenvalues of the first-order state matrix, rad/s.
+    labels : list of str
+        Per mode "pitch" (all its energy in rotations about t3 and in-plane translations,
+        every planar mode), "roll-yaw" (none) or "coupled".
+    kinds : list of str
+        Per mode "oscillatory", "overdamped", "divergent" (a real root leaves the origin) or
+        "flutter" (a complex pair in the right half-plane).
+    dof_names : list of str
+        Names of the minimal coordinates of ``shapes`` (planar ``phi[B_p]``).
+    complex_shapes : (n_dof, n_modes) complex array
+        The shapes with their phases (three-dimensional roll-yaw modes are complex).
+    growth : (n_modes,) array
+        Real part of the mode's leading root per radian of orbit (negative: decays).
+    spatial : bool
+        Whether these are the three-dimensional modes (minimal coordinates, roll, pitch and
+        yaw) rather than the paper's planar ones.
     """
 
     body_names: list[str]
@@ -44,14 +70,38 @@ class ModalResult:
     damping_ratio: np.ndarray
     stable: bool
     state_eigenvalues: np.ndarray | None = None
-    #: Three-dimensional models: per mode "pitch", "roll-yaw" or "coupled"; the kind of each
-    #: mode ("oscillatory", "divergent", "flutter"); the minimal-coordinate names; complex
-    #: shapes in those coordinates (columns); growth rate per radian of orbit.
-    labels: list[str] | None = None
-    kinds: list[str] | None = None
-    dof_names: list[str] | None = None
-    complex_shapes: np.ndarray | None = None
-    growth: np.ndarray | None = None
+    labels: list[str] = None  # type: ignore[assignment]
+    kinds: list[str] = None  # type: ignore[assignment]
+    dof_names: list[str] = None  # type: ignore[assignment]
+    complex_shapes: np.ndarray = None  # type: ignore[assignment]
+    growth: np.ndarray = None  # type: ignore[assignment]
+    spatial: bool = False
+
+    def __post_init__(self) -> None:
+        # planar results built from the paper's fields alone get the common ones here
+        ev = np.asarray(self.eigenvalues, dtype=float)
+        fill = object.__setattr__
+        if self.dof_names is None:
+            fill(self, "dof_names", [f"phi[{b}]" for b in self.body_names])
+        if self.complex_shapes is None:
+            fill(self, "complex_shapes", np.asarray(self.shapes, dtype=complex))
+        if self.labels is None:
+            fill(self, "labels", ["pitch"] * len(ev))
+        zeta = np.asarray(self.damping_ratio, dtype=float)
+        if self.kinds is None:
+            fill(self, "kinds", _planar_kinds(ev, zeta, self.stable, self._roots_on_axis()))
+        if self.growth is None:
+            # the undamped estimate sqrt(-w^2) for divergence, -zeta w_n for a decaying mode
+            divergent = np.array([k == "divergent" for k in self.kinds], dtype=bool)
+            wn = np.sqrt(np.abs(ev))
+            decay = np.where(ev > 0, -np.nan_to_num(zeta) * wn, 0.0)
+            fill(self, "growth", np.where(divergent, wn, decay))
+
+    def _roots_on_axis(self) -> bool:
+        lam = self.state_eigenvalues
+        if lam is None or lam.size == 0:
+            return False
+        return bool(np.all(np.real(lam) <= 1e-9 * np.max(np.abs(lam))))
 
     @property
     def cycles_per_orbit(self) -> np.ndarray:
@@ -71,54 +121,53 @@ class ModalResult:
 
     @property
     def unstable_modes(self) -> list[int]:
-        """Indices of modes with omega^2 < 0 (divergent), or that grow (3-D: divergence or
-        flutter)."""
-        if self.kinds is not None:
-            return [k for k, kind in enumerate(self.kinds) if kind in ("divergent", "flutter")]
-        return [k for k, e in enumerate(self.eigenvalues) if e < 0]
+        """Indices of the modes that grow (divergence or flutter)."""
+        return [k for k, kind in enumerate(self.kinds) if kind in ("divergent", "flutter")]
 
     @property
     def growth_rate_per_orbit(self) -> np.ndarray:
-        """e-folding rate of divergent modes, 1/rad of orbit (zero for stable modes)."""
-        if self.growth is not None:
-            return np.clip(self.growth, 0.0, None)
-        return np.sqrt(np.clip(-self.eigenvalues, 0.0, None))
+        """e-folding rate of growing modes, 1/rad of orbit (zero for the others)."""
+        return np.clip(self.growth, 0.0, None)
 
     @property
     def gyroscopically_stable(self) -> bool:
         """K indefinite, yet no eigenvalue of the full model grows (gyroscopic stabilization)."""
-        if self.stable or self.state_eigenvalues is None:
-            return False
-        lam = self.state_eigenvalues
-        return bool(np.all(np.real(lam) <= 1e-9 * np.max(np.abs(lam))))
+        return not self.stable and not self.unstable_modes and self._roots_on_axis()
 
     def verdict(self) -> str:
         """One-line stability verdict."""
-        if self.kinds is not None:
-            return _spatial_verdict(self)
-        if self.stable:
-            return "stable: K is positive definite, every mode oscillates about the equilibrium"
-        if self.gyroscopically_stable:
+        bad = self.unstable_modes
+        if not bad:
+            if self.stable:
+                return ("stable: K is positive definite, every mode oscillates about the "
+                        "equilibrium")
             return ("gyroscopically stable: K is not positive definite, but the gyroscopic "
-                    "coupling keeps every eigenvalue on the imaginary axis (fragile: any damping "
-                    "destabilizes it)")
-        names = ", ".join(f"mode {k + 1} (dominated by {self.dominant_body(k)})"
-                          for k in self.unstable_modes)
-        return f"UNSTABLE: K is not positive definite; divergent {names}"
+                    "coupling keeps every eigenvalue on the imaginary axis (fragile: energy "
+                    "dissipation destabilizes it)")
+        parts = []
+        for k in bad:
+            what = ("divergence (a real eigenvalue leaves the origin)"
+                    if self.kinds[k] == "divergent"
+                    else "flutter (a complex pair crosses into the right half-plane)")
+            parts.append(f"mode {k + 1} ({self.labels[k]}, dominated by "
+                         f"{self.dominant_body(k)}): {what}, e-folds in "
+                         f"{1 / (2 * np.pi * self.growth[k]):.3g} orbits")
+        return "UNSTABLE: " + "; ".join(parts)
 
     def __repr__(self) -> str:
         freqs = ", ".join(d if np.isfinite(f) else "divergent"
                           for f, d in ((f, f"{f:.5g}") for f in self.cycles_per_orbit))
+        what = "three-dimensional modes" if self.spatial else "modes"
         verdict = ("stable" if self.stable else
                    "gyroscopically stable" if self.gyroscopically_stable else
                    f"UNSTABLE (modes {', '.join(str(k + 1) for k in self.unstable_modes)})")
-        return (f"ModalResult({len(self.eigenvalues)} modes, cycles per orbit: {freqs}; "
+        return (f"ModalResult({len(self.eigenvalues)} {what}, cycles per orbit: {freqs}; "
                 f"{verdict})")
 
     def _repr_html_(self) -> str:
         from . import display as d
 
-        rows = [(k + 1, d.number(self.cycles_per_orbit[k], ".5f"),
+        rows = [(k + 1, self.labels[k], self.kinds[k], d.number(self.cycles_per_orbit[k], ".5f"),
                  d.number(self.damped_cycles_per_orbit[k], ".5f"),
                  d.number(self.damping_ratio[k], ".4f"), d.number(self.rad_per_s[k], ".5e"),
                  d.number(self.period_s[k], ".1f"),
@@ -126,8 +175,8 @@ class ModalResult:
                 for k in range(len(self.eigenvalues))]
         return d.block(
             "ModalResult",
-            d.table(["mode", "cycles/orbit", "damped", "zeta", "rad/s", "period (s)",
-                     "dominant body"], rows),
+            d.table(["mode", "motion", "kind", "cycles/orbit", "damped", "zeta", "rad/s",
+                     "period (s)", "dominant body"], rows),
             d.text(f"stability: {self.verdict()}"),
             d.figure(lambda ax: self.plot(ax=ax), size=(5.0, 2.4)))
 
@@ -145,39 +194,65 @@ class ModalResult:
             "period_s": self.period_s,
             "damped_cycles_per_orbit": self.damped_cycles_per_orbit,
             "damping_ratio": self.damping_ratio,
+            "growth_per_rad": self.growth,
+            "kind": self.kinds,
+            "label": self.labels,
         }
         for j, name in enumerate(self.body_names):
             data[f"energy_share[{name}]"] = self.energy_share[:, j]
         return pd.DataFrame(data, index=pd.RangeIndex(1, len(self.eigenvalues) + 1, name="mode"))
 
     def to_xarray(self):
-        """An xarray Dataset with dimensions (mode, body)."""
+        """An xarray Dataset with dimensions (mode, body, coordinate): per-mode frequencies,
+        damping, growth, kind and label, energy shares per body, shapes per minimal
+        coordinate (real and imaginary parts); planar results also keep the shapes in
+        relative and absolute angles per body."""
         import xarray as xr
 
         mode = np.arange(1, len(self.eigenvalues) + 1)
+        data = {
+            "cycles_per_orbit": ("mode", self.cycles_per_orbit,
+                                 {"units": "1", "long_name": "natural frequency "
+                                  "omega_k / Omega, cycles per orbit"}),
+            "rad_per_s": ("mode", self.rad_per_s,
+                          {"units": "rad/s", "long_name": "natural frequency omega_k"}),
+            "period_s": ("mode", self.period_s,
+                         {"units": "s", "long_name": "natural period 2 pi / omega_k"}),
+            "damped_cycles_per_orbit": ("mode", self.damped_cycles_per_orbit,
+                                        {"units": "1", "long_name": "damped frequency, "
+                                         "cycles per orbit"}),
+            "damping_ratio": ("mode", self.damping_ratio,
+                              {"units": "1", "long_name": "damping ratio zeta_k"}),
+            "growth_per_rad": ("mode", self.growth,
+                               {"units": "1", "long_name": "real part of the leading root "
+                                "per radian of orbit (> 0: grows)"}),
+            "kind": ("mode", np.array(self.kinds, dtype=str),
+                     {"long_name": "oscillatory, overdamped, divergent or flutter"}),
+            "label": ("mode", np.array(self.labels, dtype=str),
+                      {"long_name": "pitch, roll-yaw or coupled"}),
+            "energy_share": (("mode", "body"), self.energy_share,
+                             {"units": "1", "long_name": "share of the mode's kinetic "
+                              "energy"}),
+            "shape_real": (("coordinate", "mode"), np.real(self.complex_shapes),
+                           {"units": "1", "long_name": "mode shape in the minimal "
+                            "coordinates, real part, largest entry 1"}),
+            "shape_imag": (("coordinate", "mode"), np.imag(self.complex_shapes),
+                           {"units": "1", "long_name": "mode shape, imaginary part"}),
+        }
+        if not self.spatial:
+            data["shape_relative"] = (("body", "mode"), self.shapes,
+                                      {"units": "1", "long_name": "mode shape in phi_p, "
+                                       "largest entry 1"})
+            data["shape_absolute"] = (("body", "mode"), self.shapes_absolute,
+                                      {"units": "1", "long_name": "mode shape in phi_0p"})
         return xr.Dataset(
-            {
-                "cycles_per_orbit": ("mode", self.cycles_per_orbit,
-                                     {"units": "1", "long_name": "natural frequency "
-                                      "omega_k / Omega, cycles per orbit"}),
-                "rad_per_s": ("mode", self.rad_per_s,
-                              {"units": "rad/s", "long_name": "natural frequency omega_k"}),
-                "period_s": ("mode", self.period_s,
-                             {"units": "s", "long_name": "natural period 2 pi / omega_k"}),
-                "damping_ratio": ("mode", self.damping_ratio,
-                                  {"units": "1", "long_name": "damping ratio zeta_k"}),
-                "shape_relative": (("body", "mode"), self.shapes,
-                                   {"units": "1", "long_name": "mode shape in phi_p, largest "
-                                    "entry 1"}),
-                "shape_absolute": (("body", "mode"), self.shapes_absolute,
-                                   {"units": "1", "long_name": "mode shape in phi_0p"}),
-                "energy_share": (("mode", "body"), self.energy_share,
-                                 {"units": "1", "long_name": "share of the mode's kinetic "
-                                  "energy"}),
-            },
+            data,
             coords={"mode": ("mode", mode, {"units": "1", "long_name": "mode number k"}),
-                    "body": ("body", self.body_names, {"long_name": "body B_p"})},
-            attrs={"orbital_rate_rad_s": self.omega, "stable": int(self.stable)},
+                    "body": ("body", self.body_names, {"long_name": "body B_p"}),
+                    "coordinate": ("coordinate", list(self.dof_names),
+                                   {"long_name": "minimal coordinate"})},
+            attrs={"orbital_rate_rad_s": self.omega, "stable": int(self.stable),
+                   "three_dimensional": int(self.spatial), "verdict": self.verdict()},
         )
 
     def to_dict(self) -> dict:
@@ -203,6 +278,9 @@ class ModalResult:
                     "shape_absolute": clean(self.shapes_absolute[:, k]),
                     "energy_share": clean(self.energy_share[k]),
                     "dominant_body": self.dominant_body(k),
+                    "kind": self.kinds[k],
+                    "label": self.labels[k],
+                    "growth_per_rad": clean(self.growth[k:k + 1])[0],
                 }
                 for k in range(len(self.eigenvalues))
             ],
@@ -228,17 +306,31 @@ class ModalResult:
 
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 3.5))
-        n = len(self.body_names)
-        width = 0.8 / n
-        for j, name in enumerate(self.body_names):
+        # planar: absolute angles per body; three-dimensional: |entry| per minimal coordinate
+        names = self.dof_names if self.spatial else self.body_names
+        values = np.abs(self.complex_shapes) if self.spatial else self.shapes_absolute
+        width = 0.8 / len(names)
+        for j, name in enumerate(names):
             x = np.arange(len(self.eigenvalues)) + j * width
-            ax.bar(x, self.shapes_absolute[j], width, label=name)
-        labels = [f"{f:.4f}" for f in self.cycles_per_orbit]
+            ax.bar(x, values[j], width, label=name)
+        labels = [f"{f:.4f}" for f in self.damped_cycles_per_orbit] if self.spatial else [
+            f"{f:.4f}" for f in self.cycles_per_orbit]
         ax.set_xticks(np.arange(len(labels)) + 0.4 - width / 2, labels)
         ax.set_xlabel(r"mode frequency $\omega_k/\Omega$ (cycles/orbit)")
-        ax.set_ylabel(r"shape in $\phi_{0p}$ (1)")
+        ax.set_ylabel(r"|shape| in the minimal coordinates (1)" if self.spatial
+                      else r"shape in $\phi_{0p}$ (1)")
         ax.legend(fontsize="small")
         return ax
+
+
+def _planar_kinds(ev: np.ndarray, zeta: np.ndarray, stable: bool,
+                  roots_on_axis: bool) -> list[str]:
+    """Kinds of the planar modes: K x = w^2 M x decides, unless the gyroscopic coupling holds
+    every root of the full model on the imaginary axis (then every mode oscillates)."""
+    if roots_on_axis and not stable:
+        return ["oscillatory"] * len(ev)
+    return ["divergent" if e < 0 else "overdamped" if z >= 1.0 else "oscillatory"
+            for e, z in zip(ev, np.nan_to_num(zeta), strict=True)]
 
 
 def _normalize(vectors: np.ndarray) -> np.ndarray:
@@ -359,24 +451,6 @@ def modes(lin: LinearModel | Spacecraft, m: np.ndarray | None = None,
     )
 
 
-def _spatial_verdict(res: ModalResult) -> str:
-    bad = res.unstable_modes
-    if not bad:
-        if res.stable:
-            return ("stable: K is positive definite and every mode oscillates about the "
-                    "equilibrium")
-        return ("gyroscopically stable: K is not positive definite, but the gyroscopic "
-                "coupling keeps every eigenvalue on the imaginary axis (fragile: energy "
-                "dissipation destabilizes it)")
-    parts = []
-    for k in bad:
-        what = ("divergence (a real eigenvalue leaves the origin)" if res.kinds[k] == "divergent"
-                else "flutter (a complex pair crosses into the right half-plane)")
-        parts.append(f"mode {k + 1} ({res.labels[k]}, dominated by {res.dominant_body(k)}): "
-                     f"{what}, e-folds in {1 / (2 * np.pi * res.growth[k]):.3g} orbits")
-    return "UNSTABLE: " + "; ".join(parts)
-
-
 def _spatial_modes(lin: LinearModel) -> ModalResult:
     """Modes of the three-dimensional linear model from the first-order eigenproblem.
 
@@ -414,7 +488,7 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
         f = abs(lead.imag) / lin.omega
         g = float(np.max(roots.real)) / lin.omega
         freq.append(f)
-        growth.append(g / (2 * np.pi) * 2 * np.pi)  # per radian of orbit
+        growth.append(g)  # per radian of orbit
         mag = abs(lead)
         zeta.append(-lead.real / mag if mag > 0 and f > 0 else np.nan)
         if g > 1e-7 * scale / lin.omega:
@@ -438,7 +512,7 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
         stable=bool(lin.is_statically_stable()
                     and all(k in ("oscillatory", "overdamped") for k in kinds)),
         state_eigenvalues=lam, labels=labels, kinds=kinds, dof_names=list(lin.dof_names),
-        complex_shapes=S, growth=growth)
+        complex_shapes=S, growth=growth, spatial=True)
 
 
 def _spatial_energy(lin: LinearModel, S: np.ndarray) -> tuple[np.ndarray, list[str]]:

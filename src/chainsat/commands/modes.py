@@ -113,7 +113,7 @@ def report(sc, lin, res) -> str:
     growth = res.growth_rate_per_orbit
     for k in range(lin.n):
         shares = " ".join(f"{100 * s:5.1f}%" for s in res.energy_share[k])
-        if res.eigenvalues[k] < 0:
+        if res.kinds[k] == "divergent":
             efold = 1.0 / (2 * np.pi * growth[k])
             freq = f"{'divergent, e-folds in ' + format(efold, '.3g') + ' orbits':<56}"
             out.append(f"{k + 1:>4} {freq}  {shares}")

@@ -268,16 +268,16 @@ def modes_section(sc: Spacecraft, modal: Any, pose: ChainPose,
     rows = []
     for k in range(len(modal.eigenvalues)):
         shares = [f"{100 * s:.1f}%" for s in modal.energy_share[k]]
-        if modal.eigenvalues[k] < 0:
+        if modal.kinds[k] == "divergent":
             freq = [f"divergent ({modal.growth_rate_per_orbit[k]:.3g} /rad)", "—", "—", "—"]
         else:
             freq = [_fmt(modal.cycles_per_orbit[k], ".5f"),
                     _fmt(modal.damped_cycles_per_orbit[k], ".5f"),
                     _fmt(_no_negative_zero(modal.damping_ratio[k]), ".4f"),
                     _fmt(modal.period_s[k], ".1f")]
-        kind = [modal.labels[k]] if modal.labels is not None else []
+        kind = [modal.labels[k]] if modal.spatial else []
         rows.append([k + 1, *kind, *freq, *shares, modal.dominant_body(k)])
-    table = _table(["mode", *(["kind"] if modal.labels is not None else []), "cycles/orbit",
+    table = _table(["mode", *(["kind"] if modal.spatial else []), "cycles/orbit",
                     "damped cyc/orbit", "ζ", "period s", *[f"KE {b}" for b in names],
                     "dominant"], rows, "modes")
     options = "".join(
@@ -294,7 +294,7 @@ def modes_section(sc: Spacecraft, modal: Any, pose: ChainPose,
 <p class="verdict">{_esc(modal.verdict())}</p>
 {table}
 <p class="note">Mode shapes animated about the equilibrium: the amplitude is the largest
-angle of the shape ({"body angle from equilibrium" if modal.labels is None else
+angle of the shape ({"body angle from equilibrium" if not modal.spatial else
 "hinge angle or rotation-vector component, minimal coordinates"}); {MODE_PHASES} poses per
 cycle, drawn by the same geometry as the model.</p>{more}
 <div class="controls">

@@ -1,0 +1,107 @@
+"""One ModalResult for the planar chain and the three-dimensional model: the same fields,
+views and verdict, checked against closed forms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import chainsat
+from chainsat.model import Body, Orbit, Spacecraft
+from tests.strategies import make_chain
+
+
+def _roll_yaw(I11, I22, I33) -> np.ndarray:
+    """|s| of the roll-yaw quartic s^4 + b s^2 + c = 0 (cycles per orbit), ascending."""
+    kr, ky = (I33 - I11) / I22, (I33 - I22) / I11
+    s2 = np.roots([1.0, 1 + 3 * kr + kr * ky, 4 * kr * ky])
+    return np.sort(np.sqrt(-np.real(s2)))
+
+
+def test_planar_result_has_the_common_fields(table1):
+    res = chainsat.linearize(table1).modes()
+    n = table1.n_bodies
+    assert not res.spatial and res.labels == ["pitch"] * n
+    assert res.kinds == ["oscillatory"] * n and res.stable
+    assert res.dof_names == [f"phi[{b}]" for b in table1.body_names]
+    np.testing.assert_array_equal(res.complex_shapes, res.shapes)
+    np.testing.assert_array_equal(res.growth, np.zeros(n))  # undamped: no decay, no growth
+    ds = res.to_xarray()
+    assert ds.sizes == {"mode": n, "body": n, "coordinate": n}
+    np.testing.assert_array_equal(ds["shape_real"].values, ds["shape_relative"].values)
+    assert list(ds["kind"].values) == res.kinds
+    assert set(res.to_pandas().columns) >= {"kind", "label", "growth_per_rad"}
+
+
+def test_planar_divergence_is_a_divergent_kind_with_the_closed_form_growth():
+    # one body, I11 > I22: pitch phi'' = 3 (I11 - I22) / I33 phi per orbital angle squared
+    sc = make_chain([100.0], [[900.0, 300.0, 1100.0]], [(0.0, 0.0)], [(0.0, 0.0)])
+    with pytest.warns(chainsat.UnstableConfigurationWarning):
+        res = chainsat.linearize(sc).modes()
+    rate = np.sqrt(3.0 * (900.0 - 300.0) / 1100.0)
+    assert res.kinds == ["divergent"] and res.unstable_modes == [0]
+    assert res.growth_rate_per_orbit[0] == pytest.approx(rate, rel=1e-12)
+    assert "UNSTABLE" in res.verdict() and "divergence" in res.verdict()
+    assert f"{1 / (2 * np.pi * rate):.3g} orbits" in res.verdict()
+
+
+def test_gyroscopically_held_modes_are_oscillatory():
+    """x'' + G x' - k x = 0, G = [[0, -g], [g, 0]], stable iff g > 2 sqrt(k)."""
+    for g, held in ((1.2, True), (0.8, False)):
+        lin = chainsat.LinearModel(
+            body_names=["a", "b"], omega=1.0, phi_eq=np.zeros(2), M=np.eye(2),
+            C=np.zeros((2, 2)), G=np.array([[0.0, -g], [g, 0.0]]), K=-0.25 * np.eye(2),
+            K_gravity=-0.25 * np.eye(2), B=np.eye(2))
+        res = lin.modes()
+        assert (res.unstable_modes == []) is held
+        assert res.gyroscopically_stable is held
+        if held:
+            np.testing.assert_array_equal(res.growth_rate_per_orbit, 0.0)
+
+
+@pytest.mark.parametrize("inertia", [(1.0, 2.0, 2.5), (400.0, 300.0, 600.0)])
+def test_three_dimensional_single_body_against_the_quartic(inertia):
+    I11, I22, I33 = inertia
+    sc = Spacecraft((Body("B0", 10.0, inertia),), (), Orbit("altitude_km", 500.0))
+    res = chainsat.linearize(sc, spatial=True, warn=False).modes()
+    assert res.spatial and len(res.kinds) == 3
+    roll_yaw = np.sort([f for f, lab in zip(res.damped_cycles_per_orbit, res.labels,
+                                            strict=True) if lab == "roll-yaw"])
+    np.testing.assert_allclose(roll_yaw, _roll_yaw(I11, I22, I33), rtol=1e-9)
+    (k,) = [k for k, lab in enumerate(res.labels) if lab == "pitch"]
+    kp = (I22 - I11) / I33  # pitch phi'' + 3 kp phi = 0
+    if kp > 0:
+        assert res.cycles_per_orbit[k] == pytest.approx(np.sqrt(3 * kp), rel=1e-9)
+        assert res.stable and res.kinds[k] == "oscillatory"
+    else:
+        assert res.kinds[k] == "divergent" and res.unstable_modes == [k]
+        assert res.growth_rate_per_orbit[k] == pytest.approx(np.sqrt(-3 * kp), rel=1e-9)
+
+
+def test_three_dimensional_views_use_the_coordinates():
+    sc = chainsat.load(chainsat.examples.path("boom_gimbal"))
+    res = chainsat.linearize(sc).modes()
+    n_dof = len(res.dof_names)
+    assert n_dof != sc.n_bodies  # shapes are per coordinate, shares per body
+    ds = res.to_xarray()
+    assert ds.sizes == {"mode": n_dof, "body": sc.n_bodies, "coordinate": n_dof}
+    np.testing.assert_allclose(ds["energy_share"].sum("body"), 1.0, rtol=1e-12)
+    assert ds.attrs["three_dimensional"] == 1 and ds.attrs["verdict"] == res.verdict()
+    df = res.to_pandas()
+    assert list(df["label"]) == res.labels and len(df) == n_dof
+    html = res._repr_html_()
+    assert "roll-yaw" in html and res.verdict() in html
+    assert "three-dimensional" in repr(res)
+
+
+def test_damped_planar_mode_decays_at_zeta_wn():
+    # the arm's hinge mode of a chain pinned by a huge B0: x'' + c x' + k x = 0
+    sc = make_chain([1e6, 5.0], [[1e9, 2e9, 3e9], [1.0, 2.0, 2.5]],
+                    [(1.0, 0.0), (0.0, 0.0)], [(0.0, 0.0), (0.5, 0.0)], omega=1e-3,
+                    springs=[0.01], dampers=[0.001])
+    lin = chainsat.linearize(sc)
+    res = lin.modes()
+    k = int(np.argmax(res.energy_share[:, 1]))
+    m11, c11 = lin.M[1, 1], lin.C[1, 1]
+    assert res.growth[k] == pytest.approx(-c11 / (2 * m11) / lin.omega, rel=1e-3)
+    assert res.kinds[k] == "oscillatory" and res.stable
