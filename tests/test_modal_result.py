@@ -105,3 +105,26 @@ def test_damped_planar_mode_decays_at_zeta_wn():
     m11, c11 = lin.M[1, 1], lin.C[1, 1]
     assert res.growth[k] == pytest.approx(-c11 / (2 * m11) / lin.omega, rel=1e-3)
     assert res.kinds[k] == "oscillatory" and res.stable
+
+
+def test_three_dimensional_damped_hinge_mode_undamped_and_damped_frequencies():
+    """A hinge about t1 (out of plane) with a spring and a damper, its inboard body pinned by
+    a huge inertia: the mode is the oscillator m x'' + c x' + k x = 0 of the hinge
+    coordinate, so cycles_per_orbit is sqrt(k/m) / Omega (undamped, as in the planar
+    result) and damped_cycles_per_orbit sqrt(1 - zeta^2) of it."""
+    hub = Body("B0", 1e6, (1e9, 2e9, 3e9), l=(1.0, 0.0, 0.0))
+    arm = Body("B1", 5.0, (1.0, 2.0, 2.5), c=(0.5, 0.0, 0.0))
+    hinge = chainsat.Hinge(0.01, 0.05, kind="revolute", axes=((1.0, 0.0, 0.0),))
+    sc = Spacecraft((hub, arm), (hinge,), Orbit.from_rate(1e-3))
+    lin = chainsat.linearize(sc, warn=False)
+    assert lin.is_spatial
+    res = lin.modes()
+    j = lin.dof_names.index(next(d for d in lin.dof_names if d.startswith("q[")))
+    k = int(np.argmax(res.energy_share[:, 1]))
+    m, c, stiff = lin.M[j, j], lin.C[j, j], lin.K[j, j]
+    wn, zeta = np.sqrt(stiff / m), c / (2 * np.sqrt(stiff * m))
+    assert 0.1 < zeta < 0.9
+    assert res.cycles_per_orbit[k] == pytest.approx(wn / lin.omega, rel=1e-4)
+    assert res.damped_cycles_per_orbit[k] == pytest.approx(
+        wn * np.sqrt(1 - zeta**2) / lin.omega, rel=1e-4)
+    assert res.damping_ratio[k] == pytest.approx(zeta, rel=1e-4)

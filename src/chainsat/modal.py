@@ -505,6 +505,8 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
     S = S / S[np.argmax(np.abs(S), axis=0), np.arange(S.shape[1])]
     energy, labels = _spatial_energy(lin, S)
     evals = np.where(np.array(kinds) == "divergent", -growth**2, freq**2)
+    if np.any(lin.C):
+        evals = _undamped_eigenvalues(lin, S)
     return ModalResult(
         body_names=list(lin.body_names), omega=lin.omega, eigenvalues=evals,
         shapes=np.real(S), shapes_absolute=np.real(S), energy_share=energy,
@@ -513,6 +515,27 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
                     and all(k in ("oscillatory", "overdamped") for k in kinds)),
         state_eigenvalues=lam, labels=labels, kinds=kinds, dof_names=list(lin.dof_names),
         complex_shapes=S, growth=growth, spatial=True)
+
+
+def _undamped_eigenvalues(lin: LinearModel, S: np.ndarray) -> np.ndarray:
+    """omega_k^2 / Omega^2 of the damped modes' undamped counterparts (C = 0, gyroscopic
+    coupling kept), as the planar ``eigenvalues`` are of K x = w^2 M x: each damped shape is
+    assigned the undamped root whose eigenvector it resembles most (M-weighted modal
+    assurance criterion); an imaginary root i w gives (w / Omega)^2, a real one a gives
+    -(a / Omega)^2 (divergent)."""
+    n = lin.n
+    Minv = np.linalg.inv(lin.M)
+    A0 = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ lin.K, -Minv @ lin.G]])
+    lam0, V0 = np.linalg.eig(A0)
+    X = V0[:n]
+    cross = np.abs(X.conj().T @ lin.M @ S) ** 2
+    norm_x = np.real(np.einsum("ir,ij,jr->r", X.conj(), lin.M, X))
+    norm_s = np.real(np.einsum("ik,ij,jk->k", S.conj(), lin.M, S))
+    owner = np.argmax(cross / np.outer(norm_x, norm_s), axis=0)
+    root = lam0[owner] / lin.omega
+    scale = max(float(np.max(np.abs(lam0))) / lin.omega, 1.0)
+    real = np.abs(root.imag) <= 1e-7 * scale
+    return np.where(real, -root.real**2, root.imag**2)
 
 
 def _spatial_energy(lin: LinearModel, S: np.ndarray) -> tuple[np.ndarray, list[str]]:
