@@ -135,3 +135,70 @@ def test_cli_bad_parameter_exits_2_without_file(tmp_path, capsys, args) -> None:
     err = capsys.readouterr().err
     assert err.startswith("chainsat: error:") and "Traceback" not in err
     assert not out.exists()
+
+
+def _single_body_3d(I11: float, I22: float, I33: float) -> chainsat.Spacecraft:
+    """One rigid body whose initial attitude is rolled: only the three-dimensional model
+    represents it (the linearization about the vertical does not depend on the start)."""
+    from chainsat.model import SpatialInitialState
+
+    roll = SpatialInitialState(((np.cos(0.005), 0.0, np.sin(0.005), 0.0),), ((0.0, 0.0, 0.0),))
+    return chainsat.Spacecraft((chainsat.Body("B0", 50.0, (I11, I22, I33)),), (),
+                               chainsat.Orbit("altitude_km", 500.0), roll, "rolled")
+
+
+def test_three_dimensional_modal_sweep_matches_linearize_and_the_quartic() -> None:
+    """A 3 x 3 grid over I11 and I22 of one body, crossing the Lagrange region, divergence
+    and flutter: every sample equals chainsat.linearize(sample).modes(), its frequencies
+    are the roots of the roll-yaw quartic and of pitch, and its verdict their signs."""
+    base = _single_body_3d(1.0, 2.0, 2.5)
+    assert base.needs_3d
+    grid = {"B0.inertia_kg_m2[0]": [1.0, 2.2, 3.25], "B0.inertia_kg_m2[1]": [2.0, 1.2, 3.5]}
+    ds = sweep(base, grid=grid, workers=1)
+    assert ds.attrs["modes"] == "three-dimensional"
+    assert ds["eigenvalue"].sizes["mode"] == 3 and bool(ds["ok"].all())
+    seen = set()
+    for i11 in grid["B0.inertia_kg_m2[0]"]:
+        for i22 in grid["B0.inertia_kg_m2[1]"]:
+            at = {"B0.inertia_kg_m2[0]": i11, "B0.inertia_kg_m2[1]": i22}
+            sample = _single_body_3d(i11, i22, 2.5)
+            res = chainsat.linearize(sample, warn=False).modes()
+            np.testing.assert_array_equal(ds["eigenvalue"].sel(at).values, res.eigenvalues)
+            np.testing.assert_array_equal(ds["growth_per_rad"].sel(at).values, res.growth)
+            # closed form: pitch phi'' + 3 kp phi = 0 and s^4 + b s^2 + c = 0 (s / Omega)
+            kp = (i22 - i11) / 2.5
+            kr, ky = (2.5 - i11) / i22, (2.5 - i22) / i11
+            s = np.concatenate([np.roots([1.0, 0.0, 3 * kp]),
+                                np.roots([1.0, 0.0, 1 + 3 * kr + kr * ky, 0.0, 4 * kr * ky])])
+            s = s[np.imag(s) >= 0]  # one root per mode: the upper one of each pair
+            grows = np.real(s) > 1e-9
+            expected = ("stable" if not grows.any() and kp > 0 and kr * ky > 0 and kr > 0
+                        else "gyroscopically stable" if not grows.any()
+                        else "flutter" if np.any(np.abs(np.imag(s[grows])) > 1e-9)
+                        else "divergence")
+            verdict = str(ds["stability"].sel(at).values)
+            assert verdict == expected, (at, verdict, s)
+            assert bool(ds["stable"].sel(at)) is (expected == "stable")
+            freq = np.sort(np.abs(np.imag(s[np.abs(np.imag(s)) > 1e-9])))
+            cyc = ds["cycles_per_orbit"].sel(at).values
+            oscillating = np.sort(np.sqrt(np.clip(ds["eigenvalue"].sel(at).values, 0, None))[
+                np.array(res.kinds) != "divergent"])
+            np.testing.assert_allclose(oscillating, freq, rtol=1e-8)
+            assert np.all(np.isnan(cyc[ds["eigenvalue"].sel(at).values < 0]))
+            seen.add(verdict)
+    assert {"stable", "divergence", "flutter"} <= seen
+
+
+def test_modal_sweep_of_a_tree_equals_per_sample_linearization() -> None:
+    tree = chainsat.load(chainsat.examples.path("two_wing_hub"))
+    assert not tree.is_chain
+    grid = {"wing_up.mass_kg": [20.0, 40.0]}
+    ds = sweep(tree, grid=grid, workers=1)
+    n_dof = len(chainsat.linearize(tree, warn=False).dof_names)
+    assert ds["eigenvalue"].sizes["mode"] == n_dof
+    for mass in grid["wing_up.mass_kg"]:
+        sample = _with_body(tree, 1, mass=mass)
+        res = chainsat.linearize(sample, warn=False).modes()
+        np.testing.assert_array_equal(ds["eigenvalue"].sel({"wing_up.mass_kg": mass}).values,
+                                      res.eigenvalues)
+        assert bool(ds["stable"].sel({"wing_up.mass_kg": mass})) is res.stable

@@ -2,10 +2,15 @@
 
 A sweep evaluates every sample of a parameter set and returns one :class:`xarray.Dataset`:
 
-- ``analysis="modes"``: linear modes about the equilibrium (batched, :mod:`chainsat.batch`):
-  ``eigenvalue`` (omega^2/Omega^2 per mode), ``cycles_per_orbit``, ``stiffness_min`` (lowest
-  eigenvalue of K, N m/rad; its sign is the static stability) and ``stable``. Over two grid
-  parameters this is a stability map.
+- ``analysis="modes"``: linear modes about the equilibrium: ``eigenvalue`` (omega^2/Omega^2
+  per mode), ``cycles_per_orbit``, ``stiffness_min`` (lowest eigenvalue of K, N m/rad),
+  ``stability`` (the modal verdict: stable, gyroscopically stable, divergence, flutter) and
+  ``stable``. Planar chains take the batched planar route (:mod:`chainsat.batch`, one mode per
+  body, where K positive definite is the verdict); models that need three dimensions (trees,
+  other hinges, out-of-plane geometry) are linearized in three dimensions per sample
+  (:func:`chainsat.linearize`, one mode per minimal coordinate, roll-yaw gyroscopic coupling
+  included) and also record ``growth_per_rad`` per mode. Over two grid parameters this is a
+  stability map.
 - ``analysis="response"``: the natural response of the exact model for ``orbits`` orbits from
   the sample's initial state (compiled integrator, :func:`chainsat.fast.integrate`):
   ``peak_abs_deg`` and ``peak_rel_deg`` per body (largest |phi_0p| and |phi_p| seen).
@@ -201,6 +206,66 @@ def _equilibrium(sc: Spacecraft) -> np.ndarray:
     return equilibrium(sc)
 
 
+def _base_model(doc: dict) -> Spacecraft:
+    with warnings.catch_warnings():  # the caller has warned about the base model
+        warnings.simplefilter("ignore", ChainsatWarning)
+        return model_file.from_dict(copy.deepcopy(doc))
+
+
+def _modes_in_3d(doc: dict) -> bool:
+    """Whether a modal sweep of this model needs the three-dimensional linearization (trees,
+    hinges other than revolute about t3, out-of-plane geometry); decided on the nominal model,
+    so every chunk has the same modes."""
+    return _base_model(doc).needs_3d
+
+
+def _mode_count(doc: dict) -> int:
+    """Modes of the model: one per body (planar), one per minimal coordinate (3-D)."""
+    base = _base_model(doc)
+    if not base.needs_3d:
+        return base.n_bodies
+    from .dynamics.coordinates import StateLayout
+
+    return StateLayout.from_spacecraft(base).nv
+
+
+def _spatial_modes(crafts: list[Spacecraft | None], status: list[str], n_modes: int
+                   ) -> dict[str, np.ndarray]:
+    """Modes of each sample from the three-dimensional linearization (its own equilibrium):
+    omega^2 / Omega^2 (negative: divergent), growth per radian of orbit, the lowest eigenvalue
+    of K and the verdict (stable, gyroscopically stable, divergence, flutter)."""
+    from .linear import linearize
+
+    k = len(crafts)
+    ev = np.full((k, n_modes), np.nan)
+    growth = np.full((k, n_modes), np.nan)
+    kmin = np.full(k, np.nan)
+    verdict = np.array([""] * k, dtype=object)
+    for i, sc in enumerate(crafts):
+        if sc is None or status[i] != "ok":
+            continue
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ChainsatWarning)
+                lin = linearize(sc, spatial=True, warn=False)
+            res = lin.modes()
+        except (ModelError, RuntimeError, ValueError, ArithmeticError,
+                np.linalg.LinAlgError) as err:
+            status[i] = f"modal analysis failed: {err}"
+            continue
+        if len(res.eigenvalues) != n_modes:
+            status[i] = (f"modal analysis failed: {len(res.eigenvalues)} modes, the nominal "
+                         f"model has {n_modes}")
+            continue
+        ev[i], growth[i] = res.eigenvalues, res.growth
+        kmin[i] = float(np.linalg.eigvalsh(0.5 * (lin.K + lin.K.T))[0])
+        kinds = {res.kinds[j] for j in res.unstable_modes}
+        verdict[i] = ("stable" if res.stable else "gyroscopically stable" if not kinds
+                      else "flutter" if "flutter" in kinds else "divergence")
+    return {"eigenvalue": ev, "growth_per_rad": growth, "stiffness_min": kmin,
+            "stability": verdict}
+
+
 def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
               ) -> dict[str, Any]:
     """Evaluate samples ``values`` (k, n_params) of the model document ``doc``.
@@ -227,7 +292,9 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
             status[i] = f"invalid model: {err}"
             crafts.append(None)
     out: dict[str, Any] = {}
-    if "modes" in options.analysis:
+    if "modes" in options.analysis and _modes_in_3d(doc):
+        out.update(_spatial_modes(crafts, status, _mode_count(doc)))
+    elif "modes" in options.analysis:
         ev = np.full((k, n), np.nan)
         kmin = np.full(k, np.nan)
         good, phis = [], []
@@ -254,6 +321,9 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
                         status[i] = f"modal analysis failed: {err}"
         out["eigenvalue"] = ev
         out["stiffness_min"] = kmin
+        # on the vertical G = 0, so K positive definite is the modal verdict itself
+        out["stability"] = np.array(["" if np.isnan(x) else "stable" if x > 0 else "divergence"
+                                     for x in kmin], dtype=object)
     if "response" in options.analysis:
         peak_abs = np.full((k, n), np.nan)
         peak_rel = np.full((k, n), np.nan)
@@ -517,7 +587,10 @@ def sweep(
                        {**flag, "flag_meanings": "failed ok",
                         "long_name": "the sample was evaluated"})
     if "modes" in kinds:
-        ev = merged["eigenvalue"].reshape((*shape, n))
+        n_modes = merged["eigenvalue"].shape[-1]  # 3-D: one per minimal coordinate
+        coords["mode"] = ("mode", np.arange(1, n_modes + 1),
+                          {"units": "1", "long_name": "mode number k, lowest frequency first"})
+        ev = merged["eigenvalue"].reshape((*shape, n_modes))
         with np.errstate(invalid="ignore"):
             cyc = np.where(ev >= 0, np.sqrt(np.abs(ev)), np.nan)
         data_vars["eigenvalue"] = ((*dims, "mode"), ev,
@@ -529,9 +602,20 @@ def sweep(
         data_vars["stiffness_min"] = (dims, merged["stiffness_min"].reshape(shape),
                                       {"units": "N m/rad",
                                        "long_name": "lowest eigenvalue of the stiffness K"})
-        data_vars["stable"] = (dims, merged["stiffness_min"].reshape(shape) > 0,
+        verdict = merged["stability"].reshape(shape).astype(str)
+        data_vars["stable"] = (dims, verdict == "stable",
                                {**flag, "flag_meanings": "unstable stable",
-                                "long_name": "statically stable: K positive definite"})
+                                "long_name": "stable: K positive definite and no mode grows"})
+        data_vars["stability"] = (dims, verdict,
+                                  {"long_name": "modal verdict: stable, gyroscopically "
+                                   "stable, divergence or flutter (empty: failed)"})
+        if "growth_per_rad" in merged:
+            data_vars["growth_per_rad"] = ((*dims, "mode"),
+                                           merged["growth_per_rad"].reshape((*shape, n_modes)),
+                                           {"units": "1", "long_name": "real part of the "
+                                            "mode's leading root per radian of orbit "
+                                            "(> 0: grows)"})
+        attrs_modes = "three-dimensional" if "growth_per_rad" in merged else "planar"
     if "response" in kinds:
         for key, what in (("peak_abs_deg", "largest |phi_0p|, angle from the local vertical"),
                           ("peak_rel_deg", "largest |phi_p|, relative (hinge) angle")):
@@ -558,6 +642,8 @@ def sweep(
              "analysis": ",".join(kinds), "parameters": ",".join(names), "seed": int(seed),
              "orbits": float(orbits), "samples_per_orbit": int(samples_per_orbit),
              "rtol": float(rtol), "atol": float(atol), "model_toml": model_file.dumps(sc)}
+    if "modes" in kinds:
+        attrs["modes"] = attrs_modes
     if vary:
         attrs["laws"] = "; ".join(f"{k}={v[0]}({', '.join(str(x) for x in v[1:])})"
                                   for k, v in vary.items())
