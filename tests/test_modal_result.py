@@ -3,12 +3,16 @@ views and verdict, checked against closed forms."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import chainsat
-from chainsat.model import Body, Orbit, Spacecraft
-from tests.strategies import make_chain
+from chainsat.model import Body, Hinge, Orbit, Spacecraft
+from tests.strategies import chains, make_chain
 
 
 def _roll_yaw(I11, I22, I33) -> np.ndarray:
@@ -128,3 +132,24 @@ def test_three_dimensional_damped_hinge_mode_undamped_and_damped_frequencies():
     assert res.damped_cycles_per_orbit[k] == pytest.approx(
         wn * np.sqrt(1 - zeta**2) / lin.omega, rel=1e-4)
     assert res.damping_ratio[k] == pytest.approx(zeta, rel=1e-4)
+
+
+@settings(max_examples=20)
+@given(chains(max_bodies=4, aligned=True), st.data())
+def test_planar_modes_are_the_pitch_modes_of_the_three_dimensional_model(sc, data):
+    """The planar chain is the special case: with springs and dampers on its hinges, its
+    Eq. (57) modes (undamped K x = w^2 M x, damped from the quadratic problem) are the pitch
+    modes of the three-dimensional linearization, frequency for frequency."""
+    hinges = tuple(Hinge(data.draw(st.floats(0.0, 0.05)), data.draw(st.floats(0.0, 0.5)))
+                   for _ in sc.hinges)
+    sc = Spacecraft(sc.bodies, hinges, sc.orbit)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", chainsat.ChainsatWarning)
+        planar = chainsat.linearize(sc).modes()
+        spatial = chainsat.linearize(sc, spatial=True).modes()
+    pitch = [k for k, lab in enumerate(spatial.labels) if lab == "pitch"]
+    assert len(pitch) == sc.n_bodies
+    scale = np.max(np.abs(planar.eigenvalues))
+    np.testing.assert_allclose(np.sort(spatial.eigenvalues[pitch]),
+                               np.sort(planar.eigenvalues), rtol=1e-6, atol=1e-9 * scale)
+    assert planar.stable or not spatial.stable  # stable in 3-D: stable in pitch

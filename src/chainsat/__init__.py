@@ -17,7 +17,7 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import Body, Hinge, InitialState, Orbit, Spacecraft
+from .model import Body, Hinge, InitialState, Orbit, Spacecraft, SpatialInitialState
 from .planets import EARTH, Planet
 from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
 
@@ -75,6 +75,7 @@ __all__ = [
     "SimulationResult",
     "Solver",
     "Spacecraft",
+    "SpatialInitialState",
     "UnstableConfigurationWarning",
     "control",
     "controllability",
