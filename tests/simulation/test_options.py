@@ -98,3 +98,17 @@ def test_one_call_for_the_three_dimensional_model(table1):
                       progress=False)
     ref = simulate_spatial(boom, times, solver, body_torque=torque, progress=False)
     np.testing.assert_array_equal(pushed.y, ref.y)
+
+
+def test_old_keywords_reach_the_three_dimensional_run():
+    boom = chainsat.load(chainsat.examples.path("boom_gimbal"))
+    phi = [0.01, 0.0, 0.02]
+    with pytest.warns(DeprecationWarning, match="initial=InitialState"):
+        old = simulate(boom, orbits=0.05, samples_per_orbit=100, phi0=phi, rtol=1e-9,
+                       progress=False)
+    new = simulate(boom, OutputTimes(0.05, 100), initial=InitialState(tuple(phi), (0.0,) * 3),
+                   solver=Solver(rtol=1e-9), progress=False)
+    np.testing.assert_array_equal(old.y, new.y)
+    # the start is the planar state mapped into the layout: B0 pitched by phi[0] about t3
+    q0 = new.y[0, :4]
+    np.testing.assert_allclose(q0, [np.cos(0.005), 0.0, 0.0, np.sin(0.005)], atol=1e-15)
