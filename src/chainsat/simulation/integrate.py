@@ -32,7 +32,7 @@ import sys
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import TYPE_CHECKING, Any, Literal, get_args
 
 import numpy as np
 from scipy import integrate as spi
@@ -45,6 +45,9 @@ from . import inverse_square
 from .inputs import TorqueInput, torque_input
 from .options import MAX_SAMPLES, Inputs, OutputTimes, Solver  # noqa: F401 (MAX_SAMPLES: re-export)
 from .result import SimulationResult
+
+if TYPE_CHECKING:
+    from .spatial_result import SpatialSimulationResult
 
 ModelName = Literal["paper", "exact", "inverse-square", "linear"]
 Backend = Literal["auto", "scipy", "compiled"]
@@ -459,7 +462,7 @@ def simulate(
     paper_route: Literal["lagrange", "literal"] = "lagrange",
     linear_solution: Literal["integrate", "modal"] = "integrate",
     **deprecated: Any,
-) -> SimulationResult:
+) -> SimulationResult | SpatialSimulationResult:
     """Integrate the equations of the chain from an initial state.
 
     One entry point for the planar chain and the three-dimensional model: models that need
@@ -725,7 +728,8 @@ def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
         settings=settings, jacobi_values=jac, jacobi_reference=system.jacobi_reference)
 
 
-def _simulate_spatial(sc: Spacecraft, model: str, req: _Request, progress: bool | None):
+def _simulate_spatial(sc: Spacecraft, model: str, req: _Request,
+                      progress: bool | None) -> SpatialSimulationResult:
     """:func:`simulate`'s request mapped onto the three-dimensional simulation."""
     from .spatial import simulate_spatial
 
