@@ -32,7 +32,7 @@ def test_old_keywords_map_onto_the_objects_with_a_deprecation_warning(table1):
                        samples_per_orbit=50, backend="scipy", method="RK45")
     message = str(record[0].message)
     for replacement in ("times=OutputTimes", "initial=InitialState", "inputs=Inputs",
-                        "solver=Solver"):
+                        "solver=Solver", "divide rad/s by sc.orbit.rate"):
         assert replacement in message
     new = simulate(table1, OutputTimes(0.1, 50),
                    initial=InitialState(tuple(phi), tuple(rate), absolute=True),

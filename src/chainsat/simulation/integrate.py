@@ -402,8 +402,10 @@ def _request(sc: Spacecraft, times: object, initial: object, inputs: object, sol
         raise TypeError(f"{caller}() got an unexpected keyword argument {unknown[0]!r}")
     groups = {LEGACY_KEYWORDS[k] for k in legacy}
     if legacy:
+        note = (" (its rates are d/dtheta: divide rad/s by sc.orbit.rate)"
+                if legacy.get("rate_unit") == "rad/s" else "")
         warnings.warn(f"{caller}({', '.join(f'{k}=' for k in legacy)}) is deprecated; pass "
-                      + "; ".join(_REPLACEMENT[g] for g in sorted(groups)),
+                      + "; ".join(_REPLACEMENT[g] for g in sorted(groups)) + note,
                       DeprecationWarning, stacklevel=3)
     for group, given in (("initial", initial), ("inputs", inputs), ("solver", solver)):
         if group in groups and given is not None:
