@@ -44,6 +44,7 @@ from ..model import InitialState, Spacecraft, SpatialInitialState, finite_array
 from . import inverse_square
 from .inputs import TorqueInput, torque_input
 from .options import MAX_SAMPLES, Inputs, OutputTimes, Solver  # noqa: F401 (MAX_SAMPLES: re-export)
+from .options import time_grid as _time_grid  # noqa: F401 (the name callers knew)
 from .result import SimulationResult
 
 if TYPE_CHECKING:
