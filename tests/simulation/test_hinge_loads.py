@@ -104,3 +104,41 @@ def test_eq31_kinematic_identity_random_chains(chain, seed):
                                          np.cumsum(ddphi, 1), quadratic=False)
     scale = np.max(np.abs(ne)) + 1e-300
     np.testing.assert_allclose(eq31, ne, rtol=0, atol=1e-10 * scale)
+
+
+def _eq31_per_sample(arrays, phi, dphi, ddphi):
+    """Eq. (31) sample by sample from the literal per-sample geometry of Eqs. (23), (49), (50)."""
+    from chainsat.dynamics import exact, paper
+
+    nt, n = phi.shape
+    N = n - 1
+    m = arrays.m.sum()
+    w = arrays.omega
+    e = exact.mass_centres(arrays.m, arrays.l, arrays.c, np.cumsum(phi, axis=1))
+    out = np.zeros((nt, N, 2))
+    for k in range(nt):
+        g = paper.geometry(arrays, phi[k])
+        for i in range(N):
+            Mp = g.M[i] - g.mu[i] * g.M[0] / m
+            delta = sum((paper.H2(i - q) * arrays.m[q] * e[k, q] for q in range(1, N + 1)),
+                        np.zeros(2))
+            f = ddphi[k] @ np.stack([Mp[:, 1], -Mp[:, 0]], axis=-1) + 2 * w * dphi[k] @ Mp[:, :2]
+            f[0] -= 3.0 * w**2 * delta[0]
+            out[k, i] = f
+    return out
+
+
+@given(chain=chains(min_bodies=1, max_bodies=6), seed=st.integers(0, 2**32 - 1))
+def test_eq31_over_time_equals_the_literal_sums(chain, seed):
+    # the time-vectorized Eq. (31) against the paper's sums evaluated one sample at a time
+    rng = np.random.default_rng(seed)
+    n = chain.n_bodies
+    w = chain.orbit.rate
+    phi = rng.uniform(-3.0, 3.0, (4, n))
+    dphi = rng.uniform(-1.0, 1.0, (4, n)) * w
+    ddphi = rng.uniform(-1.0, 1.0, (4, n)) * w**2
+    fast = hinge_loads.eq31_forces(chain.arrays, phi, dphi, ddphi)
+    ref = _eq31_per_sample(chain.arrays, phi, dphi, ddphi)
+    assert fast.shape == (4, n - 1, 2)
+    scale = np.abs(ref).max(initial=0.0) + 1e-300
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12 * scale)

@@ -5,7 +5,8 @@ body B_(n-1) exerts on the outboard sub-chain B_n..B_N at O_n, as (t1, t2) compo
 orbital frame (t1 radial/local vertical, t2 along track), N. The paper writes the reaction,
 F_H^(i+1,i) = -F_H^(i,i+1) with i = n - 1; no external forces act at the hinges (F_E^n = 0).
 
-* :func:`eq31_forces` codes Eq. (31) literally with the paper's geometry (Eqs. 23, 29, 50).
+* :func:`eq31_forces` codes Eq. (31) with the paper's geometry (Eqs. 23, 29, 49, 50), its
+  H1/H2 sums as index masks over all samples at once.
   Eq. (31) inherits the paper's neglect of the terms quadratic in the rates (Sec. II).
 * :func:`newton_euler_forces` sums Newton's law over the outboard sub-chain in the orbiting
   frame from first principles: F = sum_(n>i) m_n [e_n'' + 2 Omega t3 x e_n' - 3 Omega^2
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..dynamics import exact, paper, recursive
+from ..dynamics import exact, recursive
 from ..model import ChainArrays
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -26,13 +27,17 @@ _J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 def eq31_forces(arrays: ChainArrays, phi: np.ndarray, dphi: np.ndarray,
                 ddphi: np.ndarray) -> np.ndarray:
-    """Hinge forces F_H^(i,i+1) = -F_H^(i+1,i) from Eq. (31), coded literally.
+    """Hinge forces F_H^(i,i+1) = -F_H^(i+1,i) from Eq. (31), over all samples at once.
 
     -F_H^(i+1,i) = sum_p dOmega_p M'_ip x t3 + 2 Omega sum_p Omega_p M'_ip
                    - 3 Omega^2 (delta_i . t1) t1                                      (31)
-    M'_ip = M_ip - mu_i M_0p / m (Eq. 29); M_ip, mu_i from Eq. (23)/(50) via
-    :func:`chainsat.dynamics.paper.geometry`; delta_i = sum_n H2(i - n) m_n e_n (Eq. 23) with
-    e_n from :func:`chainsat.dynamics.exact.mass_centres`.
+    M'_ip = M_ip - mu_i M_0p / m (Eq. 29), with the geometry of Eqs. (23), (49), (50):
+    l_pn = sum_i H1(i - p) H2(i - n) l_i (the l_i with p <= i < n), c_pn = l_pn + H1(n - p) c_n,
+    M_ip = -sum_n H2(i - n) m_n c_pn (the n > i), mu_i = sum_n H2(i - n) m_n and
+    delta_i = sum_n H2(i - n) m_n e_n. The selection-function sums are evaluated as prefix and
+    suffix sums over the bodies, vectorized over time (O(N^2) per sample, time chunked so that
+    memory stays bounded); the tests hold them against the per-sample transcription
+    :func:`chainsat.dynamics.paper.geometry`.
 
     Parameters
     ----------
@@ -47,22 +52,45 @@ def eq31_forces(arrays: ChainArrays, phi: np.ndarray, dphi: np.ndarray,
     """
     phi, dphi, ddphi = (np.atleast_2d(np.asarray(x, float)) for x in (phi, dphi, ddphi))
     nt, n = phi.shape
+    out = np.zeros((nt, n - 1, 2))
+    chunk = max(1, 2_000_000 // (n * n))
+    for start in range(0, nt, chunk):
+        k = slice(start, start + chunk)
+        out[k] = _eq31_chunk(arrays, phi[k], dphi[k], ddphi[k])
+    return out
+
+
+def _eq31_chunk(arrays: ChainArrays, phi: np.ndarray, dphi: np.ndarray,
+                ddphi: np.ndarray) -> np.ndarray:
+    n = phi.shape[1]
     N = n - 1
-    m = arrays.m.sum()
+    m_n = np.asarray(arrays.m, float)
     w = arrays.omega
-    theta = np.cumsum(phi, axis=1)
+    idx = np.arange(n)
+    theta = np.cumsum(phi, axis=1)  # phi_0p (Eq. 47)
+    cs, sn = np.cos(theta), np.sin(theta)
+    l, c = np.asarray(arrays.l, float), np.asarray(arrays.c, float)
+    l_t = np.stack([cs * l[:, 0] - sn * l[:, 1], sn * l[:, 0] + cs * l[:, 1]], axis=-1)
+    c_t = np.stack([cs * c[:, 0] - sn * c[:, 1], sn * c[:, 0] + cs * c[:, 1]], axis=-1)
+    # l_pn (Eq. 49) = P_n - P_p for p < n, with P_k = sum_(i < k) l_i
+    P = np.concatenate([np.zeros_like(l_t[:, :1]), np.cumsum(l_t, axis=1)], axis=1)[:, :n]
+    later = (idx[None, :] > idx[:, None])[None, :, :, None]  # [p, n]: n > p
+    ell = np.where(later, P[:, None, :, :] - P[:, :, None, :], 0.0)
+    # c_pn = l_pn + H1(n - p) c_n for n >= 1
+    cpn = ell + ((idx[None, :] >= idx[:, None]) & (idx[None, :] >= 1))[None, :, :, None] \
+        * c_t[:, None, :, :]
+    # M_ip = -sum_(n > i) m_n c_pn (Eq. 50): a suffix sum over n, read at n = i + 1
+    weighted = (m_n * (idx >= 1))[None, None, :, None] * cpn
+    suffix = np.cumsum(weighted[:, :, ::-1], axis=2)[:, :, ::-1]  # [t, p, j] = sum_(n >= j)
+    M = -np.swapaxes(suffix[:, :, 1:], 1, 2)  # [t, i, p], i = 0..N-1
+    mu = np.cumsum(m_n[::-1])[::-1][1:]  # mu_i = sum_(n > i) m_n (Eq. 23), i = 0..N-1
+    Mp = M - (mu[None, :, None, None] / m_n.sum()) * M[:, :1]  # M'_ip (Eq. 29)
+    cross = np.stack([Mp[..., 1], -Mp[..., 0]], axis=-1)  # M'_ip x t3
     e = exact.mass_centres(arrays.m, arrays.l, arrays.c, theta)  # (nt, n, 2)
-    out = np.zeros((nt, N, 2))
-    for k in range(nt):
-        g = paper.geometry(arrays, phi[k])
-        for i in range(N):
-            Mp = g.M[i] - g.mu[i] * g.M[0] / m  # M'_ip (Eq. 29), (n, 3)
-            delta = sum((paper.H2(i - q) * arrays.m[q] * e[k, q] for q in range(1, N + 1)),
-                        np.zeros(2))
-            cross = np.stack([Mp[:, 1], -Mp[:, 0]], axis=-1)  # M'_ip x t3
-            f = ddphi[k] @ cross + 2.0 * w * dphi[k] @ Mp[:, :2]
-            f[0] -= 3.0 * w**2 * delta[0]
-            out[k, i] = f
+    em = m_n[None, :, None] * e
+    delta = np.cumsum(em[:, ::-1], axis=1)[:, ::-1][:, 1:N + 1]  # sum_(n > i) m_n e_n
+    out = np.einsum("tp,tipx->tix", ddphi, cross) + 2.0 * w * np.einsum("tp,tipx->tix", dphi, Mp)
+    out[..., 0] -= 3.0 * w**2 * delta[..., 0]
     return out
 
 
