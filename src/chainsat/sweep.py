@@ -209,13 +209,13 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
     variables (NaN where the sample failed). Pure function of its arguments.
     """
     from . import batch as batch_mod
-    from . import fast
 
     k = values.shape[0]
     n = len(doc["body"])
     status = ["ok"] * k
     crafts: list[Spacecraft | None] = []
-    for i in range(k):
+    # the response analysis builds its own samples (cheaply, see chainsat.sweep_response)
+    for i in range(k if set(options.analysis) - {"response"} else 0):
         try:
             d = copy.deepcopy(doc)
             for name, v in zip(names, values[i], strict=True):
@@ -255,29 +255,9 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
         out["eigenvalue"] = ev
         out["stiffness_min"] = kmin
     if "response" in options.analysis:
-        peak_abs = np.full((k, n), np.nan)
-        peak_rel = np.full((k, n), np.nan)
-        for i, sc in enumerate(crafts):
-            if sc is None or status[i] != "ok":
-                continue
-            nt = max(2, round(options.orbits * options.samples_per_orbit) + 1)
-            t_eval = np.linspace(0.0, options.orbits * sc.orbit.period, nt)
-            try:
-                y, code, message = fast.integrate(sc.arrays, _initial_state(sc), t_eval,
-                                                  options.rtol, options.atol, True, None, None)
-            except (ModelError, ArithmeticError, ValueError) as err:
-                status[i] = f"invalid input: {err}"
-                continue
-            if code == -4:  # Ctrl-C reached the compiled loop: stop the sweep, not the sample
-                raise KeyboardInterrupt
-            if code != 0:
-                status[i] = f"integration failed: {message}"
-                continue
-            theta = y[:, :n]
-            peak_abs[i] = np.degrees(np.max(np.abs(theta), axis=0))
-            peak_rel[i] = np.degrees(np.max(np.abs(np.diff(theta, axis=1, prepend=0.0)), axis=0))
-        out["peak_abs_deg"] = peak_abs
-        out["peak_rel_deg"] = peak_rel
+        from .sweep_response import response
+
+        out.update(response(doc, names, values, options, status))
     if "floquet" in options.analysis:
         from .errors import SimulationError
         from .floquet import floquet
@@ -398,6 +378,21 @@ def _execute(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str], o
     return results
 
 
+def _execute_threads(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str],
+                     options: Options, workers: int | None, progress: bool, total: int
+                     ) -> dict[int, dict[str, Any]]:
+    """Run the chunks in this process, each on ``workers`` numba threads (default all)."""
+    import numba
+
+    previous = numba.get_num_threads()
+    if workers is not None:
+        numba.set_num_threads(max(1, min(int(workers), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        return _execute(tasks, doc, names, options, None, 1, progress, total)
+    finally:
+        numba.set_num_threads(previous)
+
+
 def sweep(
     sc: Spacecraft,
     *,
@@ -486,10 +481,23 @@ def sweep(
     nworkers = 1 if scheduler is None and workers == 1 else (workers or os.cpu_count() or 1)
     per_task = 64 if "response" not in kinds else 4
     size = chunk or max(1, min(per_task * 64, math.ceil(total / (4 * nworkers)), 4096))
+    # Planar chains integrate as compiled ensembles, threads over the samples of a chunk
+    # (chainsat.sweep_response): in this process, or in large chunks on a cluster. Other
+    # models integrate one sample at a time: small chunks spread over processes.
+    batched = ("response" in kinds and "floquet" not in kinds and sc.is_chain
+               and not sc.needs_3d)
     if "response" in kinds and chunk is None:
-        size = max(1, min(size, 16))
+        if not batched:
+            size = max(1, min(size, 16))
+        elif scheduler is None:
+            size = min(2048, total)
+        else:
+            size = max(1, min(4096, math.ceil(total / (2 * nworkers))))
     tasks = [(s, values[s:s + size]) for s in range(0, total, size)]
-    results = _execute(tasks, doc, names, options, scheduler, workers, progress, total)
+    if batched and scheduler is None:
+        results = _execute_threads(tasks, doc, names, options, workers, progress, total)
+    else:
+        results = _execute(tasks, doc, names, options, scheduler, workers, progress, total)
     merged = {key: np.concatenate([results[s][key] for s, _ in tasks])
               for key in results[tasks[0][0]]}
     n = sc.n_bodies
@@ -533,10 +541,22 @@ def sweep(
                                {**flag, "flag_meanings": "unstable stable",
                                 "long_name": "statically stable: K positive definite"})
     if "response" in kinds:
-        for key, what in (("peak_abs_deg", "largest |phi_0p|, angle from the local vertical"),
-                          ("peak_rel_deg", "largest |phi_p|, relative (hinge) angle")):
-            data_vars[key] = ((*dims, "body"), merged[key].reshape((*shape, n)),
-                              {"units": "degree", "long_name": f"{what}, in degrees"})
+        spatial = merged["peak_euler_deg"].reshape((*shape, n, 3))
+        if sc.is_chain and not sc.needs_3d:
+            for key, what in (("peak_abs_deg", "largest |phi_0p|, angle from the local "
+                                               "vertical"),
+                              ("peak_rel_deg", "largest |phi_p|, relative (hinge) angle")):
+                data_vars[key] = ((*dims, "body"), merged[key].reshape((*shape, n)),
+                                  {"units": "degree", "long_name": f"{what}, in degrees"})
+        if not (sc.is_chain and not sc.needs_3d) or np.any(np.isfinite(spatial)):
+            # three-dimensional samples: the largest Euler angles of simulate_spatial
+            from .sweep_response import EULER
+
+            for j, angle in enumerate(EULER):
+                data_vars[f"peak_{angle}_deg"] = ((*dims, "body"), spatial[..., j], {
+                    "units": "degree",
+                    "long_name": f"largest |{angle}| of the body from the orbital frame "
+                                 "(three-dimensional model), in degrees"})
     if "floquet" in kinds:
         mmax = merged["floquet_max_multiplier"].reshape(shape)
         data_vars["floquet_max_multiplier"] = (dims, mmax, {
