@@ -7,8 +7,12 @@ A sweep evaluates every sample of a parameter set and returns one :class:`xarray
   eigenvalue of K, N m/rad; its sign is the static stability) and ``stable``. Over two grid
   parameters this is a stability map.
 - ``analysis="response"``: the natural response of the exact model for ``orbits`` orbits from
-  the sample's initial state (compiled integrator, :func:`chainsat.fast.integrate`):
-  ``peak_abs_deg`` and ``peak_rel_deg`` per body (largest |phi_0p| and |phi_p| seen).
+  the sample's initial state: ``peak_abs_deg`` and ``peak_rel_deg`` per body (largest |phi_0p|
+  and |phi_p| seen) for planar chains, integrated together as one compiled ensemble
+  (:mod:`chainsat.sweep_response`, :func:`chainsat.fast.ensemble.integrate_many`: the numbers
+  of :func:`chainsat.fast.integrate` per sample); ``peak_pitch_deg``, ``peak_roll_deg`` and
+  ``peak_yaw_deg`` per body for three-dimensional models and trees
+  (:func:`chainsat.simulation.spatial.simulate_spatial` per sample).
 - ``analysis="floquet"``: the one-orbit periodic solution and its Floquet multipliers
   (:func:`chainsat.floquet.floquet`; any model, eccentric orbits): ``floquet_max_multiplier``
   (largest |multiplier|), ``floquet_growth`` (its logarithm: growth per orbit, 0 when stable),
@@ -22,13 +26,15 @@ Parameters are named by their field in the model file: ``B1.mass_kg``, ``B1.l_m[
 counted from 0, as in the model file's arrays and its error messages: ``hinge[0]`` is the
 first ``[[hinge]]`` table, the paper's hinge O_1 between B0 and B1; ``body[2]`` is the third
 ``[[body]]`` table. Bodies are named by their name, hinges by the two bodies they join (the
-labels of the Dataset's ``hinge`` dimension) or by position. Each sample is rebuilt through
-the model-file reader, so it is validated like a file: an invalid sample (say a negative mass
-drawn from a normal law) is recorded with its reason in ``status`` and NaN results, and the
-sweep goes on.
+labels of the Dataset's ``hinge`` dimension) or by position. Each sample is validated like a
+file (rebuilt through the model-file reader, or, for the response of a planar chain, written
+into its arrays under the reader's rules: :mod:`chainsat.sweep_response`): an invalid sample
+(say a negative mass drawn from a normal law) is recorded with its reason in ``status`` and NaN
+results, and the sweep goes on.
 
-Samples run in chunks on local processes by default, or on a Dask cluster given its scheduler
-address; results do not depend on where they ran (the Monte Carlo draws are made up front).
+Samples run in chunks on local processes by default (the response of a planar chain: in this
+process, numba threads over the samples), or on a Dask cluster given its scheduler address;
+results do not depend on where they ran (the Monte Carlo draws are made up front).
 """
 
 from __future__ import annotations
@@ -429,7 +435,8 @@ def sweep(
     scheduler : str, optional
         Dask scheduler address (``tcp://host:8786``); default local processes.
     workers : int, optional
-        Local processes (default: all cores; 1 runs in this process).
+        Local processes (default: all cores; 1 runs in this process); for the response of a
+        planar chain (with or without modes), numba threads in this process.
     chunk : int, optional
         Samples per task (default: a few tasks per worker).
     progress : bool
@@ -670,10 +677,12 @@ def plot(ds, ax=None):
         _stability_map(ds, names, ax)
         return fig
     labels = {"cycles_per_orbit": r"$\omega_k/\Omega$ (cycles/orbit)",
-              "peak_abs_deg": r"max $|\phi_{0p}|$ (deg)"}
+              "peak_abs_deg": r"max $|\phi_{0p}|$ (deg)",
+              "peak_pitch_deg": "max |pitch| (deg)"}
+    peak = "peak_abs_deg" if "peak_abs_deg" in ds else "peak_pitch_deg"  # planar or 3-D
     if ds.attrs["kind"] == "grid" and len(names) == 1:
         fig, ax = plt.subplots(figsize=(6, 4)) if ax is None else (ax.figure, ax)
-        var = "cycles_per_orbit" if "cycles_per_orbit" in ds else "peak_abs_deg"
+        var = "cycles_per_orbit" if "cycles_per_orbit" in ds else peak
         dim = "mode" if var == "cycles_per_orbit" else "body"
         for label in ds[dim].values:
             ax.plot(ds[names[0]], ds[var].sel({dim: label}), marker=".",
@@ -683,8 +692,8 @@ def plot(ds, ax=None):
         ax.grid(True, lw=0.3)
         ax.legend(fontsize="small")
         return fig
-    var = "peak_abs_deg" if "peak_abs_deg" in ds else "cycles_per_orbit"
-    dim = "body" if var == "peak_abs_deg" else "mode"
+    var = peak if peak in ds else "cycles_per_orbit"
+    dim = "body" if var == peak else "mode"
     entries = list(ds[dim].values)
     flat = ds[var].stack(_s=[d for d in ds[var].dims if d != dim])
     fig, axes = plt.subplots(1, len(entries), figsize=(2.6 * len(entries), 3), squeeze=False)

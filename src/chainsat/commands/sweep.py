@@ -47,7 +47,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run on this Dask scheduler (default: local processes)")
     p.add_argument("--workers", type=positive_int, default=None,
-                   help="local processes (default: cores)")
+                   help="local processes, or threads for the response of a planar chain "
+                        "(default: cores)")
     p.add_argument("--out", required=True, help="NetCDF output file")
     p.add_argument("--plot", default=None, help="PNG: stability map or histograms")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

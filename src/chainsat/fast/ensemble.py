@@ -280,7 +280,7 @@ def integrate_many(
     max_steps: int = 10_000_000,
     trajectories: bool = False,
     threads: int | None = None,
-    block_seconds: float = 0.25,
+    block_seconds: float = 0.5,
     progress: Callable[[int], None] | None = None,
 ) -> EnsembleResult:
     """Integrate every run of ``ensemble`` with the compiled DOP853 loop, in parallel.
@@ -382,6 +382,9 @@ def integrate_many(
     nthreads = previous if threads is None else max(1, min(int(threads),
                                                            numba.config.NUMBA_NUM_THREADS))
     numba.set_num_threads(nthreads)
+    # runs of unequal length, and threads that the OS may pause on a shared box: hand out
+    # one run at a time (a run costs milliseconds, the hand-out microseconds)
+    chunksize = numba.set_parallel_chunksize(1)
     elapsed = 0.0
     try:
         start = 0
@@ -404,6 +407,7 @@ def integrate_many(
             want = int(block_seconds / per_run) if per_run > 0 else 8 * size
             size = max(nthreads, min(8 * size, want))
     finally:
+        numba.set_parallel_chunksize(chunksize)
         numba.set_num_threads(previous)
     return EnsembleResult(status, peak_abs, peak_rel, y_end, rows, nfev, nsteps,
                           traj if trajectories else None, elapsed)
