@@ -258,13 +258,15 @@ def _threads() -> int | None:
     """numba threads for this chunk: a Dask worker's thread count, one in a process-pool
     child (its siblings use the other cores), else numba's default (all cores)."""
     import multiprocessing
+    import sys
 
-    try:
-        from distributed import get_worker
-
-        worker = get_worker()
-    except (ImportError, ValueError):
-        worker = None
+    worker = None
+    dist = sys.modules.get("distributed")  # a Dask worker has imported it already
+    if dist is not None:
+        try:
+            worker = dist.get_worker()
+        except ValueError:
+            worker = None
     if worker is not None:
         nthreads = getattr(worker, "nthreads", None) or getattr(
             getattr(worker, "state", None), "nthreads", None)
