@@ -87,11 +87,14 @@ def test_chunk_equals_one_by_one(doc, vary) -> None:
 
 def test_failed_integration_worded_as_before(doc) -> None:
     names = ["initial.dphi_dtheta[0]"]
-    values = np.array([[0.0], [40.0]])  # the fast spin needs many more steps
-    options = Options(("response",), 1.0, 20, rtol=1e-13, atol=1e-16)
+    values = np.array([[0.0], [40.0]])
+    # tolerances no step can meet: every sample fails, worded as chainsat.fast.integrate does
+    options = Options(("response",), 1.0, 20, rtol=1e-300, atol=1e-300)
     out = run_chunk(doc, names, values, options)
     status, peak_abs, _ = _one_by_one(doc, names, values, options)
     assert list(out["status"]) == status
+    assert all(s.startswith("integration failed: ") and "stopped after output t" in s
+               for s in status)
     np.testing.assert_array_equal(out["peak_abs_deg"], peak_abs)
 
 
