@@ -103,6 +103,11 @@ def run(quick: bool) -> str:
     w_ens, c_ens, res = timed(lambda: integrate_many(ens, t_eval, common.RTOL, atol), reps)
     assert np.all(res.status == 0)
 
+    # what the second thread brings now (on a shared box, possibly nothing)
+    part = ens.take(slice(0, 1000))
+    w_one = timed(lambda: integrate_many(part, t_eval, common.RTOL, atol, threads=1), reps)[0]
+    w_two = timed(lambda: integrate_many(part, t_eval, common.RTOL, atol, threads=2), reps)[0]
+
     # one by one: each sample built by the reader and run through chainsat.simulate
     def reader(i):
         d = copy.deepcopy(doc)
@@ -144,22 +149,25 @@ def run(quick: bool) -> str:
     dask_row = dask_sweep(sc, kwargs, reps, ds)
 
     scale = SAMPLES / SUBSET
+    def ratios(w: float, c: float) -> str:
+        return f"{w / w_ens:.1f}x / {c / c_ens:.1f}x"
+
     rows = [
         [f"chainsat.fast.ensemble.integrate_many ({numba.get_num_threads()} threads, one "
-         "compiled call per block)", fmt_t(w_ens), fmt_t(c_ens), "1", "reference"],
+         "compiled call per block)", fmt_t(w_ens), fmt_t(c_ens), "1 / 1", "reference"],
         [f"one by one through chainsat.simulate, each sample built by the model-file reader "
          f"(timed on {SUBSET}, scaled x{scale:.0f})", fmt_t(w_sim * scale),
-         fmt_t(c_sim * scale), f"{w_sim * scale / w_ens:.1f}x", f"{dev_sim:.1e}"],
+         fmt_t(c_sim * scale), ratios(w_sim * scale, c_sim * scale), f"{dev_sim:.1e}"],
         [f"one by one through chainsat.fast.integrate (timed on {SUBSET}, scaled "
          f"x{scale:.0f})", fmt_t(w_fast * scale), fmt_t(c_fast * scale),
-         f"{w_fast * scale / w_ens:.1f}x", f"{dev_fast:.1e}"],
+         ratios(w_fast * scale, c_fast * scale), f"{dev_fast:.1e}"],
         ["chainsat.sweep(analysis=\"response\") in this process (sample building, ensemble, "
-         "Dataset; atol on every state)", fmt_t(w_sw), fmt_t(c_sw), f"{w_sw / w_ens:.1f}x",
+         "Dataset; atol on every state)", fmt_t(w_sw), fmt_t(c_sw), ratios(w_sw, c_sw),
          f"peaks {dev_sw:.1e} deg"],
-        dask_row(w_ens),
+        dask_row(ratios),
     ]
     head = [f"{SAMPLES:,} Table 1 runs, 10 orbits, 2001 outputs each, DOP853 rtol 1e-10",
-            "median wall time", "CPU time", "wall / integrate_many",
+            "median wall time", "CPU time", "wall / CPU vs integrate_many",
             "final-state deviation (rad)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -172,7 +180,9 @@ def run(quick: bool) -> str:
         "\n".join(lines), "",
         f"Building the {SAMPLES} samples ({len(VARY)} dispersed fields, checked against the "
         f"model-file reader's rules) took {fmt_t(w_build)} wall, {fmt_t(c_build)} CPU; the "
-        "integrate_many row excludes it, the sweep rows include it.",
+        "integrate_many row excludes it, the sweep rows include it. integrate_many on the "
+        f"first 1,000 runs: {fmt_t(w_one)} wall on one thread, {fmt_t(w_two)} on two "
+        f"({w_one / w_two:.2f}x).",
     ])
 
 
@@ -193,7 +203,7 @@ def dask_sweep(sc, kwargs, reps, ds_local):
         import distributed
     except ImportError as err:
         reason = f"not run: {err}"
-        return lambda _w: ["chainsat.sweep on a two-worker Dask LocalCluster", reason, "-",
+        return lambda _r: ["chainsat.sweep on a two-worker Dask LocalCluster", reason, "-",
                            "-", "-"]
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   dashboard_address=None) as cluster, \
@@ -206,10 +216,10 @@ def dask_sweep(sc, kwargs, reps, ds_local):
         w, c, ds = timed(lambda: sweep(sc, **kwargs, scheduler=cluster.scheduler_address),
                          reps, cpu_extra=workers_cpu)
     same = bool(np.array_equal(ds["peak_abs_deg"].values, ds_local["peak_abs_deg"].values))
-    return lambda w_ens: [
+    return lambda ratios: [
         "chainsat.sweep(analysis=\"response\") on a two-worker Dask LocalCluster (2 "
         "processes x 1 thread; cluster start excluded)", fmt_t(w), fmt_t(c),
-        f"{w / w_ens:.1f}x", "peaks identical to the sweep in this process" if same else
+        ratios(w, c), "peaks identical to the sweep in this process" if same else
         "NOT QUOTED: peaks differ from the sweep in this process"]
 
 
