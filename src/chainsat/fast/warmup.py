@@ -16,7 +16,8 @@ from ..model import Body, Hinge, Orbit, Spacecraft
 
 def warmup() -> float:
     """Compile (or load from the cache) the integrators and the right-hand-side kernels
-    (planar dense and recursive, three-dimensional, its complex-step variant).
+    (planar dense and recursive, the planar ensemble, three-dimensional, its complex-step
+    variant).
 
     Returns
     -------
@@ -37,6 +38,10 @@ def warmup() -> float:
             integrate(arrays, y0, t, quadratic=quadratic, formulation=formulation)
         model = FastModel.from_arrays(arrays, formulation)
         rhs(model, model.create_data(), y0)
+    # the ensemble kernel of Monte Carlo response sweeps
+    from .ensemble import Ensemble, integrate_many
+
+    integrate_many(Ensemble.from_arrays([arrays], y0[None]), t)
     # the three-dimensional kernel, its compiled loop and the complex-step linearization
     from ..dynamics.spatial_linear import equilibrium, linear_matrices
     from ..dynamics.spatial_model import SpatialModel
