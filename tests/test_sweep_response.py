@@ -58,8 +58,14 @@ def _one_by_one(doc, names, values, options):
             continue
         nt = max(2, round(options.orbits * options.samples_per_orbit) + 1)
         t = np.linspace(0.0, options.orbits * sc.orbit.period, nt)
-        y, code, message = fast.integrate(sc.arrays, _initial_state(sc), t, options.rtol,
-                                          options.atol, True, None, None)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                y0 = _initial_state(sc)
+            y, code, message = fast.integrate(sc.arrays, y0, t, options.rtol, options.atol,
+                                              True, None, None)
+        except ModelError as err:
+            status[i] = f"invalid input: {err}"
+            continue
         if code != 0:
             status[i] = f"integration failed: {message}"
             continue
@@ -83,6 +89,18 @@ def test_chunk_equals_one_by_one(doc, vary) -> None:
     np.testing.assert_array_equal(out["peak_abs_deg"], peak_abs)
     np.testing.assert_array_equal(out["peak_rel_deg"], peak_rel)
     assert np.all(np.isnan(out["peak_euler_deg"]))
+
+
+def test_overflowing_initial_state_refused_as_before(doc) -> None:
+    # finite rates the reader accepts, whose outward sums overflow to inf
+    names = ["initial.dphi_dtheta[0]", "initial.dphi_dtheta[1]"]
+    values = np.array([[0.0, 0.0], [1.5e308, 1.5e308]])
+    options = Options(("response",), 0.2, 20)
+    out = run_chunk(doc, names, values, options)
+    status, peak_abs, _ = _one_by_one(doc, names, values, options)
+    assert list(out["status"]) == status
+    assert status[0] == "ok" and status[1].startswith("invalid input: y0")
+    np.testing.assert_array_equal(out["peak_abs_deg"], peak_abs)
 
 
 def test_failed_integration_worded_as_before(doc) -> None:

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from . import model as _limits
-from .errors import ChainsatWarning, ModelError
+from .errors import ChainsatWarning, ModelError, shorten
 from .io import model_file
 from .model import Spacecraft
 
@@ -313,7 +313,13 @@ def response(doc: dict, names: list[str], values: np.ndarray, options: Any,
     index = np.flatnonzero(built.planar)
     keep = np.array([status[i] == "ok" for i in index], dtype=bool)
     nt = max(2, round(options.orbits * options.samples_per_orbit) + 1)
-    y0 = built.y0()
+    with np.errstate(over="ignore", invalid="ignore"):
+        y0 = built.y0()
+    for j in np.flatnonzero(keep & ~np.all(np.isfinite(y0), axis=1)):
+        # finite angles and rates whose sums overflow: refused as chainsat.fast.integrate does
+        err = ModelError("y0", shorten(y0[j].tolist()), "must be finite")
+        status[index[j]] = f"invalid input: {err}"
+        keep[j] = False
     for period in np.unique(built.period[keep]):  # one output grid per orbit
         sel = keep & (built.period == period)
         ens = Ensemble(built.props[sel], built.omega[sel], y0[sel])
