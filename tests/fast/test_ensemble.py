@@ -113,3 +113,20 @@ def test_checked_once_outside() -> None:
     with pytest.raises(ModelError):
         Ensemble.from_arrays([sc.arrays, make_chain([1.0], [np.eye(3)], [(0, 0)], [(0, 0)]
                                                     ).arrays], np.zeros((2, 4)))
+
+
+def test_result_views() -> None:
+    from tests.strategies import make_chain
+
+    sc = make_chain([10.0, 1.0], [np.eye(3)] * 2, [(1.0, 0.0)] * 2, [(0.5, 0.0)] * 2)
+    y0 = np.array([[0.1, 0.2, 0.0, 0.0], [0.0, -0.1, 0.0, 0.0]])
+    res = integrate_many(Ensemble.from_arrays([sc.arrays] * 2, y0),
+                         np.linspace(0.0, 2 * np.pi / sc.arrays.omega, 11))
+    assert repr(res) == f"<EnsembleResult 2 runs, 2 ok, {res.elapsed:.3g} s>"
+    assert "2 runs" in res._repr_html_()
+    ds = res.to_xarray()
+    np.testing.assert_array_equal(ds["peak_abs_deg"].values, np.degrees(res.peak_abs))
+    df = res.to_pandas()
+    assert list(df["status"]) == [0, 0] and df.shape == (2, 3 + 2 * 2)
+    # the largest angle seen includes the initial one
+    assert np.all(res.peak_abs >= np.abs(y0[:, :2]))
