@@ -12,8 +12,12 @@ A sweep evaluates every sample of a parameter set and returns one :class:`xarray
   included) and also record ``growth_per_rad`` per mode. Over two grid parameters this is a
   stability map.
 - ``analysis="response"``: the natural response of the exact model for ``orbits`` orbits from
-  the sample's initial state (compiled integrator, :func:`chainsat.fast.integrate`):
-  ``peak_abs_deg`` and ``peak_rel_deg`` per body (largest |phi_0p| and |phi_p| seen).
+  the sample's initial state: ``peak_abs_deg`` and ``peak_rel_deg`` per body (largest |phi_0p|
+  and |phi_p| seen) for planar chains, integrated together as one compiled ensemble
+  (:mod:`chainsat.sweep_response`, :func:`chainsat.fast.ensemble.integrate_many`: the numbers
+  of :func:`chainsat.fast.integrate` per sample); ``peak_pitch_deg``, ``peak_roll_deg`` and
+  ``peak_yaw_deg`` per body for three-dimensional models and trees
+  (:func:`chainsat.simulation.spatial.simulate_spatial` per sample).
 - ``analysis="floquet"``: the one-orbit periodic solution and its Floquet multipliers
   (:func:`chainsat.floquet.floquet`; any model, eccentric orbits): ``floquet_max_multiplier``
   (largest |multiplier|), ``floquet_growth`` (its logarithm: growth per orbit, 0 when stable),
@@ -27,13 +31,15 @@ Parameters are named by their field in the model file: ``B1.mass_kg``, ``B1.l_m[
 counted from 0, as in the model file's arrays and its error messages: ``hinge[0]`` is the
 first ``[[hinge]]`` table, the paper's hinge O_1 between B0 and B1; ``body[2]`` is the third
 ``[[body]]`` table. Bodies are named by their name, hinges by the two bodies they join (the
-labels of the Dataset's ``hinge`` dimension) or by position. Each sample is rebuilt through
-the model-file reader, so it is validated like a file: an invalid sample (say a negative mass
-drawn from a normal law) is recorded with its reason in ``status`` and NaN results, and the
-sweep goes on.
+labels of the Dataset's ``hinge`` dimension) or by position. Each sample is validated like a
+file (rebuilt through the model-file reader, or, for the response of a planar chain, written
+into its arrays under the reader's rules: :mod:`chainsat.sweep_response`): an invalid sample
+(say a negative mass drawn from a normal law) is recorded with its reason in ``status`` and NaN
+results, and the sweep goes on.
 
-Samples run in chunks on local processes by default, or on a Dask cluster given its scheduler
-address; results do not depend on where they ran (the Monte Carlo draws are made up front).
+Samples run in chunks on local processes by default (the response of a planar chain: in this
+process, numba threads over the samples), or on a Dask cluster given its scheduler address;
+results do not depend on where they ran (the Monte Carlo draws are made up front).
 """
 
 from __future__ import annotations
@@ -274,13 +280,13 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
     variables (NaN where the sample failed). Pure function of its arguments.
     """
     from . import batch as batch_mod
-    from . import fast
 
     k = values.shape[0]
     n = len(doc["body"])
     status = ["ok"] * k
     crafts: list[Spacecraft | None] = []
-    for i in range(k):
+    # the response analysis builds its own samples (cheaply, see chainsat.sweep_response)
+    for i in range(k if set(options.analysis) - {"response"} else 0):
         try:
             d = copy.deepcopy(doc)
             for name, v in zip(names, values[i], strict=True):
@@ -325,29 +331,9 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
         out["stability"] = np.array(["" if np.isnan(x) else "stable" if x > 0 else "divergence"
                                      for x in kmin], dtype=object)
     if "response" in options.analysis:
-        peak_abs = np.full((k, n), np.nan)
-        peak_rel = np.full((k, n), np.nan)
-        for i, sc in enumerate(crafts):
-            if sc is None or status[i] != "ok":
-                continue
-            nt = max(2, round(options.orbits * options.samples_per_orbit) + 1)
-            t_eval = np.linspace(0.0, options.orbits * sc.orbit.period, nt)
-            try:
-                y, code, message = fast.integrate(sc.arrays, _initial_state(sc), t_eval,
-                                                  options.rtol, options.atol, True, None, None)
-            except (ModelError, ArithmeticError, ValueError) as err:
-                status[i] = f"invalid input: {err}"
-                continue
-            if code == -4:  # Ctrl-C reached the compiled loop: stop the sweep, not the sample
-                raise KeyboardInterrupt
-            if code != 0:
-                status[i] = f"integration failed: {message}"
-                continue
-            theta = y[:, :n]
-            peak_abs[i] = np.degrees(np.max(np.abs(theta), axis=0))
-            peak_rel[i] = np.degrees(np.max(np.abs(np.diff(theta, axis=1, prepend=0.0)), axis=0))
-        out["peak_abs_deg"] = peak_abs
-        out["peak_rel_deg"] = peak_rel
+        from .sweep_response import response
+
+        out.update(response(doc, names, values, options, status))
     if "floquet" in options.analysis:
         from .errors import SimulationError
         from .floquet import floquet
@@ -468,6 +454,21 @@ def _execute(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str], o
     return results
 
 
+def _execute_threads(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str],
+                     options: Options, workers: int | None, progress: bool, total: int
+                     ) -> dict[int, dict[str, Any]]:
+    """Run the chunks in this process, each on ``workers`` numba threads (default all)."""
+    import numba
+
+    previous = numba.get_num_threads()
+    if workers is not None:
+        numba.set_num_threads(max(1, min(int(workers), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        return _execute(tasks, doc, names, options, None, 1, progress, total)
+    finally:
+        numba.set_num_threads(previous)
+
+
 def sweep(
     sc: Spacecraft,
     *,
@@ -504,7 +505,8 @@ def sweep(
     scheduler : str, optional
         Dask scheduler address (``tcp://host:8786``); default local processes.
     workers : int, optional
-        Local processes (default: all cores; 1 runs in this process).
+        Local processes (default: all cores; 1 runs in this process); for the response of a
+        planar chain (with or without modes), numba threads in this process.
     chunk : int, optional
         Samples per task (default: a few tasks per worker).
     progress : bool
@@ -556,10 +558,23 @@ def sweep(
     nworkers = 1 if scheduler is None and workers == 1 else (workers or os.cpu_count() or 1)
     per_task = 64 if "response" not in kinds else 4
     size = chunk or max(1, min(per_task * 64, math.ceil(total / (4 * nworkers)), 4096))
+    # Planar chains integrate as compiled ensembles, threads over the samples of a chunk
+    # (chainsat.sweep_response): in this process, or in large chunks on a cluster. Other
+    # models integrate one sample at a time: small chunks spread over processes.
+    batched = ("response" in kinds and "floquet" not in kinds and sc.is_chain
+               and not sc.needs_3d)
     if "response" in kinds and chunk is None:
-        size = max(1, min(size, 16))
+        if not batched:
+            size = max(1, min(size, 16))
+        elif scheduler is None:
+            size = min(2048, total)
+        else:
+            size = max(1, min(4096, math.ceil(total / (2 * nworkers))))
     tasks = [(s, values[s:s + size]) for s in range(0, total, size)]
-    results = _execute(tasks, doc, names, options, scheduler, workers, progress, total)
+    if batched and scheduler is None:
+        results = _execute_threads(tasks, doc, names, options, workers, progress, total)
+    else:
+        results = _execute(tasks, doc, names, options, scheduler, workers, progress, total)
     merged = {key: np.concatenate([results[s][key] for s, _ in tasks])
               for key in results[tasks[0][0]]}
     n = sc.n_bodies
@@ -617,10 +632,22 @@ def sweep(
                                             "(> 0: grows)"})
         attrs_modes = "three-dimensional" if "growth_per_rad" in merged else "planar"
     if "response" in kinds:
-        for key, what in (("peak_abs_deg", "largest |phi_0p|, angle from the local vertical"),
-                          ("peak_rel_deg", "largest |phi_p|, relative (hinge) angle")):
-            data_vars[key] = ((*dims, "body"), merged[key].reshape((*shape, n)),
-                              {"units": "degree", "long_name": f"{what}, in degrees"})
+        spatial = merged["peak_euler_deg"].reshape((*shape, n, 3))
+        if sc.is_chain and not sc.needs_3d:
+            for key, what in (("peak_abs_deg", "largest |phi_0p|, angle from the local "
+                                               "vertical"),
+                              ("peak_rel_deg", "largest |phi_p|, relative (hinge) angle")):
+                data_vars[key] = ((*dims, "body"), merged[key].reshape((*shape, n)),
+                                  {"units": "degree", "long_name": f"{what}, in degrees"})
+        if not (sc.is_chain and not sc.needs_3d) or np.any(np.isfinite(spatial)):
+            # three-dimensional samples: the largest Euler angles of simulate_spatial
+            from .sweep_response import EULER
+
+            for j, angle in enumerate(EULER):
+                data_vars[f"peak_{angle}_deg"] = ((*dims, "body"), spatial[..., j], {
+                    "units": "degree",
+                    "long_name": f"largest |{angle}| of the body from the orbital frame "
+                                 "(three-dimensional model), in degrees"})
     if "floquet" in kinds:
         mmax = merged["floquet_max_multiplier"].reshape(shape)
         data_vars["floquet_max_multiplier"] = (dims, mmax, {
@@ -736,10 +763,12 @@ def plot(ds, ax=None):
         _stability_map(ds, names, ax)
         return fig
     labels = {"cycles_per_orbit": r"$\omega_k/\Omega$ (cycles/orbit)",
-              "peak_abs_deg": r"max $|\phi_{0p}|$ (deg)"}
+              "peak_abs_deg": r"max $|\phi_{0p}|$ (deg)",
+              "peak_pitch_deg": "max |pitch| (deg)"}
+    peak = "peak_abs_deg" if "peak_abs_deg" in ds else "peak_pitch_deg"  # planar or 3-D
     if ds.attrs["kind"] == "grid" and len(names) == 1:
         fig, ax = plt.subplots(figsize=(6, 4)) if ax is None else (ax.figure, ax)
-        var = "cycles_per_orbit" if "cycles_per_orbit" in ds else "peak_abs_deg"
+        var = "cycles_per_orbit" if "cycles_per_orbit" in ds else peak
         dim = "mode" if var == "cycles_per_orbit" else "body"
         for label in ds[dim].values:
             ax.plot(ds[names[0]], ds[var].sel({dim: label}), marker=".",
@@ -749,8 +778,8 @@ def plot(ds, ax=None):
         ax.grid(True, lw=0.3)
         ax.legend(fontsize="small")
         return fig
-    var = "peak_abs_deg" if "peak_abs_deg" in ds else "cycles_per_orbit"
-    dim = "body" if var == "peak_abs_deg" else "mode"
+    var = peak if peak in ds else "cycles_per_orbit"
+    dim = "body" if var == peak else "mode"
     entries = list(ds[dim].values)
     flat = ds[var].stack(_s=[d for d in ds[var].dims if d != dim])
     fig, axes = plt.subplots(1, len(entries), figsize=(2.6 * len(entries), 3), squeeze=False)
