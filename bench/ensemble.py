@@ -120,9 +120,9 @@ def run(quick: bool) -> str:
     subset = np.linspace(0, SAMPLES - 1, SUBSET).astype(int)
 
     def one_by_one_simulate():
-        return [chainsat.simulate(reader(i), orbits=common.ORBITS,
-                                  samples_per_orbit=common.SAMPLES_PER_ORBIT,
-                                  rtol=common.RTOL, atol=common.ATOL, progress=False)
+        times = chainsat.OutputTimes(common.ORBITS, common.SAMPLES_PER_ORBIT)
+        solver = chainsat.Solver(rtol=common.RTOL, atol=common.ATOL)
+        return [chainsat.simulate(reader(i), times, solver=solver, progress=False)
                 for i in subset]
 
     w_sim, c_sim, sims = timed(one_by_one_simulate, reps)
