@@ -13,7 +13,8 @@ from scipy.integrate import solve_ivp
 import chainsat
 from chainsat.cli import main
 from chainsat.dynamics import exact
-from chainsat.sweep import sweep, write_netcdf
+from chainsat.errors import ModelError
+from chainsat.sweep import _probe, sweep, write_netcdf
 
 TABLE1 = Path(__file__).resolve().parents[1] / "examples" / "table1.toml"
 
@@ -202,3 +203,18 @@ def test_modal_sweep_of_a_tree_equals_per_sample_linearization() -> None:
         np.testing.assert_array_equal(ds["eigenvalue"].sel({"wing_up.mass_kg": mass}).values,
                                       res.eigenvalues)
         assert bool(ds["stable"].sel({"wing_up.mass_kg": mass})) is res.stable
+
+
+def test_a_refused_scheduler_port_is_a_one_line_model_error(table1):
+    import socket
+
+    pytest.importorskip("distributed")
+    with socket.socket() as s:  # a port nobody listens on: bind, read it, close
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(OSError):  # refused before any Dask client waits for its timeout
+        _probe(f"tcp://127.0.0.1:{port}")
+    with pytest.raises(ModelError) as err:
+        sweep(table1, grid={"B1.mass_kg": [1.0, 2.0]}, scheduler=f"tcp://127.0.0.1:{port}",
+              progress=False)
+    assert "scheduler" in str(err.value) and "cannot connect" in str(err.value)

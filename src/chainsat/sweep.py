@@ -373,6 +373,18 @@ def check_scheduler(address: str) -> str:
     return address
 
 
+def _probe(address: str, timeout: float = 5.0) -> None:
+    """Open and close a TCP connection to a ``tcp://`` scheduler: a refused or unreachable
+    port fails here at once (OSError) instead of after Dask's 30 s connect timeout."""
+    import socket
+
+    m = re.match(r"^tcp://([^\s/:]+)(?::(\d{1,5}))?/?$", address)
+    if m is None:  # other protocols: leave it to Dask
+        return
+    with socket.create_connection((m.group(1), int(m.group(2) or 8786)), timeout=timeout):
+        pass
+
+
 def _draw(vary: Mapping[str, Sequence], samples: int, seed: int) -> np.ndarray:
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not (
             0 <= seed <= 2**63 - 1):
@@ -424,6 +436,7 @@ def _execute(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str], o
             Client, dask_completed = dist.Client, dist.as_completed
 
             try:
+                _probe(scheduler)
                 client_cm = Client(scheduler, timeout="30s")
             except (OSError, TimeoutError) as err:
                 raise ModelError("scheduler", scheduler, f"cannot connect ({err})") from None
