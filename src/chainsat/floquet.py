@@ -7,7 +7,16 @@ decided by the Floquet multipliers, the eigenvalues of the monodromy matrix (the
 one-orbit map). :func:`floquet` finds the periodic solution by Newton shooting on the
 one-orbit map in minimal coordinates (rotation vectors for quaternions), starting from the
 vertical rest state: the first Newton step from there is the linear forced response. The
-monodromy is the Jacobian of the one-orbit map (central differences of integrated flows).
+monodromy is the Jacobian of the one-orbit map by central differences of perturbed flows.
+
+Two routes compute it. ``monodromy="batched"`` (default) integrates the periodic-solution
+candidate and its 2 x 2 nv perturbed copies as one state in one call of the compiled DOP853
+loop (:func:`chainsat.dynamics.articulated.rhs_orbit_args`, the true anomaly riding along):
+every copy takes the same steps, so the differences are those of one smooth discrete map
+(internal numerical differentiation) and carry no step-size-control noise; one call gives
+both the Newton residual and the Jacobian. ``monodromy="differences"`` integrates each flow
+separately through :func:`chainsat.simulation.spatial.simulate_spatial` (any solver, SciPy's
+included).
 
 On a circular orbit the periodic solution is the equilibrium and the multipliers are
 exp(lambda T) for the eigenvalues lambda of the linear model: exp(+-2 pi i f) for a mode of f
@@ -22,11 +31,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import rotations as rt
+from .dynamics import articulated as ab
 from .dynamics import spatial_linear as sl
 from .dynamics.spatial_model import SpatialModel
-from .errors import SimulationError
+from .errors import ModelError, SimulationError
 from .model import Spacecraft
-from .simulation.spatial import OutputTimes, Solver, simulate_spatial
+from .simulation.spatial import OutputTimes, Solver, orbit_args, simulate_spatial
+from .simulation.spatial_result import SpatialSimulationResult
+
+#: how :func:`floquet` computes the monodromy matrix
+MONODROMY = ("batched", "differences")
 
 
 @dataclass(frozen=True)
@@ -125,8 +139,59 @@ def to_minimal(model: SpatialModel, y_ref: np.ndarray, y: np.ndarray) -> np.ndar
     return np.concatenate([x, y[lay.nq:]])
 
 
+class _BatchedFlow:
+    """The one-orbit map of a state and its perturbed copies in one compiled integration."""
+
+    def __init__(self, sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
+                 scale: np.ndarray, solver: Solver, step: float) -> None:
+        lay = model.layout
+        self.model, self.y_ref, self.scale, self.step = model, y_ref, scale, step
+        self.solver, self.orbit = solver, sc.orbit
+        self.data = model.create_data(float)
+        self.args = orbit_args(model, sc.orbit, 0.0, np.zeros((lay.n, 3)),
+                               np.zeros(lay.nv - 3), self.data)
+        self.atol1 = np.full(lay.size, solver.atol)
+        self.atol1[lay.nq:] *= model.omega
+        self.period = 2.0 * math.pi / model.omega
+
+    def _state(self, x: np.ndarray) -> np.ndarray:
+        nv = self.model.layout.nv
+        xs = x * self.scale
+        y = sl.from_minimal(self.model, self.y_ref, xs[:nv], xs[nv:])
+        return self.model.layout.normalize(y)
+
+    def integrate(self, states: list[np.ndarray], t_eval: np.ndarray) -> np.ndarray:
+        """(len(t_eval), copies, nq + nv) states of the copies, integrated together."""
+        from .fast import integrator as fi
+
+        size = self.model.layout.size
+        y0 = np.concatenate([*states, np.array([self.orbit.true_anomaly])])
+        atol = np.concatenate([np.tile(self.atol1, len(states)), [self.solver.atol]])
+        res = fi.run(ab.rhs_orbit_args, self.args, y0, t_eval, self.solver.rtol, atol,
+                     max_steps=self.solver.max_steps)
+        if res.status != fi.OK:
+            raise SimulationError(f"one-orbit flow failed: {res.message}")
+        return res.y[:, :-1].reshape(len(t_eval), len(states), size)
+
+    def map_and_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The one-orbit map at ``x`` (scaled minimal coordinates) and its Jacobian by
+        central differences of the copies started at x +- step e_j."""
+        dim = x.shape[0]
+        states = [self._state(x)]
+        for j in range(dim):
+            for sign in (1.0, -1.0):
+                dx = np.zeros(dim)
+                dx[j] = sign * self.step
+                states.append(self._state(x + dx))
+        end = self.integrate(states, np.array([0.0, self.period]))[-1]
+        mapped = np.array([to_minimal(self.model, self.y_ref, yc) for yc in end]) / self.scale
+        J = (mapped[1::2] - mapped[2::2]).T / (2.0 * self.step)
+        return mapped[0], J
+
+
 def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
-            max_iter: int = 12, step: float = 1e-6) -> FloquetResult:
+            max_iter: int = 12, step: float = 1e-6,
+            monodromy: str = "batched") -> FloquetResult:
     """Periodic solution of period one orbit and its Floquet multipliers.
 
     Parameters
@@ -141,6 +206,10 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         Newton iterations at most.
     step : float
         Perturbation of the central differences for the monodromy.
+    monodromy : {"batched", "differences"}
+        All perturbed flows in one compiled integration (needs DOP853 and a backend other
+        than ``scipy``; with those the ``differences`` route is taken), or one
+        :func:`~chainsat.simulation.spatial.simulate_spatial` run per flow.
 
     Returns
     -------
@@ -153,6 +222,8 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         solution).
     """
     solver = solver or Solver(rtol=1e-11, atol=1e-13)
+    if monodromy not in MONODROMY:
+        raise ModelError("monodromy", monodromy, f"must be one of {', '.join(MONODROMY)}")
     model = SpatialModel.from_spacecraft(sc)
     lay = model.layout
     nv = lay.nv
@@ -182,6 +253,8 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     residual = np.inf
     iterations = 0
     J = None
+    if monodromy == "batched" and solver.method == "DOP853" and solver.backend != "scipy":
+        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step)
     for it in range(1, max_iter + 1):
         iterations = it
         F = flow_map(x) - x
@@ -191,9 +264,7 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         J = monodromy(x)
         x = x - np.linalg.solve(J - np.eye(2 * nv), F)
     else:
-        raise SimulationError(f"Newton shooting did not converge in {max_iter} iterations "
-                              f"(periodicity residual {residual:.3g}); a resonance may leave "
-                              "no periodic solution near the vertical")
+        _not_converged(max_iter, residual)
     if J is None or residual > 0.0:
         J = monodromy(x)
     mult = np.linalg.eigvals(J)
@@ -201,5 +272,40 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     xs = x * scale
     y0 = lay.normalize(sl.from_minimal(model, y_ref, xs[:nv], xs[nv:]))
     one = simulate_spatial(sc, OutputTimes(1.0, 200), solver, y0=y0, progress=False)
+    peak = np.max(np.abs(one.euler_deg), axis=0)
+    return FloquetResult(sc, y0, mult, residual, iterations, peak)
+
+
+def _not_converged(max_iter: int, residual: float) -> None:
+    raise SimulationError(f"Newton shooting did not converge in {max_iter} iterations "
+                          f"(periodicity residual {residual:.3g}); a resonance may leave "
+                          "no periodic solution near the vertical")
+
+
+def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
+                     scale: np.ndarray, solver: Solver, tol: float, max_iter: int,
+                     step: float) -> FloquetResult:
+    """:func:`floquet` with each Newton iteration one compiled integration of the candidate
+    and its perturbed copies: the residual and the monodromy at the same point."""
+    flow = _BatchedFlow(sc, model, y_ref, scale, solver, step)
+    dim = 2 * model.layout.nv
+    x = np.zeros(dim)
+    residual = np.inf
+    iterations = 0
+    for iterations in range(1, max_iter + 1):  # noqa: B007 (the count is reported)
+        mapped, J = flow.map_and_jacobian(x)
+        F = mapped - x
+        residual = float(np.max(np.abs(F)))
+        if residual <= tol:
+            break
+        x = x - np.linalg.solve(J - np.eye(dim), F)
+    else:
+        _not_converged(max_iter, residual)
+    mult = np.linalg.eigvals(J)
+    mult = mult[np.argsort(-np.abs(mult))]
+    y0 = flow._state(x)
+    t = np.linspace(0.0, flow.period, 201)
+    y = flow.integrate([y0], t)[:, 0]
+    one = SpatialSimulationResult(sc, model, t, y, "complete", "", {})
     peak = np.max(np.abs(one.euler_deg), axis=0)
     return FloquetResult(sc, y0, mult, residual, iterations, peak)

@@ -713,3 +713,41 @@ def rhs_args(args, y, out):
     ``args = (ints, props, omega, body_torque, hinge_torque, ws, IA, tmp)``."""
     ints, props, omega, body_torque, hinge_torque, ws, IA, tmp = args
     rhs(ints, props, omega, y, body_torque, hinge_torque, ws, IA, tmp, out)
+
+
+@njit(cache=True, nogil=True)
+def kepler_frame(mean_motion, e, nu):
+    """(d nu/dt, d^2 nu/dt^2, mu / r^3) of a Keplerian ellipse at true anomaly ``nu``, in the
+    floating-point operations of :meth:`chainsat.model.Orbit.frame`: n (1 + e cos nu)^2 /
+    (1 - e^2)^(3/2), -2 n^2 e sin nu (1 + e cos nu)^3 / (1 - e^2)^3 and
+    n^2 (1 + e cos nu)^3 / (1 - e^2)^3."""
+    p = 1.0 - e * e
+    k = 1.0 + e * np.cos(nu)
+    rate = mean_motion * k * k / p**1.5
+    accel = -2.0 * mean_motion * mean_motion * e * np.sin(nu) * k**3 / p**3
+    tidal = mean_motion * mean_motion * k**3 / p**3
+    return rate, accel, tidal
+
+
+@njit(cache=True, nogil=True)
+def rhs_orbit_args(args, y, out):
+    """:func:`rhs_field` on a Keplerian orbit behind the compiled integrator's autonomous
+    interface ``rhs(args, y, out)``: the true anomaly nu is the last state, advancing at
+    d nu/dt (:func:`kepler_frame`), so the time-varying frame needs no time argument.
+
+    ``args = (ints, props, mean_motion, e, mu, a, body_torque, hinge_torque, ws, IA, tmp, m)``
+    with ``a`` the semi-major axis (m), ``mu`` 0 for the gravity-gradient field or the planet's
+    gravitational parameter for the inverse-square one, and ``m = nq + nv`` the chain state's
+    length. ``y`` holds one or more chain states of length ``m`` one after another, then nu:
+    several copies share the frame and the integrator's steps (a batch of perturbed flows).
+    """
+    ints, props, mean_motion, e, mu, a, body_torque, hinge_torque, ws, IA, tmp, m = args
+    last = y.shape[0] - 1
+    nu = y[last]
+    rate, accel, tidal = kepler_frame(mean_motion, e, nu)
+    radius = a * (1.0 - e * e) / (1.0 + e * np.cos(nu))
+    for c in range(last // m):
+        s = c * m
+        rhs_field(ints, props, rate, accel, tidal, mu, radius, y[s:s + m], body_torque,
+                  hinge_torque, ws, IA, tmp, out[s:s + m])
+    out[last] = rate

@@ -45,6 +45,10 @@ def warmup() -> float:
     sc3 = Spacecraft(bodies, (Hinge(kind="spherical"),), Orbit.from_rate(1e-3))
     simulate_spatial(sc3, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
     simulate_spatial(sc3, OutputTimes(t=(10.0,)), Solver(backend="scipy"), progress=False)
+    # the eccentric-orbit loop (true anomaly as a state), also behind the Floquet analysis
+    ecc = Spacecraft(bodies, (Hinge(kind="spherical"),),
+                     Orbit("rate_rad_s", 1e-3, eccentricity=0.1))
+    simulate_spatial(ecc, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
     spatial = SpatialModel.from_spacecraft(sc3)
     linear_matrices(spatial, equilibrium(spatial)[0])
     return time.perf_counter() - start

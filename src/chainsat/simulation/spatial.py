@@ -40,7 +40,8 @@ class Solver:
         Step budget; exceeding it ends the run as a failure with the partial result.
     backend : {"auto", "scipy", "compiled"}
         ``compiled`` runs the whole DOP853 loop in numba (:mod:`chainsat.fast.integrator`,
-        circular orbits with constant torques); ``scipy`` steps SciPy's solver over the
+        constant torques; on an eccentric orbit or in the inverse-square field the true
+        anomaly rides along as one more state); ``scipy`` steps SciPy's solver over the
         compiled right-hand side; ``auto`` picks ``compiled`` when it applies.
     """
 
@@ -184,15 +185,14 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
 
     atol = np.full(lay.size, solver.atol)
     atol[lay.nq:] *= model.omega
-    compiled_ok = (circular and mu == 0.0 and bt_const and ht_const
-                   and solver.method == "DOP853")
+    compiled_ok = bt_const and ht_const and solver.method == "DOP853"
     if solver.backend == "compiled" and not compiled_ok:
-        raise ModelError("backend", "compiled", "applies to circular orbits, the "
-                         "gravity-gradient field and constant torques; use backend='scipy'")
+        raise ModelError("backend", "compiled", "applies to constant torques; use "
+                         "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
     if backend == "compiled":
         t, y, status, message = _run_compiled_spatial(model, data, bt, ht, y_init, t_eval,
-                                                      solver, atol, progress, sc)
+                                                      solver, atol, progress, sc, mu)
     else:
         t, y, status, message = _run_scipy(fun, y_init, t_eval, solver.method, solver.rtol,
                                            atol, np.inf, progress, sc, solver.max_steps)
@@ -210,8 +210,20 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                                    hinge_torque=ht if ht_const else None)
 
 
-def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc):
-    """The compiled DOP853 loop over the three-dimensional kernel (circular orbit)."""
+def orbit_args(model: SpatialModel, orbit, mu: float, body_torque: np.ndarray,
+               hinge_torque: np.ndarray, data) -> tuple:
+    """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
+    Keplerian orbit, true anomaly as the last state) for constant torques."""
+    return (model.ints, model.props, float(orbit.rate), float(orbit.eccentricity), float(mu),
+            float(orbit.radius), np.ascontiguousarray(body_torque, dtype=float),
+            np.ascontiguousarray(hinge_torque, dtype=float), data.ws, data.IA, data.tmp,
+            int(model.layout.size))
+
+
+def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc, mu):
+    """The compiled DOP853 loop over the three-dimensional kernel: on a circular orbit in the
+    gravity-gradient field the plain kernel, otherwise the true anomaly as one more state
+    (its tolerance that of the angles)."""
     from ..fast import integrator as fi
     from .integrate import _format_state, _progress_bar
 
@@ -224,18 +236,30 @@ def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progres
         bar.update(done - shown[0])
         shown[0] = done
 
-    args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
-            np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp)
+    size = model.layout.size
+    if sc.orbit.is_circular and mu == 0.0:
+        rhs = ab.rhs_args
+        args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
+                np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp)
+        y_start = np.ascontiguousarray(y0, dtype=float)
+    else:
+        rhs = ab.rhs_orbit_args
+        args = orbit_args(model, sc.orbit, mu, bt, ht, data)
+        y_start = np.append(y0, sc.orbit.true_anomaly)
+        atol = np.append(atol, solver.atol)
     # the loop starts at its first output time: the state is given at t = 0
     shift = int(t_eval[0] > 0.0)
     grid = np.concatenate([[0.0], t_eval]) if shift else t_eval
     try:
-        res = fi.run(ab.rhs_args, args, np.ascontiguousarray(y0, dtype=float), grid,
-                     solver.rtol, atol, max_steps=solver.max_steps,
-                     progress=None if bar is None else advance, first_budget=2_000)
+        res = fi.run(rhs, args, y_start, grid, solver.rtol, atol,
+                     max_steps=solver.max_steps, progress=None if bar is None else advance,
+                     first_budget=2_000)
     finally:
         if bar is not None:
             bar.close()
+    if rhs is not ab.rhs_args:  # drop the true anomaly
+        res = fi.RunResult(res.y[:, :size], res.status, res.message, res.t,
+                           res.y_last[:size], res.nfev, res.nsteps)
     y = np.asarray(res.y, dtype=float)[shift:]
     good = len(y)
     if res.status == fi.OK:
