@@ -134,3 +134,41 @@ def test_sweep_floquet_chart_finds_the_resonance_tongue(tmp_path):
     assert kind[1, 0] == "parametric resonance"               # e > 0 on the resonance
     assert kind[1, 1] == "stable"                             # e > 0 away from it
     assert ds["floquet_max_multiplier"].values[1, 0] > 1.0
+
+
+def ball_chain(e: float) -> Spacecraft:
+    from chainsat.model import Hinge
+
+    # modes at 0.67, 1.16, 1.81, 1.98, 2.35, 3.13 cycles per orbit: clear of the resonances
+    bodies = (Body("B0", 100.0, (40.0, 50.0, 70.0), l=(1.0, 0.0, 0.0)),
+              Body("B1", 20.0, (5.0, 8.0, 9.0), c=(0.8, 0.0, 0.0)))
+    return Spacecraft(bodies, (Hinge(kind="spherical", stiffness=(2e-5, 3e-5, 1e-5)),),
+                      Orbit("altitude_km", 600.0, eccentricity=e))
+
+
+def test_batched_monodromy_equals_one_flow_per_difference():
+    # the batch of perturbed copies (shared steps) against separate integrations
+    sc = ball_chain(0.05)
+    fast = floquet(sc)
+    slow = floquet(sc, Solver(rtol=1e-12, atol=1e-14), monodromy="differences")
+    assert fast.multipliers.shape == slow.multipliers.shape == (12,)
+    for mu in slow.multipliers:
+        assert np.min(np.abs(fast.multipliers - mu)) < 1e-6
+    np.testing.assert_allclose(fast.y0, slow.y0, atol=1e-9)
+    np.testing.assert_allclose(fast.peak_deg, slow.peak_deg, atol=1e-6)
+    assert fast.stable and fast.peak_deg[0, 0] > 1.0  # a driven, stable periodic solution
+
+
+def test_batched_circular_multipliers_of_a_chain_are_the_modal_exponentials():
+    sc = ball_chain(0.0)
+    res = floquet(sc)
+    f = chainsat.linearize(sc, spatial=True).modes().damped_cycles_per_orbit
+    expected = np.concatenate([np.exp(2j * np.pi * f), np.exp(-2j * np.pi * f)])
+    assert len(expected) == len(res.multipliers) == 12
+    for mu in expected:
+        assert np.min(np.abs(res.multipliers - mu)) < 1e-6
+
+
+def test_unknown_monodromy_route_is_a_model_error():
+    with pytest.raises(chainsat.ModelError, match="monodromy"):
+        floquet(body_on(0.0, (1.0, 3.0, 3.5)), monodromy="complex-step")
