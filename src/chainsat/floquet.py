@@ -139,8 +139,20 @@ def to_minimal(model: SpatialModel, y_ref: np.ndarray, y: np.ndarray) -> np.ndar
     return np.concatenate([x, y[lay.nq:]])
 
 
+def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products of (..., 4) quaternion arrays."""
+    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)
+
+
 class _BatchedFlow:
-    """The one-orbit map of a state and its perturbed copies in one compiled integration."""
+    """The one-orbit map of states and their perturbed copies in one compiled integration;
+    minimal coordinates (rotation vectors about ``y_ref``, scaled by ``scale``) converted for
+    all copies at once."""
 
     def __init__(self, sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
                  scale: np.ndarray, solver: Solver, step: float) -> None:
@@ -153,39 +165,82 @@ class _BatchedFlow:
         self.atol1 = np.full(lay.size, solver.atol)
         self.atol1[lay.nq:] *= model.omega
         self.period = 2.0 * math.pi / model.omega
+        # per body: (position slice in y, slice in x, ball or not)
+        self.blocks = []
+        j = 0
+        for k in range(lay.n):
+            qs, nd = lay.q_start[k], lay.v_count[k]
+            ball = lay.kinds[k] in ("base", "spherical")
+            self.blocks.append((qs, 4 if ball else nd, j, nd, ball))
+            j += nd
 
-    def _state(self, x: np.ndarray) -> np.ndarray:
-        nv = self.model.layout.nv
-        xs = x * self.scale
-        y = sl.from_minimal(self.model, self.y_ref, xs[:nv], xs[nv:])
-        return self.model.layout.normalize(y)
+    def states(self, X: np.ndarray) -> np.ndarray:
+        """(c, nq + nv) unit-quaternion states of the (c, 2 nv) scaled minimal points."""
+        lay = self.model.layout
+        Xs = X * self.scale
+        Y = np.tile(self.y_ref, (X.shape[0], 1))
+        Y[:, lay.nq:] = Xs[:, lay.nv:]
+        for qs, nq, j, nd, ball in self.blocks:
+            if not ball:
+                Y[:, qs:qs + nd] += Xs[:, j:j + nd]
+                continue
+            th = Xs[:, j:j + 3]
+            a = np.sqrt(np.sum(th * th, axis=1))
+            half = np.where(a < 1e-8, 0.5 - a * a / 48.0,
+                            np.sin(0.5 * a) / np.where(a < 1e-8, 1.0, a))
+            dq = np.concatenate([np.cos(0.5 * a)[:, None], half[:, None] * th], axis=1)
+            q = _qmul(self.y_ref[qs:qs + 4], dq)
+            Y[:, qs:qs + 4] = q / np.linalg.norm(q, axis=1)[:, None]
+        return Y
 
-    def integrate(self, states: list[np.ndarray], t_eval: np.ndarray) -> np.ndarray:
-        """(len(t_eval), copies, nq + nv) states of the copies, integrated together."""
+    def minimal(self, Y: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`states` ((c, nq + nv) -> (c, 2 nv), scaled)."""
+        lay = self.model.layout
+        X = np.empty((Y.shape[0], 2 * lay.nv))
+        X[:, lay.nv:] = Y[:, lay.nq:]
+        for qs, nq, j, nd, ball in self.blocks:
+            if not ball:
+                X[:, j:j + nd] = Y[:, qs:qs + nd] - self.y_ref[qs:qs + nd]
+                continue
+            q = Y[:, qs:qs + 4] / np.linalg.norm(Y[:, qs:qs + 4], axis=1)[:, None]
+            ref = self.y_ref[qs:qs + 4] * np.array([1.0, -1.0, -1.0, -1.0])
+            dq = _qmul(ref, q)
+            dq *= np.where(dq[:, 0] < 0, -1.0, 1.0)[:, None]
+            sv = np.linalg.norm(dq[:, 1:], axis=1)
+            fac = np.where(sv < 1e-12, 2.0,
+                           2.0 * np.arctan2(sv, dq[:, 0]) / np.where(sv < 1e-12, 1.0, sv))
+            X[:, j:j + 3] = fac[:, None] * dq[:, 1:]
+        return X / self.scale
+
+    def integrate(self, Y0: np.ndarray, t_eval: np.ndarray) -> np.ndarray:
+        """(len(t_eval), c, nq + nv) states of the (c, nq + nv) copies, integrated together."""
         from .fast import integrator as fi
 
-        size = self.model.layout.size
-        y0 = np.concatenate([*states, np.array([self.orbit.true_anomaly])])
-        atol = np.concatenate([np.tile(self.atol1, len(states)), [self.solver.atol]])
+        c, size = Y0.shape
+        y0 = np.concatenate([Y0.ravel(), [self.orbit.true_anomaly]])
+        atol = np.concatenate([np.tile(self.atol1, c), [self.solver.atol]])
         res = fi.run(ab.rhs_orbit_args, self.args, y0, t_eval, self.solver.rtol, atol,
                      max_steps=self.solver.max_steps)
         if res.status != fi.OK:
             raise SimulationError(f"one-orbit flow failed: {res.message}")
-        return res.y[:, :-1].reshape(len(t_eval), len(states), size)
+        return res.y[:, :-1].reshape(len(t_eval), c, size)
 
-    def map_and_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The one-orbit map at ``x`` (scaled minimal coordinates) and its Jacobian by
-        central differences of the copies started at x +- step e_j."""
+    def map(self, X: np.ndarray) -> np.ndarray:
+        """The one-orbit map of the (c, 2 nv) points, integrated as one batch."""
+        end = self.integrate(self.states(X), np.array([0.0, self.period]))[-1]
+        return self.minimal(end)
+
+    def map_and_jacobian(self, x: np.ndarray, central: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The one-orbit map at ``x`` and its Jacobian from copies started at x + step e_j
+        (forward differences) or also at x - step e_j (central), all in one batch."""
         dim = x.shape[0]
-        states = [self._state(x)]
-        for j in range(dim):
-            for sign in (1.0, -1.0):
-                dx = np.zeros(dim)
-                dx[j] = sign * self.step
-                states.append(self._state(x + dx))
-        end = self.integrate(states, np.array([0.0, self.period]))[-1]
-        mapped = np.array([to_minimal(self.model, self.y_ref, yc) for yc in end]) / self.scale
-        J = (mapped[1::2] - mapped[2::2]).T / (2.0 * self.step)
+        E = self.step * np.eye(dim)
+        X = np.vstack([x, x + E, x - E] if central else [x, x + E])
+        mapped = self.map(X)
+        if central:
+            J = (mapped[1:dim + 1] - mapped[dim + 1:]).T / (2.0 * self.step)
+        else:
+            J = (mapped[1:] - mapped[0]).T / self.step
         return mapped[0], J
 
 
@@ -203,7 +258,8 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     tol : float
         Newton tolerance on the periodicity residual (rad; speeds per radian of orbit).
     max_iter : int
-        Newton iterations at most.
+        Newton iterations at most (the batched route takes up to twice as many of its
+        cheaper quasi-Newton steps).
     step : float
         Perturbation of the central differences for the monodromy.
     monodromy : {"batched", "differences"}
@@ -241,7 +297,7 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
             raise SimulationError(f"one-orbit flow failed: {res.message}")
         return to_minimal(model, y_ref, res.y[-1]) / scale
 
-    def monodromy(x: np.ndarray) -> np.ndarray:
+    def jacobian(x: np.ndarray) -> np.ndarray:
         J = np.empty((2 * nv, 2 * nv))
         for j in range(2 * nv):
             dx = np.zeros(2 * nv)
@@ -261,12 +317,12 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         residual = float(np.max(np.abs(F)))
         if residual <= tol:
             break
-        J = monodromy(x)
+        J = jacobian(x)
         x = x - np.linalg.solve(J - np.eye(2 * nv), F)
     else:
         _not_converged(max_iter, residual)
     if J is None or residual > 0.0:
-        J = monodromy(x)
+        J = jacobian(x)
     mult = np.linalg.eigvals(J)
     mult = mult[np.argsort(-np.abs(mult))]
     xs = x * scale
@@ -285,27 +341,44 @@ def _not_converged(max_iter: int, residual: float) -> None:
 def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
                      scale: np.ndarray, solver: Solver, tol: float, max_iter: int,
                      step: float) -> FloquetResult:
-    """:func:`floquet` with each Newton iteration one compiled integration of the candidate
-    and its perturbed copies: the residual and the monodromy at the same point."""
+    """:func:`floquet` by batches of the compiled flow.
+
+    Newton's method on the one-orbit map with Broyden's update of its Jacobian: one batch
+    gives the map and a forward-difference Jacobian, then each iteration integrates only the
+    candidate (the Jacobian is refreshed by a batch when the residual stops halving). The
+    multipliers come from a central-difference batch at the periodic solution."""
     flow = _BatchedFlow(sc, model, y_ref, scale, solver, step)
     dim = 2 * model.layout.nv
+    eye = np.eye(dim)
     x = np.zeros(dim)
-    residual = np.inf
+    mapped, J = flow.map_and_jacobian(x, central=False)
+    F = mapped - x
+    residual = float(np.max(np.abs(F)))
     iterations = 0
-    for iterations in range(1, max_iter + 1):  # noqa: B007 (the count is reported)
-        mapped, J = flow.map_and_jacobian(x)
-        F = mapped - x
-        residual = float(np.max(np.abs(F)))
-        if residual <= tol:
-            break
-        x = x - np.linalg.solve(J - np.eye(dim), F)
-    else:
-        _not_converged(max_iter, residual)
+    while residual > tol:
+        iterations += 1
+        if iterations > 2 * max_iter:
+            _not_converged(max_iter, residual)
+        dx = -np.linalg.solve(J - eye, F)
+        x_new = x + dx
+        mapped_new = flow.map(x_new[None, :])[0]
+        F_new = mapped_new - x_new
+        res_new = float(np.max(np.abs(F_new)))
+        if res_new > 0.5 * residual and res_new > tol:
+            mapped_new, J = flow.map_and_jacobian(x_new, central=False)
+            F_new = mapped_new - x_new
+            res_new = float(np.max(np.abs(F_new)))
+        else:  # Broyden: J dx reproduces the observed change of the map
+            dg = mapped_new - mapped
+            J = J + np.outer(dg - J @ dx, dx) / (dx @ dx)
+        x, mapped, F, residual = x_new, mapped_new, F_new, res_new
+    mapped, J = flow.map_and_jacobian(x, central=True)
+    residual = float(np.max(np.abs(mapped - x)))
     mult = np.linalg.eigvals(J)
     mult = mult[np.argsort(-np.abs(mult))]
-    y0 = flow._state(x)
+    y0 = flow.states(x[None, :])[0]
     t = np.linspace(0.0, flow.period, 201)
-    y = flow.integrate([y0], t)[:, 0]
+    y = flow.integrate(y0[None, :], t)[:, 0]
     one = SpatialSimulationResult(sc, model, t, y, "complete", "", {})
     peak = np.max(np.abs(one.euler_deg), axis=0)
-    return FloquetResult(sc, y0, mult, residual, iterations, peak)
+    return FloquetResult(sc, y0, mult, residual, max(iterations, 1), peak)
