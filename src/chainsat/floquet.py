@@ -171,7 +171,7 @@ class _BatchedFlow:
         for k in range(lay.n):
             qs, nd = lay.q_start[k], lay.v_count[k]
             ball = lay.kinds[k] in ("base", "spherical")
-            self.blocks.append((qs, 4 if ball else nd, j, nd, ball))
+            self.blocks.append((qs, j, nd, ball))
             j += nd
 
     def states(self, X: np.ndarray) -> np.ndarray:
@@ -180,7 +180,7 @@ class _BatchedFlow:
         Xs = X * self.scale
         Y = np.tile(self.y_ref, (X.shape[0], 1))
         Y[:, lay.nq:] = Xs[:, lay.nv:]
-        for qs, nq, j, nd, ball in self.blocks:
+        for qs, j, nd, ball in self.blocks:
             if not ball:
                 Y[:, qs:qs + nd] += Xs[:, j:j + nd]
                 continue
@@ -198,7 +198,7 @@ class _BatchedFlow:
         lay = self.model.layout
         X = np.empty((Y.shape[0], 2 * lay.nv))
         X[:, lay.nv:] = Y[:, lay.nq:]
-        for qs, nq, j, nd, ball in self.blocks:
+        for qs, j, nd, ball in self.blocks:
             if not ball:
                 X[:, j:j + nd] = Y[:, qs:qs + nd] - self.y_ref[qs:qs + nd]
                 continue
