@@ -37,10 +37,17 @@ from .dynamics.spatial_model import SpatialModel
 from .errors import ModelError, SimulationError
 from .model import Spacecraft
 from .simulation.spatial import OutputTimes, Solver, orbit_args, simulate_spatial
-from .simulation.spatial_result import SpatialSimulationResult
 
 #: how :func:`floquet` computes the monodromy matrix
 MONODROMY = ("batched", "differences")
+#: the batched route's Newton steps are at most this long, and its candidates stay within
+#: REACH of the vertical (minimal coordinates in rad, speeds in orbital rates)
+STEP_MAX = 0.5
+REACH = math.pi
+#: one orbit of a libration takes some hundred steps; more means the flow tumbles
+ORBIT_STEPS = 100_000
+#: quasi-Newton steps without a 10 % gain on the best residual before giving up
+STALL = 6
 
 
 @dataclass(frozen=True)
@@ -149,6 +156,12 @@ def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)
 
 
+def _axis_quat(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """(c, 4) quaternions of rotations by ``angle`` (c,) about the unit ``axis``."""
+    return np.concatenate([np.cos(0.5 * angle)[:, None],
+                           np.sin(0.5 * angle)[:, None] * np.asarray(axis)[None, :]], axis=1)
+
+
 class _BatchedFlow:
     """The one-orbit map of states and their perturbed copies in one compiled integration;
     minimal coordinates (rotation vectors about ``y_ref``, scaled by ``scale``) converted for
@@ -212,6 +225,25 @@ class _BatchedFlow:
             X[:, j:j + 3] = fac[:, None] * dq[:, 1:]
         return X / self.scale
 
+    def body_quaternions(self, Y: np.ndarray) -> np.ndarray:
+        """(c, n, 4) body -> F_t quaternions of the (c, nq + nv) states, w >= 0 (what
+        :attr:`SpatialSimulationResult.quaternion` gives, for all states at once)."""
+        lay = self.model.layout
+        q = np.empty((Y.shape[0], lay.n, 4))
+        q[:, 0] = Y[:, 0:4] / np.linalg.norm(Y[:, 0:4], axis=1)[:, None]
+        for k in range(1, lay.n):
+            s, kind = lay.q_start[k], lay.kinds[k]
+            if kind == "spherical":
+                rel = Y[:, s:s + 4] / np.linalg.norm(Y[:, s:s + 4], axis=1)[:, None]
+            elif kind in ("revolute", "universal"):
+                rel = _axis_quat(lay.axes[k, 0], Y[:, s])
+                if kind == "universal":
+                    rel = _qmul(rel, _axis_quat(lay.axes[k, 1], Y[:, s + 1]))
+            else:
+                rel = np.tile([1.0, 0.0, 0.0, 0.0], (Y.shape[0], 1))
+            q[:, k] = _qmul(q[:, lay.parent[k]], rel)
+        return np.where(q[..., :1] < 0, -q, q)
+
     def integrate(self, Y0: np.ndarray, t_eval: np.ndarray) -> np.ndarray:
         """(len(t_eval), c, nq + nv) states of the (c, nq + nv) copies, integrated together."""
         from .fast import integrator as fi
@@ -220,7 +252,7 @@ class _BatchedFlow:
         y0 = np.concatenate([Y0.ravel(), [self.orbit.true_anomaly]])
         atol = np.concatenate([np.tile(self.atol1, c), [self.solver.atol]])
         res = fi.run(ab.rhs_orbit_args, self.args, y0, t_eval, self.solver.rtol, atol,
-                     max_steps=self.solver.max_steps)
+                     max_steps=min(self.solver.max_steps, ORBIT_STEPS))
         if res.status != fi.OK:
             raise SimulationError(f"one-orbit flow failed: {res.message}")
         return res.y[:, :-1].reshape(len(t_eval), c, size)
@@ -229,6 +261,13 @@ class _BatchedFlow:
         """The one-orbit map of the (c, 2 nv) points, integrated as one batch."""
         end = self.integrate(self.states(X), np.array([0.0, self.period]))[-1]
         return self.minimal(end)
+
+    def jacobian(self, x: np.ndarray, mapped: np.ndarray) -> np.ndarray:
+        """Forward-difference Jacobian at ``x`` whose map ``mapped`` is known (one batch of
+        the perturbed copies only; the same steps as the unperturbed flow up to round-off
+        of the step-size control)."""
+        E = self.step * np.eye(x.shape[0])
+        return (self.map(x + E) - mapped).T / self.step
 
     def map_and_jacobian(self, x: np.ndarray, central: bool) -> tuple[np.ndarray, np.ndarray]:
         """The one-orbit map at ``x`` and its Jacobian from copies started at x + step e_j
@@ -355,30 +394,39 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
     F = mapped - x
     residual = float(np.max(np.abs(F)))
     iterations = 0
+    best, stalled = residual, 0
     while residual > tol:
         iterations += 1
-        if iterations > 2 * max_iter:
-            _not_converged(max_iter, residual)
+        if iterations > 2 * max_iter or stalled >= STALL:
+            _not_converged(iterations - 1, residual)
         dx = -np.linalg.solve(J - eye, F)
+        # a trust region: steps of at most STEP_MAX (rad, or orbital rates), and a candidate
+        # that leaves the neighbourhood of the vertical is no periodic libration about it
+        # (and a fast tumble would cost a great many steps to integrate)
+        longest = float(np.max(np.abs(dx)))
+        if longest > STEP_MAX:
+            dx *= STEP_MAX / longest
         x_new = x + dx
+        if float(np.max(np.abs(x_new))) > REACH:
+            raise SimulationError(
+                f"Newton shooting left the vertical (|x| > {REACH:g} rad or orbital rates); "
+                "a resonance may leave no periodic solution near it")
         mapped_new = flow.map(x_new[None, :])[0]
         F_new = mapped_new - x_new
         res_new = float(np.max(np.abs(F_new)))
         if res_new > 0.5 * residual and res_new > tol:
-            mapped_new, J = flow.map_and_jacobian(x_new, central=False)
-            F_new = mapped_new - x_new
-            res_new = float(np.max(np.abs(F_new)))
+            J = flow.jacobian(x_new, mapped_new)
         else:  # Broyden: J dx reproduces the observed change of the map
             dg = mapped_new - mapped
             J = J + np.outer(dg - J @ dx, dx) / (dx @ dx)
+        stalled = 0 if res_new < 0.9 * best else stalled + 1
+        best = min(best, res_new)
         x, mapped, F, residual = x_new, mapped_new, F_new, res_new
     mapped, J = flow.map_and_jacobian(x, central=True)
     residual = float(np.max(np.abs(mapped - x)))
     mult = np.linalg.eigvals(J)
     mult = mult[np.argsort(-np.abs(mult))]
     y0 = flow.states(x[None, :])[0]
-    t = np.linspace(0.0, flow.period, 201)
-    y = flow.integrate(y0[None, :], t)[:, 0]
-    one = SpatialSimulationResult(sc, model, t, y, "complete", "", {})
-    peak = np.max(np.abs(one.euler_deg), axis=0)
+    y = flow.integrate(y0[None, :], np.linspace(0.0, flow.period, 201))[:, 0]
+    peak = np.max(np.abs(np.degrees(rt.quat_to_euler321(flow.body_quaternions(y)))), axis=0)
     return FloquetResult(sc, y0, mult, residual, max(iterations, 1), peak)
