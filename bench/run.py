@@ -38,6 +38,8 @@ MARK_START = "<!-- bench:start -->"
 MARK_END = "<!-- bench:end -->"
 MARK3_START = "<!-- bench3d:start -->"
 MARK3_END = "<!-- bench3d:end -->"
+MARKF_START = "<!-- benchfloquet:start -->"
+MARKF_END = "<!-- benchfloquet:end -->"
 
 
 def machine() -> str:
@@ -359,6 +361,8 @@ def main() -> int:
     ap.add_argument("--no-write", action="store_true", help="do not update bench/README.md")
     ap.add_argument("--spatial-only", action="store_true",
                     help="run only the three-dimensional rows (bench/spatial.py)")
+    ap.add_argument("--floquet-only", action="store_true",
+                    help="run only the Floquet rows (bench/floquet.py)")
     ap.add_argument("--pydy-timeout", type=float, default=600.0, metavar="SECONDS",
                     help="give up PyDy's three-dimensional derivation after this much CPU "
                     "time (default 600)")
@@ -372,6 +376,20 @@ def main() -> int:
         sections = spatial.run(args.quick, args.pydy_timeout)
         return "\n".join([head, ""] + [f"### {t}\n\n{x}\n" for t, x in sections])
 
+    def floquet_report() -> str:
+        import floquet
+
+        print("running: Floquet rows ...", file=sys.stderr, flush=True)
+        head = f"Machine: {machine()}; {load_average()}."
+        sections = floquet.run(args.quick)
+        return "\n".join([head, ""] + [f"### {t}\n\n{x}\n" for t, x in sections])
+
+    if args.floquet_only:
+        reportf = floquet_report()
+        if not args.no_write:
+            body = readme.read_text() if readme.exists() else ""
+            readme.write_text(write_section(body, MARKF_START, MARKF_END, reportf))
+        return 0
     if args.spatial_only:
         report3 = spatial_report()
         if not args.no_write:
@@ -390,10 +408,12 @@ def main() -> int:
         print(f"### {title}\n\n{text}\n", flush=True)
     report = "\n".join(parts)
     report3 = spatial_report()
+    reportf = floquet_report()
     if not args.no_write:
         body = readme.read_text() if readme.exists() else ""
         body = write_section(body, MARK_START, MARK_END, report)
-        readme.write_text(write_section(body, MARK3_START, MARK3_END, report3))
+        body = write_section(body, MARK3_START, MARK3_END, report3)
+        readme.write_text(write_section(body, MARKF_START, MARKF_END, reportf))
     return 0
 
 

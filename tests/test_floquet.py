@@ -172,3 +172,31 @@ def test_batched_circular_multipliers_of_a_chain_are_the_modal_exponentials():
 def test_unknown_monodromy_route_is_a_model_error():
     with pytest.raises(chainsat.ModelError, match="monodromy"):
         floquet(body_on(0.0, (1.0, 3.0, 3.5)), monodromy="complex-step")
+
+
+def test_table1_floquet_chart_on_two_dask_workers(table1):
+    import dataclasses
+
+    import xarray as xr
+
+    from chainsat.sweep import sweep
+
+    distributed = pytest.importorskip("distributed")
+    grid = {"orbit.eccentricity": [0.0, 0.05], "B4.mass_kg": [30.0, 60.0]}
+    serial = sweep(table1, grid=grid, analysis="floquet", workers=1)
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        on_dask = sweep(table1, grid=grid, analysis="floquet",
+                        scheduler=cluster.scheduler_address, chunk=1)
+    xr.testing.assert_identical(on_dask, serial)
+    # circular: the multipliers lie on the unit circle exactly when every mode is undamped
+    # and real (Table 1's modes are)
+    assert np.all(chainsat.linearize(table1, spatial=True).modes().damped_cycles_per_orbit > 0)
+    assert np.all(serial["floquet_stable"].values[0])
+    # e > 0: one point against one flow per difference
+    body = dataclasses.replace(table1.bodies[4], mass=60.0)
+    sc = dataclasses.replace(table1, bodies=(*table1.bodies[:4], body),
+                             orbit=dataclasses.replace(table1.orbit, eccentricity=0.05))
+    ref = floquet(sc, Solver(rtol=1e-9, atol=1e-12), monodromy="differences")
+    assert serial["floquet_max_multiplier"].values[1, 1] == pytest.approx(
+        np.max(np.abs(ref.multipliers)), abs=1e-6)
