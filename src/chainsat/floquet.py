@@ -398,7 +398,10 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
     while residual > tol:
         iterations += 1
         if iterations > 2 * max_iter or stalled >= STALL:
-            _not_converged(iterations - 1, residual)
+            # no numbers in the message: a chart's failures group by their reason
+            raise SimulationError("Newton shooting did not converge (the periodicity residual "
+                                  "stopped falling); a resonance may leave no periodic "
+                                  "solution near the vertical")
         dx = -np.linalg.solve(J - eye, F)
         # a trust region: steps of at most STEP_MAX (rad, or orbital rates), and a candidate
         # that leaves the neighbourhood of the vertical is no periodic libration about it

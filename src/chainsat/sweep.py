@@ -684,20 +684,25 @@ def plot(ds, ax=None):
 
 
 def _floquet_map(ds, names: list[str], ax) -> None:
-    """Floquet stability chart: growth per orbit, stable samples white, the boundary drawn."""
+    """Floquet stability chart: growth per orbit, stable samples white, samples without a
+    periodic solution grey, the boundary drawn."""
+    import matplotlib
+
     growth = ds["floquet_growth"].transpose(names[1], names[0]).values
     x, y = ds[names[0]].values, ds[names[1]].values
-    shown = np.where(growth > 1e-6, growth, 0.0)
+    shown = np.where(np.isnan(growth) | (growth > 1e-6), growth, 0.0)
     top = float(np.nanmax(shown)) if np.any(np.isfinite(shown)) else 1.0
-    mesh = ax.pcolormesh(x, y, shown, cmap="Reds", vmin=0.0, vmax=max(top, 1e-6),
-                         shading="nearest")
+    cmap = matplotlib.colormaps["Reds"].with_extremes(bad="0.6")
+    mesh = ax.pcolormesh(x, y, np.ma.masked_invalid(shown), cmap=cmap, vmin=0.0,
+                         vmax=max(top, 1e-6), shading="nearest")
     ax.figure.colorbar(mesh, ax=ax, label="growth per orbit, ln max |multiplier|")
     stable = ds["floquet_stable"].transpose(names[1], names[0]).values.astype(float)
     if 0.0 < np.nanmean(stable) < 1.0:
         ax.contour(x, y, stable, levels=[0.5], colors="k", linewidths=0.8)
     ax.set_xlabel(_axis_label(ds, names[0]))
     ax.set_ylabel(_axis_label(ds, names[1]))
-    ax.set_title(f"{ds.attrs['model']}: Floquet stability (white: stable)")
+    ax.set_title(f"{ds.attrs['model']}: Floquet stability\n(white: stable; grey: no periodic "
+                 "solution found)", fontsize=10)
 
 
 # ``chainsat.sweep`` may be exported as this function (shadowing the module attribute), so the

@@ -17,6 +17,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("model", help="TOML model file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--rtol", type=float, default=1e-11, help="integrator rtol (default 1e-11)")
+    p.add_argument("--monodromy", choices=("batched", "differences"), default="batched",
+                   help="all perturbed flows in one compiled integration (default), or one "
+                        "integration per central difference")
     p.set_defaults(func=run)
 
 
@@ -29,7 +32,8 @@ def run(args: argparse.Namespace) -> int:
     sc = load(args.model)
     if not (0 < args.rtol < 1e-3):
         raise ModelError("--rtol", args.rtol, "must be in (0, 1e-3)")
-    res = floquet(sc, Solver(rtol=args.rtol, atol=args.rtol * 1e-2))
+    res = floquet(sc, Solver(rtol=args.rtol, atol=args.rtol * 1e-2),
+                  monodromy=args.monodromy)
     if args.json:
         print(json.dumps({"model": sc.name, **res.to_dict()}, indent=2))
         return 0
