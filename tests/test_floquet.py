@@ -9,6 +9,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import chainsat
@@ -200,3 +202,21 @@ def test_table1_floquet_chart_on_two_dask_workers(table1):
     ref = floquet(sc, Solver(rtol=1e-9, atol=1e-12), monodromy="differences")
     assert serial["floquet_max_multiplier"].values[1, 1] == pytest.approx(
         np.max(np.abs(ref.multipliers)), abs=1e-6)
+
+
+@settings(max_examples=15)
+@given(e=st.floats(0.0, 0.2), i1=st.floats(0.3, 1.0), i2=st.floats(0.3, 1.0))
+def test_undamped_multipliers_conserve_phase_volume(e, i1, i2):
+    # Liouville: the one-orbit map of an undamped body conserves phase volume, so the
+    # multipliers multiply to 1, whatever the coordinates (the same at both ends of a period)
+    # and whether or not the periodic solution is stable
+    i3 = 1.0
+    assume(i3 <= i1 + i2 and abs(i1 - i2) <= i3)  # a rigid body's moments
+    try:
+        res = floquet(body_on(e, (i1, i2, i3)))
+    except chainsat.SimulationError:
+        assume(False)
+    # a multiplier of size M leaves its reciprocal with errors of ~M times those of the
+    # monodromy's entries: judge the well-conditioned cases
+    assume(np.max(np.abs(res.multipliers)) < 10.0)
+    assert abs(np.prod(res.multipliers) - 1.0) < 1e-6
