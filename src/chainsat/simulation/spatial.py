@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import articulated as ab
-from ..dynamics.spatial_model import SpatialModel
+from ..dynamics.spatial_model import SpatialData, SpatialModel
 from ..errors import ModelError
-from ..model import InitialState, Spacecraft, SpatialInitialState
+from ..model import InitialState, Orbit, Spacecraft, SpatialInitialState
 from .spatial_result import SpatialSimulationResult
 
 #: A torque input: None, a constant array, or ``f(t, y) -> array`` (t in s, y the state).
@@ -210,8 +210,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                                    hinge_torque=ht if ht_const else None)
 
 
-def orbit_args(model: SpatialModel, orbit, mu: float, body_torque: np.ndarray,
-               hinge_torque: np.ndarray, data) -> tuple:
+def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.ndarray,
+               hinge_torque: np.ndarray, data: SpatialData) -> tuple:
     """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
     Keplerian orbit, true anomaly as the last state) for constant torques."""
     return (model.ints, model.props, float(orbit.rate), float(orbit.eccentricity), float(mu),
