@@ -17,7 +17,7 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import Body, Hinge, InitialState, Orbit, Spacecraft
+from .model import Body, Hinge, InitialState, Orbit, Spacecraft, SpatialInitialState
 from .planets import EARTH, Planet
 from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
 
@@ -31,6 +31,8 @@ _LAZY = {
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
     "SimulationResult": "simulation", "simulate": "simulation",
+    "Inputs": "simulation.options", "OutputTimes": "simulation.options",
+    "Solver": "simulation.options",
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
@@ -59,6 +61,7 @@ __all__ = [
     "ChainsatWarning",
     "Hinge",
     "InitialState",
+    "Inputs",
     "LinearModel",
     "ModalResult",
     "ModelError",
@@ -66,10 +69,13 @@ __all__ = [
     "NonPhysicalInertiaWarning",
     "NonPlanarWarning",
     "Orbit",
+    "OutputTimes",
     "Planet",
     "SimulationError",
     "SimulationResult",
+    "Solver",
     "Spacecraft",
+    "SpatialInitialState",
     "UnstableConfigurationWarning",
     "control",
     "controllability",
