@@ -9,6 +9,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import chainsat
@@ -134,3 +136,87 @@ def test_sweep_floquet_chart_finds_the_resonance_tongue(tmp_path):
     assert kind[1, 0] == "parametric resonance"               # e > 0 on the resonance
     assert kind[1, 1] == "stable"                             # e > 0 away from it
     assert ds["floquet_max_multiplier"].values[1, 0] > 1.0
+
+
+def ball_chain(e: float) -> Spacecraft:
+    from chainsat.model import Hinge
+
+    # modes at 0.67, 1.16, 1.81, 1.98, 2.35, 3.13 cycles per orbit: clear of the resonances
+    bodies = (Body("B0", 100.0, (40.0, 50.0, 70.0), l=(1.0, 0.0, 0.0)),
+              Body("B1", 20.0, (5.0, 8.0, 9.0), c=(0.8, 0.0, 0.0)))
+    return Spacecraft(bodies, (Hinge(kind="spherical", stiffness=(2e-5, 3e-5, 1e-5)),),
+                      Orbit("altitude_km", 600.0, eccentricity=e))
+
+
+def test_batched_monodromy_equals_one_flow_per_difference():
+    # the batch of perturbed copies (shared steps) against separate integrations
+    sc = ball_chain(0.05)
+    fast = floquet(sc)
+    slow = floquet(sc, Solver(rtol=1e-12, atol=1e-14), monodromy="differences")
+    assert fast.multipliers.shape == slow.multipliers.shape == (12,)
+    for mu in slow.multipliers:
+        assert np.min(np.abs(fast.multipliers - mu)) < 1e-6
+    np.testing.assert_allclose(fast.y0, slow.y0, atol=1e-9)
+    np.testing.assert_allclose(fast.peak_deg, slow.peak_deg, atol=1e-6)
+    assert fast.stable and fast.peak_deg[0, 0] > 1.0  # a driven, stable periodic solution
+
+
+def test_batched_circular_multipliers_of_a_chain_are_the_modal_exponentials():
+    sc = ball_chain(0.0)
+    res = floquet(sc)
+    f = chainsat.linearize(sc, spatial=True).modes().damped_cycles_per_orbit
+    expected = np.concatenate([np.exp(2j * np.pi * f), np.exp(-2j * np.pi * f)])
+    assert len(expected) == len(res.multipliers) == 12
+    for mu in expected:
+        assert np.min(np.abs(res.multipliers - mu)) < 1e-6
+
+
+def test_unknown_monodromy_route_is_a_model_error():
+    with pytest.raises(chainsat.ModelError, match="monodromy"):
+        floquet(body_on(0.0, (1.0, 3.0, 3.5)), monodromy="complex-step")
+
+
+def test_table1_floquet_chart_on_two_dask_workers(table1):
+    import dataclasses
+
+    import xarray as xr
+
+    from chainsat.sweep import sweep
+
+    distributed = pytest.importorskip("distributed")
+    grid = {"orbit.eccentricity": [0.0, 0.05], "B4.mass_kg": [30.0, 60.0]}
+    serial = sweep(table1, grid=grid, analysis="floquet", workers=1)
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        on_dask = sweep(table1, grid=grid, analysis="floquet",
+                        scheduler=cluster.scheduler_address, chunk=1)
+    xr.testing.assert_identical(on_dask, serial)
+    # circular: the multipliers lie on the unit circle exactly when every mode is undamped
+    # and real (Table 1's modes are)
+    assert np.all(chainsat.linearize(table1, spatial=True).modes().damped_cycles_per_orbit > 0)
+    assert np.all(serial["floquet_stable"].values[0])
+    # e > 0: one point against one flow per difference
+    body = dataclasses.replace(table1.bodies[4], mass=60.0)
+    sc = dataclasses.replace(table1, bodies=(*table1.bodies[:4], body),
+                             orbit=dataclasses.replace(table1.orbit, eccentricity=0.05))
+    ref = floquet(sc, Solver(rtol=1e-9, atol=1e-12), monodromy="differences")
+    assert serial["floquet_max_multiplier"].values[1, 1] == pytest.approx(
+        np.max(np.abs(ref.multipliers)), abs=1e-6)
+
+
+@settings(max_examples=15)
+@given(e=st.floats(0.0, 0.2), i1=st.floats(0.3, 1.0), i2=st.floats(0.3, 1.0))
+def test_undamped_multipliers_conserve_phase_volume(e, i1, i2):
+    # Liouville: the one-orbit map of an undamped body conserves phase volume, so the
+    # multipliers multiply to 1, whatever the coordinates (the same at both ends of a period)
+    # and whether or not the periodic solution is stable
+    i3 = 1.0
+    assume(i3 <= i1 + i2 and abs(i1 - i2) <= i3)  # a rigid body's moments
+    try:
+        res = floquet(body_on(e, (i1, i2, i3)))
+    except chainsat.SimulationError:
+        assume(False)
+    # a multiplier of size M leaves its reciprocal with errors of ~M times those of the
+    # monodromy's entries: judge the well-conditioned cases
+    assume(np.max(np.abs(res.multipliers)) < 10.0)
+    assert abs(np.prod(res.multipliers) - 1.0) < 1e-6

@@ -7,7 +7,16 @@ decided by the Floquet multipliers, the eigenvalues of the monodromy matrix (the
 one-orbit map). :func:`floquet` finds the periodic solution by Newton shooting on the
 one-orbit map in minimal coordinates (rotation vectors for quaternions), starting from the
 vertical rest state: the first Newton step from there is the linear forced response. The
-monodromy is the Jacobian of the one-orbit map (central differences of integrated flows).
+monodromy is the Jacobian of the one-orbit map by central differences of perturbed flows.
+
+Two routes compute it. ``monodromy="batched"`` (default) integrates the periodic-solution
+candidate and its 2 x 2 nv perturbed copies as one state in one call of the compiled DOP853
+loop (:func:`chainsat.dynamics.articulated.rhs_orbit_args`, the true anomaly riding along):
+every copy takes the same steps, so the differences are those of one smooth discrete map
+(internal numerical differentiation) and carry no step-size-control noise; one call gives
+both the Newton residual and the Jacobian. ``monodromy="differences"`` integrates each flow
+separately through :func:`chainsat.simulation.spatial.simulate_spatial` (any solver, SciPy's
+included).
 
 On a circular orbit the periodic solution is the equilibrium and the multipliers are
 exp(lambda T) for the eigenvalues lambda of the linear model: exp(+-2 pi i f) for a mode of f
@@ -22,11 +31,23 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import rotations as rt
+from .dynamics import articulated as ab
 from .dynamics import spatial_linear as sl
 from .dynamics.spatial_model import SpatialModel
-from .errors import SimulationError
+from .errors import ModelError, SimulationError
 from .model import Spacecraft
-from .simulation.spatial import OutputTimes, Solver, simulate_spatial
+from .simulation.spatial import OutputTimes, Solver, orbit_args, simulate_spatial
+
+#: how :func:`floquet` computes the monodromy matrix
+MONODROMY = ("batched", "differences")
+#: the batched route's Newton steps are at most this long, and its candidates stay within
+#: REACH of the vertical (minimal coordinates in rad, speeds in orbital rates)
+STEP_MAX = 0.5
+REACH = math.pi
+#: one orbit of a libration takes some hundred steps; more means the flow tumbles
+ORBIT_STEPS = 100_000
+#: quasi-Newton steps without a 10 % gain on the best residual before giving up
+STALL = 6
 
 
 @dataclass(frozen=True)
@@ -125,8 +146,148 @@ def to_minimal(model: SpatialModel, y_ref: np.ndarray, y: np.ndarray) -> np.ndar
     return np.concatenate([x, y[lay.nq:]])
 
 
+def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products of (..., 4) quaternion arrays."""
+    w1, x1, y1, z1 = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    w2, x2, y2, z2 = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    out[..., 1] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+    out[..., 2] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+    out[..., 3] = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+    return out
+
+
+def _axis_quat(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """(c, 4) quaternions of rotations by ``angle`` (c,) about the unit ``axis``."""
+    return np.concatenate([np.cos(0.5 * angle)[:, None],
+                           np.sin(0.5 * angle)[:, None] * np.asarray(axis)[None, :]], axis=1)
+
+
+class _BatchedFlow:
+    """The one-orbit map of states and their perturbed copies in one compiled integration;
+    minimal coordinates (rotation vectors about ``y_ref``, scaled by ``scale``) converted for
+    all copies at once."""
+
+    def __init__(self, sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
+                 scale: np.ndarray, solver: Solver, step: float) -> None:
+        lay = model.layout
+        self.model, self.y_ref, self.scale, self.step = model, y_ref, scale, step
+        self.solver, self.orbit = solver, sc.orbit
+        self.data = model.create_data(float)
+        self.args = orbit_args(model, sc.orbit, 0.0, np.zeros((lay.n, 3)),
+                               np.zeros(lay.nv - 3), self.data)
+        self.atol1 = np.full(lay.size, solver.atol)
+        self.atol1[lay.nq:] *= model.omega
+        self.period = 2.0 * math.pi / model.omega
+        # per body: (position slice in y, slice in x, ball or not)
+        self.blocks = []
+        j = 0
+        for k in range(lay.n):
+            qs, nd = lay.q_start[k], lay.v_count[k]
+            ball = lay.kinds[k] in ("base", "spherical")
+            self.blocks.append((qs, j, nd, ball))
+            j += nd
+
+    def states(self, X: np.ndarray) -> np.ndarray:
+        """(c, nq + nv) unit-quaternion states of the (c, 2 nv) scaled minimal points."""
+        lay = self.model.layout
+        Xs = X * self.scale
+        Y = np.tile(self.y_ref, (X.shape[0], 1))
+        Y[:, lay.nq:] = Xs[:, lay.nv:]
+        for qs, j, nd, ball in self.blocks:
+            if not ball:
+                Y[:, qs:qs + nd] += Xs[:, j:j + nd]
+                continue
+            th = Xs[:, j:j + 3]
+            a = np.sqrt(np.sum(th * th, axis=1))
+            half = np.where(a < 1e-8, 0.5 - a * a / 48.0,
+                            np.sin(0.5 * a) / np.where(a < 1e-8, 1.0, a))
+            dq = np.concatenate([np.cos(0.5 * a)[:, None], half[:, None] * th], axis=1)
+            q = _qmul(self.y_ref[qs:qs + 4], dq)
+            Y[:, qs:qs + 4] = q / np.linalg.norm(q, axis=1)[:, None]
+        return Y
+
+    def minimal(self, Y: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`states` ((c, nq + nv) -> (c, 2 nv), scaled)."""
+        lay = self.model.layout
+        X = np.empty((Y.shape[0], 2 * lay.nv))
+        X[:, lay.nv:] = Y[:, lay.nq:]
+        for qs, j, nd, ball in self.blocks:
+            if not ball:
+                X[:, j:j + nd] = Y[:, qs:qs + nd] - self.y_ref[qs:qs + nd]
+                continue
+            q = Y[:, qs:qs + 4] / np.linalg.norm(Y[:, qs:qs + 4], axis=1)[:, None]
+            ref = self.y_ref[qs:qs + 4] * np.array([1.0, -1.0, -1.0, -1.0])
+            dq = _qmul(ref, q)
+            dq *= np.where(dq[:, 0] < 0, -1.0, 1.0)[:, None]
+            sv = np.linalg.norm(dq[:, 1:], axis=1)
+            fac = np.where(sv < 1e-12, 2.0,
+                           2.0 * np.arctan2(sv, dq[:, 0]) / np.where(sv < 1e-12, 1.0, sv))
+            X[:, j:j + 3] = fac[:, None] * dq[:, 1:]
+        return X / self.scale
+
+    def body_quaternions(self, Y: np.ndarray) -> np.ndarray:
+        """(c, n, 4) body -> F_t quaternions of the (c, nq + nv) states, w >= 0 (what
+        :attr:`SpatialSimulationResult.quaternion` gives, for all states at once)."""
+        lay = self.model.layout
+        q = np.empty((Y.shape[0], lay.n, 4))
+        q[:, 0] = Y[:, 0:4] / np.linalg.norm(Y[:, 0:4], axis=1)[:, None]
+        for k in range(1, lay.n):
+            s, kind = lay.q_start[k], lay.kinds[k]
+            if kind == "spherical":
+                rel = Y[:, s:s + 4] / np.linalg.norm(Y[:, s:s + 4], axis=1)[:, None]
+            elif kind in ("revolute", "universal"):
+                rel = _axis_quat(lay.axes[k, 0], Y[:, s])
+                if kind == "universal":
+                    rel = _qmul(rel, _axis_quat(lay.axes[k, 1], Y[:, s + 1]))
+            else:
+                rel = np.tile([1.0, 0.0, 0.0, 0.0], (Y.shape[0], 1))
+            q[:, k] = _qmul(q[:, lay.parent[k]], rel)
+        return np.where(q[..., :1] < 0, -q, q)
+
+    def integrate(self, Y0: np.ndarray, t_eval: np.ndarray) -> np.ndarray:
+        """(len(t_eval), c, nq + nv) states of the (c, nq + nv) copies, integrated together."""
+        from .fast import integrator as fi
+
+        c, size = Y0.shape
+        y0 = np.concatenate([Y0.ravel(), [self.orbit.true_anomaly]])
+        atol = np.concatenate([np.tile(self.atol1, c), [self.solver.atol]])
+        res = fi.run(ab.rhs_orbit_args, self.args, y0, t_eval, self.solver.rtol, atol,
+                     max_steps=min(self.solver.max_steps, ORBIT_STEPS))
+        if res.status != fi.OK:
+            raise SimulationError(f"one-orbit flow failed: {res.message}")
+        return res.y[:, :-1].reshape(len(t_eval), c, size)
+
+    def map(self, X: np.ndarray) -> np.ndarray:
+        """The one-orbit map of the (c, 2 nv) points, integrated as one batch."""
+        end = self.integrate(self.states(X), np.array([0.0, self.period]))[-1]
+        return self.minimal(end)
+
+    def jacobian(self, x: np.ndarray, mapped: np.ndarray) -> np.ndarray:
+        """Forward-difference Jacobian at ``x`` whose map ``mapped`` is known (one batch of
+        the perturbed copies only; the same steps as the unperturbed flow up to round-off
+        of the step-size control)."""
+        E = self.step * np.eye(x.shape[0])
+        return (self.map(x + E) - mapped).T / self.step
+
+    def map_and_jacobian(self, x: np.ndarray, central: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The one-orbit map at ``x`` and its Jacobian from copies started at x + step e_j
+        (forward differences) or also at x - step e_j (central), all in one batch."""
+        dim = x.shape[0]
+        E = self.step * np.eye(dim)
+        X = np.vstack([x, x + E, x - E] if central else [x, x + E])
+        mapped = self.map(X)
+        if central:
+            J = (mapped[1:dim + 1] - mapped[dim + 1:]).T / (2.0 * self.step)
+        else:
+            J = (mapped[1:] - mapped[0]).T / self.step
+        return mapped[0], J
+
+
 def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
-            max_iter: int = 12, step: float = 1e-6) -> FloquetResult:
+            max_iter: int = 12, step: float = 1e-6,
+            monodromy: str = "batched") -> FloquetResult:
     """Periodic solution of period one orbit and its Floquet multipliers.
 
     Parameters
@@ -138,9 +299,14 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     tol : float
         Newton tolerance on the periodicity residual (rad; speeds per radian of orbit).
     max_iter : int
-        Newton iterations at most.
+        Newton iterations at most (the batched route takes up to twice as many of its
+        cheaper quasi-Newton steps).
     step : float
         Perturbation of the central differences for the monodromy.
+    monodromy : {"batched", "differences"}
+        All perturbed flows in one compiled integration (needs DOP853 and a backend other
+        than ``scipy``; with those the ``differences`` route is taken), or one
+        :func:`~chainsat.simulation.spatial.simulate_spatial` run per flow.
 
     Returns
     -------
@@ -153,6 +319,8 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         solution).
     """
     solver = solver or Solver(rtol=1e-11, atol=1e-13)
+    if monodromy not in MONODROMY:
+        raise ModelError("monodromy", monodromy, f"must be one of {', '.join(MONODROMY)}")
     model = SpatialModel.from_spacecraft(sc)
     lay = model.layout
     nv = lay.nv
@@ -170,7 +338,7 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
             raise SimulationError(f"one-orbit flow failed: {res.message}")
         return to_minimal(model, y_ref, res.y[-1]) / scale
 
-    def monodromy(x: np.ndarray) -> np.ndarray:
+    def jacobian(x: np.ndarray) -> np.ndarray:
         J = np.empty((2 * nv, 2 * nv))
         for j in range(2 * nv):
             dx = np.zeros(2 * nv)
@@ -182,20 +350,20 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     residual = np.inf
     iterations = 0
     J = None
+    if monodromy == "batched" and solver.method == "DOP853" and solver.backend != "scipy":
+        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step)
     for it in range(1, max_iter + 1):
         iterations = it
         F = flow_map(x) - x
         residual = float(np.max(np.abs(F)))
         if residual <= tol:
             break
-        J = monodromy(x)
+        J = jacobian(x)
         x = x - np.linalg.solve(J - np.eye(2 * nv), F)
     else:
-        raise SimulationError(f"Newton shooting did not converge in {max_iter} iterations "
-                              f"(periodicity residual {residual:.3g}); a resonance may leave "
-                              "no periodic solution near the vertical")
+        _not_converged(max_iter, residual)
     if J is None or residual > 0.0:
-        J = monodromy(x)
+        J = jacobian(x)
     mult = np.linalg.eigvals(J)
     mult = mult[np.argsort(-np.abs(mult))]
     xs = x * scale
@@ -203,3 +371,67 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     one = simulate_spatial(sc, OutputTimes(1.0, 200), solver, y0=y0, progress=False)
     peak = np.max(np.abs(one.euler_deg), axis=0)
     return FloquetResult(sc, y0, mult, residual, iterations, peak)
+
+
+def _not_converged(max_iter: int, residual: float) -> None:
+    raise SimulationError(f"Newton shooting did not converge in {max_iter} iterations "
+                          f"(periodicity residual {residual:.3g}); a resonance may leave "
+                          "no periodic solution near the vertical")
+
+
+def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
+                     scale: np.ndarray, solver: Solver, tol: float, max_iter: int,
+                     step: float) -> FloquetResult:
+    """:func:`floquet` by batches of the compiled flow.
+
+    Newton's method on the one-orbit map with Broyden's update of its Jacobian: one batch
+    gives the map and a forward-difference Jacobian, then each iteration integrates only the
+    candidate (the Jacobian is refreshed by a batch when the residual stops halving). The
+    multipliers come from a central-difference batch at the periodic solution."""
+    flow = _BatchedFlow(sc, model, y_ref, scale, solver, step)
+    dim = 2 * model.layout.nv
+    eye = np.eye(dim)
+    x = np.zeros(dim)
+    mapped, J = flow.map_and_jacobian(x, central=False)
+    F = mapped - x
+    residual = float(np.max(np.abs(F)))
+    iterations = 0
+    best, stalled = residual, 0
+    while residual > tol:
+        iterations += 1
+        if iterations > 2 * max_iter or stalled >= STALL:
+            # no numbers in the message: a chart's failures group by their reason
+            raise SimulationError("Newton shooting did not converge (the periodicity residual "
+                                  "stopped falling); a resonance may leave no periodic "
+                                  "solution near the vertical")
+        dx = -np.linalg.solve(J - eye, F)
+        # a trust region: steps of at most STEP_MAX (rad, or orbital rates), and a candidate
+        # that leaves the neighbourhood of the vertical is no periodic libration about it
+        # (and a fast tumble would cost a great many steps to integrate)
+        longest = float(np.max(np.abs(dx)))
+        if longest > STEP_MAX:
+            dx *= STEP_MAX / longest
+        x_new = x + dx
+        if float(np.max(np.abs(x_new))) > REACH:
+            raise SimulationError(
+                f"Newton shooting left the vertical (|x| > {REACH:g} rad or orbital rates); "
+                "a resonance may leave no periodic solution near it")
+        mapped_new = flow.map(x_new[None, :])[0]
+        F_new = mapped_new - x_new
+        res_new = float(np.max(np.abs(F_new)))
+        if res_new > 0.5 * residual and res_new > tol:
+            J = flow.jacobian(x_new, mapped_new)
+        else:  # Broyden: J dx reproduces the observed change of the map
+            dg = mapped_new - mapped
+            J = J + np.outer(dg - J @ dx, dx) / (dx @ dx)
+        stalled = 0 if res_new < 0.9 * best else stalled + 1
+        best = min(best, res_new)
+        x, mapped, F, residual = x_new, mapped_new, F_new, res_new
+    mapped, J = flow.map_and_jacobian(x, central=True)
+    residual = float(np.max(np.abs(mapped - x)))
+    mult = np.linalg.eigvals(J)
+    mult = mult[np.argsort(-np.abs(mult))]
+    y0 = flow.states(x[None, :])[0]
+    y = flow.integrate(y0[None, :], np.linspace(0.0, flow.period, 201))[:, 0]
+    peak = np.max(np.abs(np.degrees(rt.quat_to_euler321(flow.body_quaternions(y)))), axis=0)
+    return FloquetResult(sc, y0, mult, residual, max(iterations, 1), peak)

@@ -45,9 +45,11 @@ class Solver:
     max_steps : int
         Step budget; exceeding it ends the run as a failure with the partial result.
     backend : {"auto", "scipy", "compiled"}
-        ``compiled`` runs the whole DOP853 loop in numba (:mod:`chainsat.fast`; circular
-        orbits, constant torques); ``scipy`` steps SciPy's solver; ``auto`` picks ``compiled``
-        where it applies (:func:`chainsat.simulation.integrate.choose_backend`).
+        ``compiled`` runs the whole DOP853 loop in numba (:mod:`chainsat.fast`; constant
+        torques; on an eccentric orbit or in the inverse-square field the three-dimensional
+        run carries the true anomaly as one more state); ``scipy`` steps SciPy's solver;
+        ``auto`` picks ``compiled`` where it applies
+        (:func:`chainsat.simulation.integrate.choose_backend`).
     max_step : float
         Largest solver step, s (planar runs with the SciPy backend; a finite value selects it).
     formulation : {"auto", "recursive", "dense"}
