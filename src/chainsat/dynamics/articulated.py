@@ -197,6 +197,26 @@ def _cholesky_solve(A, n, b, x, L):
 
 
 @njit(cache=True, nogil=True)
+def _rotvec_factor(qw, qx, qy, qz):
+    """(q_v (normalized, q_w >= 0), angle / |q_v|) of a quaternion: its rotation vector is
+    their product. The one kernel function that branches on the state's values; the CasADi
+    evaluation (:mod:`chainsat.control.casadi_spatial`) swaps in a branch-free twin."""
+    nrm = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    if qw.real < 0:
+        nrm = -nrm
+    qw, qx, qy, qz = qw / nrm, qx / nrm, qy / nrm, qz / nrm
+    s2 = qx * qx + qy * qy + qz * qz
+    if s2.real < 1e-16:
+        return qx, qy, qz, 2.0 / qw * (1.0 - s2 / (3.0 * qw * qw))
+    # angle / |q_v| with angle = 2 atan(|q_v| / q_w), in the form that stays finite through
+    # a half turn (q_w = 0)
+    sv = np.sqrt(s2)
+    if qw.real >= sv.real:
+        return qx, qy, qz, 2.0 * np.arctan(sv / qw) / sv
+    return qx, qy, qz, 2.0 * (0.5 * np.pi - np.arctan(qw / sv)) / sv
+
+
+@njit(cache=True, nogil=True)
 def kinematics(ints, props, omega, y, ws, tmp):
     """Attitudes, positions about the composite mass centre, velocities (F_t) and the
     inertial spatial velocities of every body; fills ``ws`` (``tmp``: scratch, >= NTMP)."""
@@ -535,22 +555,7 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
             # stiffness (a test on the model's real constants: complex steps branch alike)
             kx, ky, kz = props[k, P_K], props[k, P_K + 1], props[k, P_K + 2]
             if kx != 0.0 or ky != 0.0 or kz != 0.0:
-                qw, qx, qy, qz = y[qs], y[qs + 1], y[qs + 2], y[qs + 3]
-                nrm = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-                if qw.real < 0:
-                    nrm = -nrm
-                qw, qx, qy, qz = qw / nrm, qx / nrm, qy / nrm, qz / nrm
-                s2 = qx * qx + qy * qy + qz * qz
-                if s2.real < 1e-16:
-                    fac = 2.0 / qw * (1.0 - s2 / (3.0 * qw * qw))
-                else:
-                    # angle / |q_v| with angle = 2 atan(|q_v| / q_w), in the form that stays
-                    # finite through a half turn (q_w = 0)
-                    sv = np.sqrt(s2)
-                    if qw.real >= sv.real:
-                        fac = 2.0 * np.arctan(sv / qw) / sv
-                    else:
-                        fac = 2.0 * (0.5 * np.pi - np.arctan(qw / sv)) / sv
+                qx, qy, qz, fac = _rotvec_factor(y[qs], y[qs + 1], y[qs + 2], y[qs + 3])
                 x6[0] -= kx * fac * qx
                 x6[1] -= ky * fac * qy
                 x6[2] -= kz * fac * qz
