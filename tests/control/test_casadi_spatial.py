@@ -86,4 +86,3 @@ def test_nlp_dynamics_pieces(data):
     assert np.allclose(w[:3 * lay.n], lay.angular_velocities(y).ravel(), rtol=1e-10,
                        atol=1e-14)
     assert np.allclose(w[3 * lay.n:], v[3:])
-    assert np.allclose(np.array(dyn.q_equality(q)).ravel(), 0.0, atol=1e-12)

@@ -12,8 +12,7 @@ second copy. The kernel's one branch on state values (a spherical spring's rotat
 ``if_else`` twin.
 
 :func:`spatial_dynamics` wraps the result as :class:`~chainsat.control.casadi_model.NLPDynamics`
-for the maneuver transcription: quaternion coordinates for B0 and ball joints (unit norm as an
-equality), the speeds of :mod:`chainsat.dynamics.coordinates`, inputs u = [body torques (3 per
+for the maneuver transcription: quaternion coordinates for B0 and ball joints, the speeds of :mod:`chainsat.dynamics.coordinates`, inputs u = [body torques (3 per
 body, body components), hinge torques per degree of freedom] as in the three-dimensional linear
 model.
 """
@@ -65,17 +64,22 @@ class _CasadiMath:
 
 def _rotvec_factor_sx(qw, qx, qy, qz):
     """Branch-free :func:`~chainsat.dynamics.articulated._rotvec_factor`: the same three
-    cases selected by ``if_else`` (CasADi's selection yields zero, not NaN, for the branch not
-    taken, so the small-angle series guards the 0/0 of the arctan form)."""
+    cases selected by ``if_else``. Every case is evaluated, so each gets harmless arguments
+    where it is not selected (a 0/0 there would be NaN in the derivatives, which multiply
+    the selector's zero)."""
     nrm = ca.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
     nrm = ca.if_else(qw < 0, -nrm, nrm)
     qw, qx, qy, qz = qw / nrm, qx / nrm, qy / nrm, qz / nrm
     s2 = qx * qx + qy * qy + qz * qz
-    small = 2.0 / qw * (1.0 - s2 / (3.0 * qw * qw))
-    sv = ca.sqrt(s2)
-    near = 2.0 * ca.atan(sv / qw) / sv
+    is_small = s2 < 1e-16
+    sv = ca.sqrt(ca.if_else(is_small, 1.0, s2))
+    is_near = qw >= sv
+    w_small = ca.if_else(is_small, qw, 1.0)
+    small = 2.0 / w_small * (1.0 - s2 / (3.0 * w_small * w_small))
+    w_near = ca.if_else(is_near, qw, 1.0)
+    near = 2.0 * ca.atan(sv / w_near) / sv
     far = 2.0 * (0.5 * np.pi - ca.atan(qw / sv)) / sv
-    fac = ca.if_else(s2 < 1e-16, small, ca.if_else(qw >= sv, near, far))
+    fac = ca.if_else(is_small, small, ca.if_else(is_near, near, far))
     return qx, qy, qz, fac
 
 
@@ -215,7 +219,7 @@ def spatial_dynamics(model: SpatialModel, *, omega: float | None = None) -> NLPD
     NLPDynamics
         ``residual(q, v, a, u) = a - f(q, v, u)`` in rad/s^2 (so ``residual_scale`` is one);
         ``rates`` the body rates relative to F_t (body components) for body torques, the
-        hinge speeds for hinge torques; ``q_equality`` the quaternions' |q|^2 - 1.
+        hinge speeds for hinge torques; no ``q_equality`` (see the comment in the code).
     """
     lay = model.layout
     n, nq, nv = lay.n, lay.nq, lay.nv
@@ -229,9 +233,11 @@ def spatial_dynamics(model: SpatialModel, *, omega: float | None = None) -> NLPD
     qdot = ca.Function("spatial_qdot", [q, v], [qdot_sx(model, q, v)], ["q", "v"], ["qdot"])
     w = ca.vertcat(body_rates_sx(model, y), v[3:])
     rates = ca.Function("spatial_rates", [q, v], [w], ["q", "v"], ["w"])
-    rows = quaternion_rows(model)
-    c = ca.vertcat(*[ca.sumsqr(q[s:s + 4]) - 1.0 for s in rows])
-    q_equality = ca.Function("unit_quaternions", [q], [c], ["q"], ["c"])
+    # No unit-norm equality: q' = q (0, w) / 2 is tangent to the unit sphere, so the norm
+    # drifts only by the collocation's O(h^4) error, while an equality at every node would
+    # force the rates to cancel that drift (measured on a single-body slew: 15 % more cost
+    # and 166 IPOPT iterations instead of 6). The ends are unit by their bounds, the kernel
+    # normalizes, and the result reports the largest norm error.
     return NLPDynamics(name="three-dimensional articulated-body model", n_q=nq, n_v=nv,
                        n_u=nu, residual=residual, residual_scale=np.ones(nv), qdot=qdot,
-                       rates=rates, q_equality=q_equality)
+                       rates=rates, q_equality=None)

@@ -543,8 +543,13 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
              R: np.ndarray | None = None, intervals: int = 40, quadratic: bool = True,
              rho: float = 1e-3, tol: float = 1e-9, max_iter: int = 1000,
              raise_on_failure: bool = True, warm_start: bool = True,
-             loss_coefficient: float = 0.0, _hint: bool = True) -> ManeuverResult:
+             loss_coefficient: float = 0.0, spatial: bool | None = None,
+             _hint: bool = True) -> ManeuverResult | SpatialManeuverResult:
     """Design an optimal rest-to-rest maneuver on the exact nonlinear model with IPOPT.
+
+    A spacecraft that needs the three-dimensional model (:attr:`Spacecraft.needs_3d`), or
+    ``spatial=True``, goes to :func:`maneuver_spatial` (targets as B0's 3-2-1 angles or a
+    quaternion and each hinge's coordinates); the rest of this doc is the planar case.
 
     Parameters
     ----------
@@ -589,6 +594,12 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
     -------
     ManeuverResult
     """
+    if spatial or (spatial is None and sc.needs_3d):
+        return maneuver_spatial(sc, target, duration, start=start, actuators=actuators,
+                                objective=objective, torque_limits=torque_limits,
+                                hinge_limits=hinge_limits, R=R, intervals=intervals, rho=rho,
+                                tol=tol, max_iter=max_iter, raise_on_failure=raise_on_failure,
+                                warm_start=warm_start, loss_coefficient=loss_coefficient)
     if objective not in OBJECTIVES:
         raise ModelError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
     if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
@@ -671,6 +682,32 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
     nlp_parts = _collocation(dyn, T, N, sel, uscale, R, objective, rho, loss,
                              g_phi, g_dphi, g_u, phi0, phiT, hmax, umax, t_nodes)
     z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, unpack = nlp_parts
+    run = _run_ipopt(z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol, max_iter)
+    success, status, zsol, viol, elapsed, iters, jsi = run
+    Xs, Vs, As = unpack(zsol)
+    res = ManeuverResult(
+        spacecraft=sc, t=t_nodes, phi=Xs[:n].T.copy(), dphi=(Xs[n:] / T).T.copy(),
+        ddphi=(As[:, : N + 1] / T**2).T.copy(), u=(Vs * uscale[:, None]).T.copy(),
+        actuators=list(idx),
+        names=list(act_names), phi_start=phi0, phi_target=phiT, objective=objective,
+        objective_value=jsi, success=success, status=status,
+        iterations=iters, solve_time=elapsed, max_violation=viol,
+        torque_limits=umax, hinge_limits=hmax, guess=guess_slew, loss_coefficient=float(loss),
+        rho=float(rho) if objective == "energy" else 0.0, quadratic=bool(quadratic),
+        R=np.asarray(R, float), tol=float(tol))
+    if not success and raise_on_failure:
+        msg = _failure_message(res, lin, umax) if hint else _failure_message(res, lin, None)
+        raise ManeuverError(msg, partial=res)
+    return res
+
+
+def _run_ipopt(z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol: float, max_iter: int,
+               extra: dict | None = None):
+    """Solve the transcribed NLP with IPOPT; keep the least-infeasible iterate on failure.
+
+    Returns (success, status, z, largest constraint violation, wall time s, iterations,
+    objective in SI units).
+    """
     ng = g.numel()
     nlp = {"x": z, "f": J, "g": g}
 
@@ -683,6 +720,7 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
             # only perturbs the pivoting (Table 1 energy: 188 iterations instead of 271)
             "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0,
             "iteration_callback": tracker, "iteration_callback_ignore_errors": True}
+    opts.update(extra or {})
     solver = ca.nlpsol("maneuver", "ipopt", nlp, opts)
     t0 = _time.perf_counter()
     sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
@@ -696,22 +734,8 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
     gval = np.array(ca.Function("g", [z], [g])(zsol)).ravel()
     # largest violation: dynamics residuals and defects (rad), power split, midpoint limits
     viol = float(max(np.max(lbg - gval, initial=0.0), np.max(gval - ubg, initial=0.0)))
-    Xs, Vs, As = unpack(zsol)
     jsi = float(ca.Function("J", [z], [Jsi])(zsol))
-    res = ManeuverResult(
-        spacecraft=sc, t=t_nodes, phi=Xs[:n].T.copy(), dphi=(Xs[n:] / T).T.copy(),
-        ddphi=(As[:, : N + 1] / T**2).T.copy(), u=(Vs * uscale[:, None]).T.copy(),
-        actuators=list(idx),
-        names=list(act_names), phi_start=phi0, phi_target=phiT, objective=objective,
-        objective_value=jsi, success=success, status=status,
-        iterations=int(stats.get("iter_count", -1)), solve_time=elapsed, max_violation=viol,
-        torque_limits=umax, hinge_limits=hmax, guess=guess_slew, loss_coefficient=float(loss),
-        rho=float(rho) if objective == "energy" else 0.0, quadratic=bool(quadratic),
-        R=np.asarray(R, float), tol=float(tol))
-    if not success and raise_on_failure:
-        msg = _failure_message(res, lin, umax) if hint else _failure_message(res, lin, None)
-        raise ManeuverError(msg, partial=res)
-    return res
+    return success, status, zsol, viol, elapsed, int(stats.get("iter_count", -1)), jsi
 
 
 def _accelerations_of(dyn: NLPDynamics) -> ca.Function:
@@ -727,7 +751,9 @@ def _accelerations_of(dyn: NLPDynamics) -> ca.Function:
 def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np.ndarray,
                  R: np.ndarray, objective: str, rho: float, loss: float, g_q: np.ndarray,
                  g_v: np.ndarray, g_u: np.ndarray, q0: np.ndarray, qT: np.ndarray,
-                 hmax: np.ndarray | None, umax: np.ndarray | None, t_nodes: np.ndarray):
+                 hmax: np.ndarray | None, umax: np.ndarray | None, t_nodes: np.ndarray,
+                 hrows: np.ndarray | None = None,
+                 path: tuple[ca.Function, np.ndarray, np.ndarray] | None = None):
     """Hermite-Simpson transcription with implicit dynamics, in SX.
 
     Decision variables (time tau = t / T, h = 1 / N): coordinates Q (n_q x N+1), scaled
@@ -737,8 +763,14 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
     midpoint (rows divided by ``dyn.residual_scale / T^2``, so in rad like the defects), the
     Simpson defects of q and W, hinge limits at the midpoint states (the node values are
     bounds), and the power split. No mass-matrix inverse appears: derivatives stay sparse.
+
+    ``hmax`` limits |q_r| for the coordinates r in ``hrows`` (default 1..n-1: the planar hinge
+    angles); ``path = (c, lb, ub)`` adds lb <= c(q) <= ub at the nodes and the midpoints (a
+    ball joint's rotation-angle limit).
     """
     nq, nv, m = dyn.n_q, dyn.n_v, sel.shape[1]
+    if hmax is not None and hrows is None:
+        hrows = np.arange(1, 1 + hmax.size)
     h = 1.0 / N
     sym = ca.SX.sym
     Q = sym("Q", nq, N + 1)
@@ -767,14 +799,22 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
     lb_list = [np.zeros(nv * (2 * N + 1) + 2 * (nq + nv) * N + m * N)]
     ub_list = [lb_list[0]]
     if dyn.q_equality is not None:
-        c = dyn.q_equality.map(N + 1)(Q)
+        # interior nodes: the end nodes are fixed by bounds, and the equality there would
+        # repeat them (linearly dependent constraints)
+        c = dyn.q_equality.map(N - 1)(Q[:, 1:-1])
         g_list.append(ca.vec(c))
         lb_list.append(np.zeros(c.numel()))
         ub_list.append(np.zeros(c.numel()))
     if hmax is not None:  # between the nodes too: the midpoint of the interpolating cubic
-        g_list.append(ca.vec(Qm[1:1 + hmax.size, :]))
+        g_list.append(ca.vec(Qm[list(hrows), :]))
         lb_list.append(np.tile(-hmax, N))
         ub_list.append(np.tile(hmax, N))
+    if path is not None:
+        c_fn, c_lb, c_ub = path
+        c = c_fn.map(2 * N + 1)(ca.horzcat(Q, Qm))
+        g_list.append(ca.vec(c))
+        lb_list.append(np.tile(c_lb, 2 * N + 1))
+        ub_list.append(np.tile(c_ub, 2 * N + 1))
 
     # Objectives in SI (N^2 m^2 s, J), then normalized by the guess's value.
     Rs = np.diag(uscale) @ R @ np.diag(uscale)
@@ -824,8 +864,8 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
     lbQ = np.full((nq, N + 1), -np.inf)
     ubQ = np.full((nq, N + 1), np.inf)
     if hmax is not None:
-        lbQ[1:1 + hmax.size, :] = -hmax[:, None]
-        ubQ[1:1 + hmax.size, :] = hmax[:, None]
+        lbQ[list(hrows), :] = -hmax[:, None]
+        ubQ[list(hrows), :] = hmax[:, None]
     lbQ[:, 0] = ubQ[:, 0] = q0
     lbQ[:, -1] = ubQ[:, -1] = qT
     lbW = np.full((nv, N + 1), -np.inf)
@@ -910,3 +950,713 @@ def _failure_message(res: ManeuverResult, lin, umax: np.ndarray | None) -> str:
         msg += (f"; on the exact model T = {T_lin:.4g} s fails too ({trial.status}): a lower "
                 "bound, longer is needed, or raise the limits")
     return msg
+
+
+# --------------------------------------------------------------------------- three dimensions
+# The same transcription (:func:`_collocation`) and solver run (:func:`_run_ipopt`) with the
+# three-dimensional model plugged in (:func:`chainsat.control.casadi_spatial.spatial_dynamics`):
+# coordinates q in the layout of :mod:`chainsat.dynamics.coordinates` (unit quaternions for B0
+# and ball joints, a norm equality at every node, so no attitude singularity at any angle),
+# speeds v (body rates relative to F_t, hinge rates).
+
+EULER_NAMES = ("pitch", "roll", "yaw")
+
+
+def _hinge_body(layout, key: str, field: str) -> int:
+    names = list(layout.body_names)
+    if key in names:
+        return names.index(key)
+    if key.startswith("H") and key[1:].isdigit() and 1 <= int(key[1:]) < layout.n:
+        return int(key[1:])
+    raise ModelError(field, key, f"unknown body; use one of {', '.join(names)} (or H1..)")
+
+
+def spatial_coordinates(layout, field: str, value, base: np.ndarray) -> np.ndarray:
+    """Position coordinates q (layout of :mod:`chainsat.dynamics.coordinates`) from a target.
+
+    Parameters
+    ----------
+    layout : StateLayout
+    field : str
+        Name for error messages.
+    value : mapping, (nq,) array or None
+        None: ``base``. An array: q itself (quaternions normalized). A mapping changes only
+        what it names, from ``base``: ``"<body>.pitch" | ".roll" | ".yaw"`` (rad; 3-2-1 Euler
+        angles of B0 from F_t, or of a ball joint's rotation R_n), ``"<body>.quaternion"``
+        (4 numbers, w first), ``"<body>.q1" | ".q2"`` (rad; revolute and universal hinge
+        angles, named by the outboard body), ``"<body>"`` (a revolute hinge's angle, or B0's
+        pitch), ``"phiK"`` (the planar names: B0's pitch, then revolute hinge angles).
+    base : (nq,) array
+    """
+    from .. import rotations as rt
+
+    nq = layout.nq
+    if value is None:
+        return np.array(base, float)
+    if not isinstance(value, Mapping):
+        q = np.asarray(value, dtype=float).ravel()
+        if q.shape != (nq,) or not np.all(np.isfinite(q)):
+            raise ModelError(field, np.asarray(value).tolist(),
+                             f"need {nq} finite position coordinates (state layout)")
+        return layout.normalize(np.concatenate([q, np.zeros(layout.nv)]))[:nq]
+    q = np.array(base, float)
+    euler: dict[int, dict[int, float]] = {}
+    for key, val in value.items():
+        key = str(key)
+        name, _, part = key.partition(".")
+        if not part and name.startswith("phi") and name[3:].isdigit():
+            k = int(name[3:])
+            if not k < layout.n:
+                raise ModelError(f"{field}.{key}", val, f"index out of range 0..{layout.n - 1}")
+            name, part = layout.body_names[k], ("pitch" if k == 0 else "q1")
+        k = _hinge_body(layout, name, f"{field}.{key}")
+        kind = layout.kinds[k]
+        qs = int(layout.q_start[k])
+        if not part:
+            part = "pitch" if kind in ("base", "spherical") else "q1"
+        if part in ("quaternion", "quat") and kind in ("base", "spherical"):
+            qq = np.asarray(val, dtype=float).ravel()
+            nrm = float(np.linalg.norm(qq)) if qq.shape == (4,) else 0.0
+            if not (np.all(np.isfinite(qq)) and nrm > 0.5):
+                raise ModelError(f"{field}.{key}", np.asarray(val).tolist(),
+                                 "must be a unit quaternion [w, x, y, z]")
+            q[qs:qs + 4] = qq / nrm
+            euler.pop(k, None)
+        elif part in EULER_NAMES and kind in ("base", "spherical"):
+            euler.setdefault(k, {})[EULER_NAMES.index(part)] = float(val)
+        elif part in ("q1", "q2") and kind in ("revolute", "universal"):
+            j = int(part[1]) - 1
+            if j >= layout.q_count[k]:
+                raise ModelError(f"{field}.{key}", val, "a revolute hinge has q1 only")
+            q[qs + j] = float(val)
+        else:
+            what = ("pitch, roll, yaw or quaternion" if kind in ("base", "spherical")
+                    else "q1" + (", q2" if kind == "universal" else "") if kind != "fixed"
+                    else "nothing (a fixed hinge)")
+            raise ModelError(f"{field}.{key}", val, f"{name} ({kind}) takes {what}")
+        if not np.all(np.isfinite(q)):
+            raise ModelError(f"{field}.{key}", val, "must be finite")
+    for k, angles in euler.items():
+        qs = int(layout.q_start[k])
+        e = rt.quat_to_euler321(q[qs:qs + 4])
+        for j, a in angles.items():
+            e[j] = a
+        q[qs:qs + 4] = rt.euler321_to_quat(*e)
+    return q
+
+
+def _geodesic_guess(layout, q0: np.ndarray, qT: np.ndarray, T: float,
+                    t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, v, a) at times t of the rest-to-rest cubic along each coordinate's geodesic: a
+    quaternion turns about its fixed eigenaxis, q0 exp(sigma(t) theta / 2), sigma = 3 s^2 -
+    2 s^3 (s = t / T), so its body rate is sigma' theta; an angle moves on the same cubic."""
+    from .. import rotations as rt
+
+    s = t / T
+    sig, dsig, ddsig = 3 * s**2 - 2 * s**3, (6 * s - 6 * s**2) / T, (6 - 12 * s) / T**2
+    nq = layout.nq
+    Q = np.empty((t.size, nq))
+    V = np.zeros((t.size, layout.nv))
+    A = np.zeros((t.size, layout.nv))
+    for k in range(layout.n):
+        qs, vs = int(layout.q_start[k]), int(layout.v_start[k]) - nq
+        if layout.kinds[k] in ("base", "spherical"):
+            theta = rt.rotvec_from_quat(rt.quat_mul(rt.quat_conj(q0[qs:qs + 4]), qT[qs:qs + 4]))
+            for i in range(t.size):
+                Q[i, qs:qs + 4] = rt.quat_mul(q0[qs:qs + 4], rt.quat_from_rotvec(sig[i] * theta))
+            V[:, vs:vs + 3] = dsig[:, None] * theta
+            A[:, vs:vs + 3] = ddsig[:, None] * theta
+        else:
+            c = int(layout.q_count[k])
+            d = qT[qs:qs + c] - q0[qs:qs + c]
+            Q[:, qs:qs + c] = q0[qs:qs + c] + sig[:, None] * d
+            V[:, vs:vs + c] = dsig[:, None] * d
+            A[:, vs:vs + c] = ddsig[:, None] * d
+    return Q, V, A
+
+
+def _affine_inputs(dyn: NLPDynamics) -> ca.Function:
+    """(q, v) -> (f0, B): accelerations a = f0 + B u (the residual a - f is affine in u)."""
+    q, v = ca.SX.sym("q", dyn.n_q), ca.SX.sym("v", dyn.n_v)
+    u = ca.SX.sym("u", dyn.n_u)
+    f = -dyn.residual(q, v, ca.DM.zeros(dyn.n_v), u)
+    f0 = ca.substitute(f, u, ca.DM.zeros(dyn.n_u))
+    return ca.Function("affine", [q, v], [f0, ca.jacobian(f, u)])
+
+
+@dataclass
+class SpatialReplay:
+    """The designed torques flown open loop on the three-dimensional simulator.
+
+    Attributes
+    ----------
+    sim : SpatialSimulationResult
+    result : SpatialManeuverResult
+    u : (nt, m) torques applied at the output samples, N m.
+    """
+
+    sim: object
+    result: SpatialManeuverResult
+    u: np.ndarray
+
+    @property
+    def final_attitude_error_deg(self) -> np.ndarray:
+        """(n,) each body's rotation angle from its target attitude at t = T, deg."""
+        lay = self.result.layout
+        q_end = lay.quaternions(np.asarray(self.sim.y)[-1])
+        q_tgt = lay.quaternions(self.result.target_state)
+        dots = np.abs(np.einsum("ka,ka->k", q_end, q_tgt))
+        return np.degrees(2.0 * np.arccos(np.clip(dots, 0.0, 1.0)))
+
+    @property
+    def final_hinge_error(self) -> np.ndarray:
+        """Hinge coordinates at t = T minus the target's, rad (per degree of freedom)."""
+        lay = self.result.layout
+        return (lay.hinge_coordinates(np.asarray(self.sim.y)[-1])
+                - lay.hinge_coordinates(self.result.target_state))
+
+    @property
+    def final_rate_error(self) -> np.ndarray:
+        """Speeds at t = T (target: rest), rad/s."""
+        return np.asarray(self.sim.y)[-1, self.result.layout.nq:]
+
+    def rates(self) -> np.ndarray:
+        """(nt, m) rates the actuators drive along the replay, rad/s."""
+        lay = self.result.layout
+        w = np.asarray(self.sim.omega_body).reshape(len(self.sim.t), -1)
+        full = np.hstack([w, np.asarray(self.sim.y)[:, lay.nq + 3:]])
+        return full[:, self.result.actuators]
+
+    def work(self) -> float:
+        """Work of the actuators along the replay, J (trapezoid on the output samples): equal
+        to the change of the Jacobi integral when the hinges have no dampers."""
+        return float(np.trapezoid(np.sum(self.u * self.rates(), axis=1), self.sim.t))
+
+    def actuators_table(self) -> pd.DataFrame:
+        """Per-actuator metrics of the replay (see actuator_table)."""
+        return actuator_table(np.asarray(self.sim.t), self.u, self.rates(), self.result.names)
+
+
+@dataclass
+class SpatialManeuverResult:
+    """An optimal three-dimensional maneuver: node values of the Hermite-Simpson solution.
+
+    Attributes
+    ----------
+    spacecraft : Spacecraft
+    layout : StateLayout
+    t : (N+1,) node times, s.
+    q, v, a : (N+1, nq), (N+1, nv), (N+1, nv) coordinates, speeds (rad/s) and their rates
+        (rad/s^2) in the layout of :mod:`chainsat.dynamics.coordinates`.
+    u : (N+1, m) actuator torques at the nodes, N m (linear in between).
+    actuators : indices into u = [body torques (3 per body), hinge torques]; names : str.
+    q_start, q_target : (nq,) start and target coordinates (at rest).
+    objective, objective_value, success, status, iterations, solve_time, max_violation :
+        as :class:`ManeuverResult`.
+    torque_limits : (m,) N m or None; hinge_limits : (n-1,) rad or None (per hinge: the
+        angle of each revolute or universal degree of freedom, a ball joint's rotation).
+    """
+
+    spacecraft: Spacecraft
+    layout: object
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    u: np.ndarray
+    actuators: list[int]
+    names: list[str]
+    q_start: np.ndarray
+    q_target: np.ndarray
+    objective: str
+    objective_value: float
+    success: bool
+    status: str
+    iterations: int
+    solve_time: float
+    max_violation: float
+    torque_limits: np.ndarray | None = None
+    hinge_limits: np.ndarray | None = None
+    loss_coefficient: float = 0.0
+    rho: float = 0.0
+    R: np.ndarray | None = field(default=None, repr=False)
+    tol: float = 1e-9
+    dynamics: NLPDynamics | None = field(default=None, repr=False)
+
+    @property
+    def duration(self) -> float:
+        """T, s."""
+        return float(self.t[-1] - self.t[0])
+
+    @property
+    def n(self) -> int:
+        """Number of bodies."""
+        return self.layout.n
+
+    @property
+    def start_state(self) -> np.ndarray:
+        """Full start state (at rest)."""
+        return np.concatenate([self.q_start, np.zeros(self.layout.nv)])
+
+    @property
+    def target_state(self) -> np.ndarray:
+        """Full target state (at rest)."""
+        return np.concatenate([self.q_target, np.zeros(self.layout.nv)])
+
+    def control(self, t: np.ndarray | float) -> np.ndarray:
+        """Actuator torques (..., m) at times t (s): linear between nodes, as designed."""
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.t[0], self.t[-1])
+        return np.stack([np.interp(t, self.t, self.u[:, j]) for j in range(self.u.shape[1])],
+                        axis=-1)
+
+    def inputs(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(body_torque (n, 3), hinge_torque (nv - 3,)) at time t, N m."""
+        full = np.zeros(3 * self.n + self.layout.nv - 3)
+        full[self.actuators] = self.control(t)[0]
+        return full[:3 * self.n].reshape(self.n, 3), full[3 * self.n:]
+
+    def sample(self, per_interval: int = 10) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                      np.ndarray]:
+        """Dense (t, q, v, u) from the collocation interpolants (cubic Hermite in q and v;
+        quaternions renormalized)."""
+        k = np.arange(self.t.size - 1)[:, None] + np.linspace(0, 1, per_interval,
+                                                              endpoint=False)[None, :]
+        t = np.interp(np.append(k.ravel(), self.t.size - 1), np.arange(self.t.size), self.t)
+        qdot = np.array(self.dynamics.qdot.map(self.t.size)(self.q.T, self.v.T)).T
+        q = CubicHermiteSpline(self.t, self.q, qdot, axis=0)(t)
+        v = CubicHermiteSpline(self.t, self.v, self.a, axis=0)(t)
+        lay = self.layout
+        y = np.hstack([q, v])
+        q = np.array([lay.normalize(row)[:lay.nq] for row in y])
+        return t, q, v, self.control(t)
+
+    def _rates(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        w = np.array(self.dynamics.rates.map(q.shape[0])(q.T, v.T)).T
+        return w[:, self.actuators]
+
+    def attitude_deg(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(.., 3) B0's pitch, roll, yaw (3-2-1 from F_t), deg, at the nodes (or of ``q``)."""
+        from .. import rotations as rt
+
+        q = self.q if q is None else q
+        return np.degrees(rt.quat_to_euler321(q[..., 0:4]))
+
+    def hinge_coordinates(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(.., nv - 3) hinge angles per degree of freedom (ball joints: rotation vector), rad."""
+        q = self.q if q is None else q
+        lay = self.layout
+        z = np.zeros(lay.nv)
+        return np.array([lay.hinge_coordinates(np.concatenate([row, z])) for row in q])
+
+    def hinge_excursion(self, per_interval: int = 50) -> np.ndarray:
+        """Largest rotation (rad) of each hinge n = 1..N along the interpolating cubic: the
+        largest |angle| of its degrees of freedom (a ball joint: its rotation angle)."""
+        _, q, _, _ = self.sample(per_interval)
+        return _hinge_angles(self.layout, q).max(axis=0)
+
+    def actuators_table(self, per_interval: int = 20) -> pd.DataFrame:
+        """Peak torque, RMS torque, peak power, energies per actuator (design, dense samples)."""
+        t, q, v, u = self.sample(per_interval)
+        return actuator_table(t, u, self._rates(q, v), self.names)
+
+    def hold_torque(self) -> np.ndarray | None:
+        """Torques (N m) of the chosen actuators that hold the target at rest (least squares
+        on the exact accelerations), or None when they cannot (residual above round-off)."""
+        f0, B = _affine_inputs(self.dynamics)(self.q_target, np.zeros(self.layout.nv))
+        f0, B = np.array(f0).ravel(), np.array(B)[:, self.actuators]
+        u, *_ = np.linalg.lstsq(B, -f0, rcond=None)
+        scale = max(float(np.abs(f0).max()), 1e-300)
+        return u if np.abs(B @ u + f0).max() <= 1e-8 * scale else None
+
+    def replay(self, rtol: float = 1e-10, atol: float = 1e-12,
+               per_interval: int = 10) -> SpatialReplay:
+        """Fly the torque history open loop on the three-dimensional simulator."""
+        from ..simulation.spatial import OutputTimes, Solver, simulate_spatial
+
+        t_eval, *_ = self.sample(per_interval)
+        t_eval[-1] = self.t[-1]
+        cache: dict = {}
+
+        def inputs(t: float):
+            if cache.get("t") != t:
+                cache["t"] = t
+                cache["value"] = self.inputs(t)
+            return cache["value"]
+
+        sim = simulate_spatial(self.spacecraft, OutputTimes(t=tuple(t_eval)),
+                               Solver(rtol=rtol, atol=atol, backend="scipy"),
+                               y0=self.start_state,
+                               body_torque=lambda t, y: inputs(t)[0],
+                               hinge_torque=lambda t, y: inputs(t)[1])
+        return SpatialReplay(sim, self, self.control(np.asarray(sim.t)))
+
+    def __repr__(self) -> str:
+        peaks = np.max(np.abs(self.u), axis=0) if self.u.size else np.zeros(0)
+        top = np.argsort(peaks)[::-1][:3]
+        torques = ", ".join(f"{self.names[j]} {peaks[j]:.3g}" for j in top)
+        return (f"SpatialManeuverResult({self.spacecraft.name!r}, {self.objective}, "
+                f"T = {self.duration:.4g} s ({self.duration / self.spacecraft.orbit.period:.3g}"
+                f" orbit), {self.status} after {self.iterations} iterations; "
+                f"largest peak torques N m: {torques})")
+
+    def _repr_html_(self) -> str:
+        from .. import display as d
+
+        table = self.actuators_table()
+        rows = [(name, *(d.number(v, ".4g") for v in row)) for name, row in table.iterrows()]
+        verdict = (f"IPOPT {self.status} ({'success' if self.success else 'FAILED'}) after "
+                   f"{self.iterations} iterations; max constraint violation "
+                   f"{self.max_violation:.2e}; objective {self.objective_value:.6g}")
+        return d.block(f"SpatialManeuverResult: {self.spacecraft.name}, "
+                       f"{self.objective}-optimal, T = {self.duration:.4g} s",
+                       d.text(verdict), d.table(["actuator", *table.columns], rows))
+
+    def _coordinates_text(self, q: np.ndarray) -> str:
+        lay = self.layout
+        att = self.attitude_deg(q)
+        parts = [f"{lay.body_names[0]} pitch/roll/yaw {np.array2string(att, precision=4)} deg"]
+        h = np.degrees(self.hinge_coordinates(q[None, :])[0])
+        if h.size:
+            parts.append(f"hinge coordinates {np.array2string(h, precision=4)} deg")
+        return "; ".join(parts)
+
+    def summary(self) -> str:
+        """Human-readable report of the design."""
+        fmt = lambda v: "[" + ", ".join(f"{x:+.4g}" for x in v) + "]"  # noqa: E731
+        lines = [
+            f"optimal three-dimensional maneuver of {self.spacecraft.name}: {self.objective} "
+            f"objective, T = {self.duration:.6g} s "
+            f"({self.duration / self.spacecraft.orbit.period:.4g} orbits), "
+            f"{self.t.size - 1} Hermite-Simpson intervals, unit quaternions",
+            f"IPOPT: {self.status} ({'success' if self.success else 'FAILED'}) after "
+            f"{self.iterations} iterations, {self.solve_time:.2f} s; max constraint violation "
+            f"{self.max_violation:.2e}",
+            "start:  " + self._coordinates_text(self.q_start),
+            "target: " + self._coordinates_text(self.q_target),
+            f"objective value {self.objective_value:.6g} "
+            + ("N^2 m^2 s" if self.objective == "torque2" else "(J + rho term)"),
+            "", "actuators (design; power = torque x driven rate relative to the orbiting "
+            "frame):", self.actuators_table().to_string(float_format=lambda x: f"{x:.5g}"),
+            "", "torques at t = T (N m): " + fmt(self.u[-1])]
+        hold = self.hold_torque()
+        lines.append("hold torque at the target (N m): " + (fmt(hold) if hold is not None else
+                     "these actuators cannot hold it statically"))
+        if self.n > 1:
+            exc = np.degrees(self.hinge_excursion())
+            text = "largest hinge rotation between nodes (interpolating cubic), deg: " + fmt(exc)
+            if self.hinge_limits is not None:
+                over = exc - np.degrees(self.hinge_limits)
+                text += f"; worst excursion past the limit {max(float(over.max()), 0.0):.3g} deg"
+            lines.append(text)
+        return "\n".join(lines)
+
+    def to_xarray(self, per_interval: int = 10):
+        """Dense time histories with the start, target, limits, objective and model text."""
+        import xarray as xr
+
+        from ..io.model_file import dumps
+
+        lay = self.layout
+        t, q, v, u = self.sample(per_interval)
+        m = len(self.names)
+        tl = self.torque_limits if self.torque_limits is not None else np.full(m, np.nan)
+        hl = (self.hinge_limits if self.hinge_limits is not None
+              else np.full(lay.n - 1, np.nan))
+        coords_names = [f"q{j}" for j in range(lay.nq)]
+        hinge_dofs = [nm.replace("dq[", "q[").replace("w[", "rot[")
+                      for nm in lay.speed_names()[3:]]
+        data = {
+            "coordinate": (("t", "q_index"), q, {"long_name": "coordinates q (quaternions w "
+                                                 "first, hinge angles in rad)"}),
+            "speed": (("t", "speed"), v, {"units": "rad/s", "long_name": "speeds v"}),
+            "attitude": (("t", "euler"), self.attitude_deg(q),
+                         {"units": "deg", "long_name": "B0 3-2-1 angles from F_t"}),
+            "torque": (("t", "actuator"), u, {"units": "N m", "long_name": "actuator torque"}),
+            "power": (("t", "actuator"), u * self._rates(q, v),
+                      {"units": "W", "long_name": "torque x driven rate (orbiting frame)"}),
+            "q_start": ("q_index", self.q_start, {"long_name": "start coordinates (at rest)"}),
+            "q_target": ("q_index", self.q_target,
+                         {"long_name": "target coordinates (at rest)"}),
+            "attitude_start": ("euler", self.attitude_deg(self.q_start),
+                               {"units": "deg", "long_name": "start B0 3-2-1 angles"}),
+            "attitude_target": ("euler", self.attitude_deg(self.q_target),
+                                {"units": "deg", "long_name": "target B0 3-2-1 angles"}),
+            "torque_limit": ("actuator", np.asarray(tl, float),
+                             {"units": "N m", "long_name": "|torque| limit (NaN: none)"}),
+            "hinge_limit": ("hinge", np.asarray(hl, float),
+                            {"units": "rad", "long_name": "hinge rotation limit (NaN: none)"}),
+        }
+        if lay.nv > 3:
+            data["hinge_coordinate"] = (("t", "hinge_dof"), self.hinge_coordinates(q),
+                                        {"units": "rad", "long_name": "hinge angles (ball "
+                                         "joints: rotation vector)"})
+        if self.R is not None:
+            data["torque_weight"] = (("actuator", "actuator_2"), self.R,
+                                     {"units": "1", "long_name": "R of the torque2 objective"})
+        objective_text = {
+            "torque2": "minimize integral of u^T R u dt (N^2 m^2 s)",
+            "energy": "minimize integral of sum_a (|u_a w_a| + c u_a^2) dt (J), "
+                      "w_a the driven rate, c = loss_coefficient, plus rho relative u^2",
+        }[self.objective]
+        attrs = {
+            "title": f"chainsat optimal three-dimensional maneuver of {self.spacecraft.name}",
+            "model": self.spacecraft.name,
+            "dynamics": "exact three-dimensional articulated-body model (CasADi evaluation "
+                        "of chainsat.dynamics.articulated)",
+            "objective": self.objective, "objective_definition": objective_text,
+            "objective_value": self.objective_value,
+            "loss_coefficient_W_per_N2m2": self.loss_coefficient, "rho": self.rho,
+            "boundary_conditions": "rest to rest: every speed zero at t = 0 and t = T",
+            "actuators": ", ".join(self.names),
+            "status": self.status, "success": int(self.success),
+            "iterations": self.iterations, "max_violation": self.max_violation,
+            "ipopt_tol": self.tol, "intervals": self.t.size - 1, "duration_s": self.duration,
+            "transcription": "Hermite-Simpson collocation, torques linear per interval, "
+                             "implicit dynamics, unit quaternions at the nodes; hinge limits "
+                             "at nodes and midpoints",
+            "orbit_period_s": self.spacecraft.orbit.period,
+            "spacecraft_toml": dumps(self.spacecraft),
+        }
+        hinges = [lay.hinge_name(k) for k in range(1, lay.n)]
+        coords = {"t": ("t", t, {"units": "s", "long_name": "time t since the start"}),
+                  "orbits": ("t", t / self.spacecraft.orbit.period,
+                             {"units": "1", "long_name": "orbital angle, in orbits"}),
+                  "q_index": ("q_index", coords_names),
+                  "speed": ("speed", lay.speed_names()),
+                  "euler": ("euler", list(EULER_NAMES)),
+                  "actuator": ("actuator", list(self.names)),
+                  "actuator_2": ("actuator_2", list(self.names)),
+                  "hinge": ("hinge", hinges)}
+        if lay.nv > 3:
+            coords["hinge_dof"] = ("hinge_dof", hinge_dofs)
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def to_pandas(self, per_interval: int = 10) -> pd.DataFrame:
+        """Wide table of the dense time histories indexed by t (s)."""
+        ds = self.to_xarray(per_interval)
+        names = [v for v in ("attitude", "hinge_coordinate", "speed", "torque", "power")
+                 if v in ds]
+        parts = [ds[v].to_pandas().add_prefix(f"{v}[").add_suffix("]") for v in names]
+        return pd.concat(parts, axis=1)
+
+    def plot(self, replay: SpatialReplay | None = None):
+        """B0's attitude and the hinge coordinates, speeds, torques and power against time
+        (the replay dashed if given); targets dashed, limits dotted."""
+        from ..plotting import TIME_MIN_LABEL
+
+        T = self.duration
+        fig, ax = new_figure(4, f"{self.spacecraft.name}: {self.objective}-optimal "
+                                f"three-dimensional maneuver, T = {T:.4g} s "
+                                f"({T / self.spacecraft.orbit.period:.3g} orbit), {self.status}")
+        t, q, v, u = self.sample(10)
+        tm = t / 60.0
+        att = self.attitude_deg(q)
+        series = [(f"{self.layout.body_names[0]} {nm}", att[:, j],
+                   self.attitude_deg(self.q_target)[j]) for j, nm in enumerate(EULER_NAMES)]
+        if self.layout.nv > 3:
+            h = np.degrees(self.hinge_coordinates(q))
+            ht = np.degrees(self.hinge_coordinates(self.q_target[None, :])[0])
+            names = [nm.replace("dq[", "").replace("w[", "rot ").replace("]", "")
+                     for nm in self.layout.speed_names()[3:]]
+            series += [(names[j], h[:, j], ht[j]) for j in range(h.shape[1])]
+        rep_att = rep_h = None
+        if replay is not None:
+            ts = np.asarray(replay.sim.t) / 60.0
+            rep_att = np.asarray(replay.sim.euler_deg)[:, 0]
+            rep_h = np.degrees(np.asarray(replay.sim.hinge_coordinates))
+        for j, (label, x, target) in enumerate(series):
+            line, = ax[0].plot(tm, x, label=label)
+            ax[0].axhline(target, color=line.get_color(), ls="--", lw=0.7)
+            if replay is not None:
+                rep = rep_att[:, j] if j < 3 else rep_h[:, j - 3]
+                ax[0].plot(ts, rep, ":", color=line.get_color(), lw=1.0)
+        if self.hinge_limits is not None:
+            for lim in np.unique(np.asarray(self.hinge_limits, dtype=float)):
+                if np.isfinite(lim):
+                    for sign in (1.0, -1.0):
+                        ax[0].axhline(sign * np.degrees(lim), color="k", ls=":", lw=0.9)
+        for j, nm in enumerate(self.layout.speed_names()):
+            ax[1].plot(tm, np.degrees(v[:, j]), label=nm)
+        rates = self._rates(q, v)
+        for j, nm in enumerate(self.names):
+            line, = ax[2].plot(tm, u[:, j], label=nm)
+            if self.torque_limits is not None and np.isfinite(self.torque_limits[j]):
+                for sign in (1.0, -1.0):
+                    ax[2].axhline(sign * self.torque_limits[j], color=line.get_color(),
+                                  ls=":", lw=0.9)
+            ax[3].plot(tm, u[:, j] * rates[:, j], label=nm)
+        label_axes(ax, ["attitude, hinge coordinates (deg)", "speeds (deg/s)",
+                        "torque (N m)", "power (W)"], TIME_MIN_LABEL)
+        return fig
+
+
+def _hinge_angles(layout, q: np.ndarray) -> np.ndarray:
+    """(nt, n-1) rotation of each hinge: largest |angle| of a revolute or universal hinge's
+    degrees of freedom, a ball joint's rotation angle, zero for a fixed hinge; rad."""
+    out = np.zeros((q.shape[0], layout.n - 1))
+    for k in range(1, layout.n):
+        qs, c = int(layout.q_start[k]), int(layout.q_count[k])
+        if layout.kinds[k] == "spherical":
+            w = np.abs(q[:, qs]) / np.linalg.norm(q[:, qs:qs + 4], axis=1)
+            out[:, k - 1] = 2.0 * np.arccos(np.clip(w, 0.0, 1.0))
+        elif c:
+            out[:, k - 1] = np.abs(q[:, qs:qs + c]).max(axis=1)
+    return out
+
+
+def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
+                     actuators: Sequence[str | int] | str | None = None,
+                     objective: Literal["torque2", "energy"] = "torque2",
+                     torque_limits: float | Sequence[float] | None = None,
+                     hinge_limits: float | Sequence[float] | None = None,
+                     R: np.ndarray | None = None, intervals: int = 40, rho: float = 1e-3,
+                     tol: float = 1e-9, max_iter: int = 1000, raise_on_failure: bool = True,
+                     warm_start: bool = True,
+                     loss_coefficient: float = 0.0) -> SpatialManeuverResult:
+    """Design an optimal rest-to-rest maneuver on the exact three-dimensional model.
+
+    The same Hermite-Simpson transcription as :func:`maneuver` with the three-dimensional
+    dynamics (:func:`chainsat.control.casadi_spatial.spatial_dynamics`): any hinge kinds,
+    trees, circular orbit; unit quaternions for B0 and the ball joints (norm equality at the
+    nodes), so any angle is reachable without a singularity. Each target quaternion is taken
+    in the hemisphere of its start (the shorter way round).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+    target : mapping or (nq,) array
+        See :func:`spatial_coordinates`: e.g. ``{"B0.roll": 0.5, "B0.yaw": -0.2,
+        "gimbal.q1": 0.3}`` (rad) or ``{"B0.quaternion": [w, x, y, z]}``.
+    duration : float
+        T, s.
+    start : mapping or (nq,) array, optional
+        Start coordinates (default the relative equilibrium of the linear model), at rest.
+    actuators : see :func:`chainsat.control.statespace.resolve_actuators` on the
+        three-dimensional linear model (default B0's three axes and every hinge).
+    objective, torque_limits, R, intervals, rho, tol, max_iter, raise_on_failure,
+    warm_start, loss_coefficient : as :func:`maneuver`.
+    hinge_limits : float or (n-1,), optional
+        Per hinge, rad: |q_j| <= limit for each revolute or universal angle; a ball joint's
+        rotation angle <= limit (at the nodes and the midpoints).
+
+    Returns
+    -------
+    SpatialManeuverResult
+    """
+    from ..dynamics.spatial_model import SpatialModel
+    from .casadi_spatial import quaternion_rows, spatial_dynamics
+
+    if objective not in OBJECTIVES:
+        raise ModelError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
+    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
+        raise ModelError("duration", duration, "must be a finite time > 0 s")
+    if not (isinstance(intervals, int) and intervals >= 2):
+        raise ModelError("intervals", intervals, "must be an integer >= 2")
+    if not sc.orbit.is_circular:
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
+                         "three-dimensional maneuvers need a circular orbit")
+    model = SpatialModel.from_spacecraft(sc)
+    lay = model.layout
+    nq, n = lay.nq, lay.n
+    lin = linearize(sc, warn=False, spatial=True)
+    q0 = spatial_coordinates(lay, "start", start, lin.state_eq[:nq])
+    qT = spatial_coordinates(lay, "target", target, q0)
+    for s in quaternion_rows(model):  # the shorter way round
+        if q0[s:s + 4] @ qT[s:s + 4] < 0:
+            qT[s:s + 4] = -qT[s:s + 4]
+    idx = resolve_actuators(lin, actuators)
+    m = len(idx)
+    act_names = [lin.input_names[k] for k in idx]
+    umax = _limits("torque_limits", torque_limits, m)
+    if hinge_limits is not None and n == 1:
+        raise ModelError("hinge_limits", hinge_limits, "a single body has no hinges")
+    hmax_h = _limits("hinge_limits", hinge_limits, n - 1) if n > 1 else None
+    if not (np.isfinite(loss_coefficient) and loss_coefficient >= 0.0):
+        raise ModelError("loss_coefficient", loss_coefficient, "must be >= 0 W/(N m)^2")
+    R = np.eye(m) if R is None else np.asarray(R, dtype=float)
+    if R.shape != (m, m) or not np.all(np.linalg.eigvalsh(0.5 * (R + R.T)) > 0):
+        raise ModelError("R", R.tolist(), f"must be a {m} x {m} positive definite weight")
+    dyn = spatial_dynamics(model)
+    hrows, hmax, path = _spatial_limits(lay, hmax_h, q0, qT)
+    first = None
+    if objective == "energy" and warm_start:
+        first = maneuver_spatial(sc, qT, duration, start=q0, actuators=idx,
+                                 objective="torque2", torque_limits=umax,
+                                 hinge_limits=hmax_h, R=R, intervals=intervals, tol=tol,
+                                 max_iter=max_iter, raise_on_failure=raise_on_failure)
+    T, N = float(duration), intervals
+    t_nodes = np.linspace(0.0, T, N + 1)
+    sel = np.zeros((dyn.n_u, m))
+    sel[idx, np.arange(m)] = 1.0
+    if first is not None:
+        g_q, g_v, g_u = first.q, first.v, first.u
+    else:
+        g_q, g_v, g_a = _geodesic_guess(lay, q0, qT, T, t_nodes)
+        # torques that best realize the guess's accelerations (least squares per node)
+        f0, B = _affine_inputs(dyn).map(N + 1)(g_q.T, g_v.T)
+        f0 = np.array(f0).T
+        B = np.array(B).reshape(lay.nv, dyn.n_u, N + 1, order="F")  # node blocks side by side
+        g_u = np.array([np.linalg.lstsq(B[:, :, i] @ sel, g_a[i] - f0[i], rcond=None)[0]
+                        for i in range(N + 1)])
+    peak = np.abs(g_u).max(axis=0)
+    fallback = max(float(peak.max()), 1e-12)
+    uscale = np.where(peak > 1e-6 * fallback, peak, fallback)
+    if umax is not None:
+        uscale = np.where(np.isfinite(umax), umax, uscale)
+        g_u = np.clip(g_u, -umax, umax)
+    parts = _collocation(dyn, T, N, sel, uscale, R, objective, rho, loss_coefficient, g_q, g_v,
+                         g_u, q0, qT, hmax, umax, t_nodes, hrows=hrows, path=path)
+    z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, unpack = parts
+    success, status, zsol, viol, elapsed, iters, jsi = _run_ipopt(
+        z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol, max_iter)
+    Xs, Vs, As = unpack(zsol)
+    res = SpatialManeuverResult(
+        spacecraft=sc, layout=lay, t=t_nodes, q=Xs[:nq].T.copy(), v=(Xs[nq:] / T).T.copy(),
+        a=(As[:, :N + 1] / T**2).T.copy(), u=(Vs * uscale[:, None]).T.copy(),
+        actuators=list(idx), names=act_names, q_start=q0, q_target=qT, objective=objective,
+        objective_value=jsi, success=success, status=status, iterations=iters,
+        solve_time=elapsed, max_violation=viol, torque_limits=umax, hinge_limits=hmax_h,
+        loss_coefficient=float(loss_coefficient),
+        rho=float(rho) if objective == "energy" else 0.0, R=R, tol=float(tol), dynamics=dyn)
+    if not success and raise_on_failure:
+        peaks = ", ".join(f"{nm} {x:.3g} N m" for nm, x in
+                          zip(res.names, np.abs(res.u).max(axis=0), strict=True))
+        raise ManeuverError(f"maneuver optimization failed: IPOPT status '{status}' after "
+                            f"{iters} iterations; best iterate kept (largest defect "
+                            f"{viol:.3g} rad, peak torques {peaks}); try a longer duration, "
+                            "higher limits or more intervals", partial=res)
+    return res
+
+
+def _spatial_limits(layout, hmax_h: np.ndarray | None, q0: np.ndarray, qT: np.ndarray):
+    """Hinge limits as coordinate rows with bounds (revolute and universal angles) and a path
+    constraint q_w - cos(limit / 2) |q| >= 0 per ball joint (its rotation angle <= limit)."""
+    if hmax_h is None:
+        return None, None, None
+    rows, lims, balls = [], [], []
+    for k in range(1, layout.n):
+        lim = float(hmax_h[k - 1])
+        qs, c = int(layout.q_start[k]), int(layout.q_count[k])
+        if layout.kinds[k] == "spherical":
+            balls.append((qs, lim))
+        else:
+            rows += list(range(qs, qs + c))
+            lims += [lim] * c
+    for label, q in (("start", q0), ("target", qT)):
+        over = _hinge_angles(layout, q[None, :])[0] - hmax_h
+        if np.any(over > 1e-12):
+            k = int(np.argmax(over)) + 1
+            raise ModelError(f"{label}.{layout.body_names[k]}",
+                             f"{math.degrees(over[k - 1] + hmax_h[k - 1]):.4g} deg",
+                             f"outside the hinge limit {math.degrees(hmax_h[k - 1]):.4g} deg: "
+                             "unreachable within the limits")
+    path = None
+    if balls:
+        qs = ca.SX.sym("q", layout.nq)
+        c = ca.vertcat(*[qs[s] - math.cos(0.5 * lim) * ca.norm_2(qs[s:s + 4])
+                         for s, lim in balls])
+        path = (ca.Function("ball_limits", [qs], [c]), np.zeros(len(balls)),
+                np.full(len(balls), np.inf))
+    if not rows:
+        return None, None, path
+    return np.array(rows), np.array(lims), path
