@@ -65,7 +65,7 @@ class LinearSlew:
     B: np.ndarray
 
     def _eq(self) -> np.ndarray:
-        return np.concatenate([self.lin.phi_eq, np.zeros(self.lin.n)])
+        return _equilibrium(self.lin)
 
     def _flow(self, t: np.ndarray) -> np.ndarray:
         """[x - x_eq, p](t) with p = exp(A^T (T - t)) lambda, from z' = [[A, BRB], [0, -A^T]] z
@@ -100,6 +100,15 @@ class LinearSlew:
         return self._flow(t)[:, :n2] + self._eq()
 
 
+def _equilibrium(lin: LinearModel) -> np.ndarray:
+    """The state the linear model is about: [phi_eq, 0]; for the three-dimensional model, whose
+    minimal coordinates are deviations from its equilibrium (rotation vectors, hinge angle
+    changes), zero."""
+    if lin.is_spatial:
+        return np.zeros(2 * lin.n)
+    return np.concatenate([lin.phi_eq, np.zeros(lin.n)])
+
+
 def min_energy_slew(lin: LinearModel, phi_start: np.ndarray, phi_target: np.ndarray,
                     duration: float, actuators: Sequence[str | int] | str | None = None,
                     R: np.ndarray | None = None, dphi_start: np.ndarray | None = None,
@@ -109,7 +118,9 @@ def min_energy_slew(lin: LinearModel, phi_start: np.ndarray, phi_target: np.ndar
     Parameters
     ----------
     lin : LinearModel
-    phi_start, phi_target : (n,) relative angles, rad.
+    phi_start, phi_target : (n,) relative angles, rad; for a three-dimensional model the
+        minimal coordinates x (rotation vectors of B0 and ball joints about the equilibrium,
+        hinge angle changes), rad.
     duration : float
         T, s.
     actuators : see :func:`chainsat.control.statespace.resolve_actuators`.
@@ -133,7 +144,7 @@ def min_energy_slew(lin: LinearModel, phi_start: np.ndarray, phi_target: np.ndar
     zero = np.zeros(n)
     x0 = np.concatenate([phi_start, zero if dphi_start is None else dphi_start])
     xT = np.concatenate([phi_target, zero if dphi_target is None else dphi_target])
-    eq = np.concatenate([lin.phi_eq, zero])
+    eq = _equilibrium(lin)
     W = gramian(A, B @ np.linalg.solve(R, B.T), duration)
     d = (xT - eq) - linalg.expm(A * duration) @ (x0 - eq)
     # Scale rates by T so that angle and rate rows of W are commensurate before solving.

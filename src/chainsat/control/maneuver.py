@@ -87,6 +87,11 @@ def _angles(name: str, value: Mapping | Sequence[float] | np.ndarray | None, bas
     return arr
 
 
+def _names_3d(value) -> bool:
+    """Whether a target names three-dimensional coordinates (``B0.roll``, ``B1.q2``)."""
+    return isinstance(value, Mapping) and any("." in str(key) for key in value)
+
+
 def _limits(name: str, value: float | Sequence[float] | None, m: int) -> np.ndarray | None:
     if value is None:
         return None
@@ -548,8 +553,9 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
     """Design an optimal rest-to-rest maneuver on the exact nonlinear model with IPOPT.
 
     A spacecraft that needs the three-dimensional model (:attr:`Spacecraft.needs_3d`), or
-    ``spatial=True``, goes to :func:`maneuver_spatial` (targets as B0's 3-2-1 angles or a
-    quaternion and each hinge's coordinates); the rest of this doc is the planar case.
+    ``spatial=True``, or a target naming three-dimensional coordinates (``"B0.roll"``), goes
+    to :func:`maneuver_spatial` (targets as B0's 3-2-1 angles or a quaternion and each
+    hinge's coordinates); the rest of this doc is the planar case.
 
     Parameters
     ----------
@@ -594,7 +600,9 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
     -------
     ManeuverResult
     """
-    if spatial or (spatial is None and sc.needs_3d):
+    if spatial is None:
+        spatial = sc.needs_3d or _names_3d(target) or _names_3d(start)
+    if spatial:
         return maneuver_spatial(sc, target, duration, start=start, actuators=actuators,
                                 objective=objective, torque_limits=torque_limits,
                                 hinge_limits=hinge_limits, R=R, intervals=intervals, rho=rho,
@@ -1368,7 +1376,7 @@ class SpatialManeuverResult:
         data = {
             "coordinate": (("t", "q_index"), q, {"long_name": "coordinates q (quaternions w "
                                                  "first, hinge angles in rad)"}),
-            "speed": (("t", "speed"), v, {"units": "rad/s", "long_name": "speeds v"}),
+            "speed_value": (("t", "speed"), v, {"units": "rad/s", "long_name": "speeds v"}),
             "attitude": (("t", "euler"), self.attitude_deg(q),
                          {"units": "deg", "long_name": "B0 3-2-1 angles from F_t"}),
             "torque": (("t", "actuator"), u, {"units": "N m", "long_name": "actuator torque"}),
@@ -1434,7 +1442,7 @@ class SpatialManeuverResult:
     def to_pandas(self, per_interval: int = 10) -> pd.DataFrame:
         """Wide table of the dense time histories indexed by t (s)."""
         ds = self.to_xarray(per_interval)
-        names = [v for v in ("attitude", "hinge_coordinate", "speed", "torque", "power")
+        names = [v for v in ("attitude", "hinge_coordinate", "speed_value", "torque", "power")
                  if v in ds]
         parts = [ds[v].to_pandas().add_prefix(f"{v}[").add_suffix("]") for v in names]
         return pd.concat(parts, axis=1)

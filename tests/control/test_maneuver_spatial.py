@@ -1,0 +1,156 @@
+"""Three-dimensional optimal maneuvers against independent values.
+
+Closed forms (rigid-body rest-to-rest slews without gravity: a cubic angle about a principal
+axis, the eigenaxis rotation of a spherical body), the planar optimizer on a planar chain,
+the Gramian optimum of the three-dimensional linear model for small slews, the replay on the
+simulator, and the work-energy balance (actuator work = change of the Jacobi integral).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from chainsat import rotations as rt
+from chainsat.io.model_file import load
+from tests.control.helpers import NO_GRAVITY_RATE, ROOT, chain, random_chain
+
+pytest.importorskip("casadi")
+from chainsat.control.gramian import min_energy_slew  # noqa: E402
+from chainsat.control.maneuver import maneuver, maneuver_spatial  # noqa: E402
+
+HUB_GIMBAL = ROOT / "examples" / "hub_gimbal.toml"
+
+
+def _cubic_cost(inertia: float, angle: float, T: float) -> float:
+    """min int u^2 dt of a rest-to-rest slew of a free rigid body about a principal axis:
+    u = I theta'' with theta cubic, int (I angle (6 - 12 s) / T^2)^2 dt = 12 I^2 angle^2/T^3.
+
+    The collocation represents the cubic angle exactly but not the quaternion (cos and sin of
+    half of it), so the optimizer's value differs by its O(h^4) error: 3e-5 relative at six
+    intervals here, hence the tolerances below."""
+    return 12.0 * inertia**2 * angle**2 / T**3
+
+
+@pytest.mark.parametrize(("key", "moment"), [("B0.pitch", 500.0), ("B0.yaw", 300.0)])
+def test_principal_axis_slew_is_the_cubic(key, moment):
+    sc = chain([100.0], [(300.0, 400.0, 500.0)], [(0.0, 0.0)], [(0.0, 0.0)], NO_GRAVITY_RATE)
+    T, angle = 100.0, 1.2
+    res = maneuver(sc, {key: angle}, T, intervals=6, spatial=True, actuators="B0")
+    assert res.success
+    assert res.objective_value == pytest.approx(_cubic_cost(moment, angle, T), rel=2e-4)
+    s = res.t / T
+    axis = {"B0.pitch": 2, "B0.yaw": 0}[key]
+    torque = moment * angle * (6 - 12 * s) / T**2
+    j = res.names.index(f"G_E[B0].{'xyz'[axis]}")
+    assert np.allclose(res.u[:, j], torque, atol=1e-3 * abs(torque).max())
+    others = [k for k in range(3) if k != j]
+    assert np.abs(res.u[:, others]).max() < 1e-9 * abs(torque).max()
+
+
+def test_eigenaxis_slew_of_a_spherical_body():
+    inertia = 400.0
+    sc = chain([100.0], [(inertia,) * 3], [(0.0, 0.0)], [(0.0, 0.0)], NO_GRAVITY_RATE)
+    T, angle = 100.0, 2.5  # 143 deg: far from any small-angle regime
+    axis = np.array([1.0, 2.0, 2.0]) / 3.0
+    q_target = rt.axis_angle_quat(axis, angle)
+    res = maneuver(sc, {"B0.quaternion": q_target}, T, intervals=6, actuators="B0")
+    assert res.success
+    assert res.objective_value == pytest.approx(_cubic_cost(inertia, angle, T), rel=2e-4)
+    s = res.t / T
+    sigma = 3 * s**2 - 2 * s**3
+    expected = np.array([rt.axis_angle_quat(axis, angle * x) for x in sigma])
+    assert np.allclose(res.q[:, :4], expected, atol=1e-4)
+
+
+def test_planar_geometry_gives_the_planar_maneuver():
+    sc = random_chain(np.random.default_rng(3), 2, aligned=True)
+    T = 0.1 * sc.orbit.period
+    target = {"phi0": math.radians(20.0), "phi1": math.radians(-30.0)}
+    planar = maneuver(sc, target, T, intervals=8)
+    spatial = maneuver(sc, target, T, intervals=8, spatial=True,
+                       actuators=["G_E[B0].z", "G_H[B0-B1].q1"])
+    assert planar.success and spatial.success
+    # to the quaternion's O(h^4) collocation error (the planar angles are exact cubics)
+    assert spatial.objective_value == pytest.approx(planar.objective_value, rel=1e-5)
+    assert np.allclose(spatial.u, planar.u, atol=1e-3 * np.abs(planar.u).max())
+    assert np.allclose(spatial.q[:, 4], planar.phi[:, 1], atol=1e-4)
+
+
+def test_small_slew_tends_to_the_gramian_optimum():
+    from chainsat.dynamics.spatial_model import SpatialModel
+    from chainsat.floquet import to_minimal
+    from chainsat.linear import linearize
+
+    sc = load(HUB_GIMBAL)
+    T = 0.1 * sc.orbit.period
+    small = math.radians(0.01)
+    res = maneuver(sc, {"hub.roll": small, "hub.yaw": -small, "instrument.q2": small}, T,
+                   intervals=10)
+    lin = linearize(sc, warn=False)
+    model = SpatialModel.from_spacecraft(sc)
+    nv = model.layout.nv
+    xT = to_minimal(model, lin.state_eq, res.target_state)[:nv]
+    linear = min_energy_slew(lin, np.zeros(nv), xT, T, res.actuators)
+    assert res.objective_value == pytest.approx(linear.cost, rel=1e-4)
+
+
+@pytest.fixture(scope="module")
+def slew():
+    sc = load(HUB_GIMBAL)
+    res = maneuver_spatial(sc, {"hub.roll": math.radians(30.0), "hub.yaw": math.radians(20.0),
+                                "instrument.q1": math.radians(40.0)},
+                           0.1 * sc.orbit.period, intervals=12, hinge_limits=math.radians(45))
+    return res, res.replay()
+
+
+def test_replay_reaches_the_target(slew):
+    res, rep = slew
+    assert res.success
+    # independent check of the reported error: the replayed B0 attitude against the target
+    # Euler angles as given
+    q_end = np.asarray(rep.sim.y)[-1, :4]
+    q_goal = rt.euler321_to_quat(0.0, math.radians(30.0), math.radians(20.0))
+    err = math.degrees(2 * math.acos(min(1.0, abs(float(q_end @ q_goal)))))
+    assert err == pytest.approx(rep.final_attitude_error_deg[0], abs=1e-6)
+    # twelve intervals for a 30 deg slew: the collocation's O(h^4) error shows as hundredths
+    # of a degree, and as a residual instrument rate (a tenth of a degree per maneuver time;
+    # 24 intervals make it 17 times smaller)
+    assert np.max(rep.final_attitude_error_deg) < 0.05
+    assert np.max(np.abs(rep.final_hinge_error)) < math.radians(0.05)
+    assert np.max(np.abs(rep.final_rate_error)) * res.duration < math.radians(0.2)
+    # the limit binds: it holds at the nodes (bounds) and the midpoints (constraints); in
+    # between, the interpolating cubic and the replay may pass it by the collocation error
+    lim = math.radians(45)
+    assert np.abs(res.q[:, 4:6]).max() <= lim * (1 + 1e-8)
+    assert res.hinge_excursion()[0] == pytest.approx(lim, abs=math.radians(0.1))
+    assert np.abs(np.asarray(rep.sim.hinge_coordinates)).max() <= lim + math.radians(0.1)
+
+
+def test_actuator_work_is_the_change_of_the_jacobi_integral(slew):
+    res, rep = slew
+    jac = np.asarray(rep.sim.jacobi)
+    work = rep.work()
+    assert abs(work - (jac[-1] - jac[0])) <= 1e-4 * np.max(np.abs(jac - jac[0]))
+
+
+def test_result_file_records_the_problem(slew, tmp_path):
+    res, _ = slew
+    ds = res.to_xarray(per_interval=2)
+    assert np.allclose(ds["attitude_target"].values, [0.0, 30.0, 20.0], atol=1e-9)
+    assert np.allclose(ds["q_target"].values, res.q_target)
+    assert ds.attrs["objective"] == "torque2"
+    assert "hub_gimbal" in ds.attrs["spacecraft_toml"]
+    assert np.allclose(ds["hinge_limit"].values, math.radians(45))
+
+
+def test_bad_target_names_fail_in_one_line():
+    from chainsat.errors import ModelError
+
+    sc = load(HUB_GIMBAL)
+    with pytest.raises(ModelError, match="instrument"):
+        maneuver(sc, {"instrument.roll": 0.1}, 100.0)
+    with pytest.raises(ModelError, match="unknown body"):
+        maneuver(sc, {"nobody.roll": 0.1}, 100.0)
