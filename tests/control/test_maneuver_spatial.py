@@ -18,8 +18,8 @@ from chainsat.io.model_file import load
 from tests.control.helpers import NO_GRAVITY_RATE, ROOT, chain, random_chain
 
 pytest.importorskip("casadi")
-from chainsat.control.gramian import min_energy_slew  # noqa: E402
-from chainsat.control.maneuver import maneuver, maneuver_spatial  # noqa: E402
+from chainsat.control.gramian import min_energy_slew
+from chainsat.control.maneuver import maneuver, maneuver_spatial
 
 HUB_GIMBAL = ROOT / "examples" / "hub_gimbal.toml"
 
@@ -130,7 +130,7 @@ def test_replay_reaches_the_target(slew):
 
 
 def test_actuator_work_is_the_change_of_the_jacobi_integral(slew):
-    res, rep = slew
+    _, rep = slew
     jac = np.asarray(rep.sim.jacobi)
     work = rep.work()
     assert abs(work - (jac[-1] - jac[0])) <= 1e-4 * np.max(np.abs(jac - jac[0]))

@@ -12,9 +12,9 @@ second copy. The kernel's one branch on state values (a spherical spring's rotat
 ``if_else`` twin.
 
 :func:`spatial_dynamics` wraps the result as :class:`~chainsat.control.casadi_model.NLPDynamics`
-for the maneuver transcription: quaternion coordinates for B0 and ball joints, the speeds of :mod:`chainsat.dynamics.coordinates`, inputs u = [body torques (3 per
-body, body components), hinge torques per degree of freedom] as in the three-dimensional linear
-model.
+for the maneuver transcription: quaternion coordinates for B0 and ball joints, the speeds of
+:mod:`chainsat.dynamics.coordinates`, inputs u = [body torques (3 per body, body components),
+hinge torques per degree of freedom] as in the three-dimensional linear model.
 """
 
 from __future__ import annotations
