@@ -154,3 +154,36 @@ def test_bad_target_names_fail_in_one_line():
         maneuver(sc, {"instrument.roll": 0.1}, 100.0)
     with pytest.raises(ModelError, match="unknown body"):
         maneuver(sc, {"nobody.roll": 0.1}, 100.0)
+
+
+def test_cli_three_dimensional_maneuver(tmp_path, capsys):
+    import json
+
+    import xarray as xr
+
+    from chainsat.cli import main
+
+    out = tmp_path / "m.nc"
+    code = main(["maneuver", str(HUB_GIMBAL), "--to",
+                 "hub.roll=10deg,hub.yaw_deg=-5,instrument.q2=10deg", "--duration", "0.1orbit",
+                 "--intervals", "16", "--tolerance", "1deg", "--json", "--out", str(out)])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 0 and doc["success"] and doc["replay_within_tolerance"]
+    assert np.allclose(doc["target_attitude_deg"], [0.0, 10.0, -5.0], atol=1e-9)
+    assert np.allclose(doc["target_hinge_deg"], [0.0, 10.0], atol=1e-9)
+    # the work is a trapezoid sum on the output samples: a percent here
+    assert doc["replay_actuator_work_J"] == pytest.approx(doc["replay_jacobi_change_J"],
+                                                          rel=1e-2)
+    ds = xr.open_dataset(out)
+    assert np.allclose(ds["attitude_target"].values, [0.0, 10.0, -5.0], atol=1e-9)
+    ds.close()
+    # a quaternion target and a bad name
+    q = rt.euler321_to_quat(0.0, math.radians(10.0), 0.0)
+    code = main(["maneuver", str(HUB_GIMBAL), "--to", "hub.quaternion=" + ":".join(map(str, q)),
+                 "--duration", "0.1orbit", "--intervals", "6", "--no-replay", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert np.allclose(doc["target_attitude_deg"], [0.0, 10.0, 0.0], atol=1e-9)
+    with pytest.raises(SystemExit) as exc:
+        main(["maneuver", str(HUB_GIMBAL), "--to", "hub.spin=1deg", "--duration", "0.1orbit"])
+    assert exc.value.code == 2

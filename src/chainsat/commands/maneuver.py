@@ -29,7 +29,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("model", help="TOML model file")
     p.add_argument("--to", required=True, metavar="ANGLES",
                    help="target relative angles, e.g. phi0=20deg,phi1=-30deg (others keep "
-                        "their start value)")
+                        "their start value); three-dimensional models: B0.roll=30deg, "
+                        "B0.yaw_deg=-10, B0.quaternion=w:x:y:z, <body>.q1=20deg (hinge angle), "
+                        "<ball-jointed body>.pitch|roll|yaw")
     p.add_argument("--from", dest="start", metavar="ANGLES",
                    help="start angles (default: the equilibrium, at rest)")
     p.add_argument("--duration", required=True, help="maneuver time: 0.25orbit, 600s, 10min")
@@ -119,6 +121,10 @@ def run(args: argparse.Namespace) -> int:
     names = sc.body_names
     period = sc.orbit.period
     duration = parse_duration("--duration", args.duration, period)
+    from ..control.parsing import is_spatial_target
+
+    if sc.needs_3d or is_spatial_target(args.to) or is_spatial_target(args.start):
+        return _run_spatial(args, sc, duration)
     target = parse_angle_map("--to", args.to, names)
     lin = linearize(sc, warn=False)
     start = lin.phi_eq.copy()
@@ -201,6 +207,157 @@ def run(args: argparse.Namespace) -> int:
         done, failure = write_outputs(outputs, lambda p: write_dataset(res.to_xarray(), p))
         if args.out and not failure:
             _best_iterate_path(args.out).unlink(missing_ok=True)  # from an earlier failed run
+        for path, fmt in done:
+            wrote(path, fmt)
+        if failure:
+            print(f"chainsat: error: {failure}", file=sys.stderr)
+            return EXIT_OUTPUT
+    if replay is not None and not doc["replay_within_tolerance"]:
+        return 4
+    return 0
+
+
+def _spatial_torque_limits(text: str, lin, idx: list[int]) -> list[float]:
+    """One limit for all, or per actuator by full name or group (``hub`` = its three axes,
+    ``H1`` or ``hub-boom`` = every degree of freedom of that hinge)."""
+    from ..control.parsing import _pairs, parse_torque
+    from ..control.statespace import _spatial_groups
+
+    names = lin.input_names
+    if "=" not in text:
+        value = parse_torque("--torque-limit", text)
+        if not value > 0:
+            raise ModelError("--torque-limit", text, "must be > 0 N m")
+        return [value] * len(idx)
+    groups = _spatial_groups(lin)
+    out = [math.inf] * len(idx)
+    for key, value in _pairs("--torque-limit", text):
+        members = [names.index(key)] if key in names else groups.get(key, [])
+        members = [k for k in members if k in idx]
+        if not members:
+            raise ModelError(f"--torque-limit.{key}", value,
+                             "not one of the chosen actuators (" + ", ".join(
+                                 names[k] for k in idx) + ")")
+        v = parse_torque(f"--torque-limit.{key}", value)
+        if not v > 0:
+            raise ModelError(f"--torque-limit.{key}", value, "must be > 0 N m")
+        for k in members:
+            out[idx.index(k)] = v
+    return out
+
+
+def _report_spatial(res, replay, tol_rad: float) -> dict:
+    table = res.actuators_table()
+    hold = res.hold_torque()
+    doc = {
+        "model": res.spacecraft.name, "dynamics": "three-dimensional", "objective": res.objective,
+        "status": res.status, "success": res.success, "iterations": res.iterations,
+        "solve_time_s": res.solve_time, "duration_s": res.duration,
+        "intervals": res.t.size - 1, "objective_value": res.objective_value,
+        "start_attitude_deg": res.attitude_deg(res.q_start).tolist(),
+        "target_attitude_deg": res.attitude_deg(res.q_target).tolist(),
+        "start_hinge_deg": np.degrees(res.hinge_coordinates(res.q_start[None])[0]).tolist(),
+        "target_hinge_deg": np.degrees(res.hinge_coordinates(res.q_target[None])[0]).tolist(),
+        "start_q": res.q_start.tolist(), "target_q": res.q_target.tolist(),
+        "design_max_defect_rad": res.max_violation,
+        "end_torque_N_m": res.u[-1].tolist(),
+        "hold_torque_at_target_N_m": None if hold is None else hold.tolist(),
+        "hinge_excursion_deg": np.degrees(res.hinge_excursion()).tolist(),
+        "actuators": {name: {k: float(v) for k, v in row.items()}
+                      for name, row in table.iterrows()},
+    }
+    if replay is not None:
+        att = replay.final_attitude_error_deg
+        hinge = np.degrees(replay.final_hinge_error)
+        drift = float(np.abs(replay.final_rate_error).max()) * res.duration
+        jac = np.asarray(replay.sim.jacobi)
+        doc["replay_final_attitude_error_deg"] = att.tolist()
+        doc["replay_final_hinge_error_deg"] = hinge.tolist()
+        doc["replay_final_rate_error_deg_s"] = np.degrees(replay.final_rate_error).tolist()
+        doc["replay_rate_drift_deg"] = math.degrees(drift)
+        doc["replay_within_tolerance"] = bool(
+            max(float(att.max()), float(np.abs(hinge).max(initial=0.0))) <= math.degrees(tol_rad)
+            and drift <= tol_rad)
+        doc["tolerance_deg"] = math.degrees(tol_rad)
+        doc["replay_actuator_work_J"] = replay.work()
+        doc["replay_jacobi_change_J"] = float(jac[-1] - jac[0])
+    return doc
+
+
+def _run_spatial(args: argparse.Namespace, sc, duration: float) -> int:
+    """The three-dimensional maneuver: targets by B0's 3-2-1 angles or quaternion and hinge
+    coordinates; replayed on the three-dimensional simulator."""
+    from ..control.maneuver import ManeuverError, maneuver_spatial
+    from ..control.parsing import parse_angle, parse_spatial_target
+    from ..control.results import write_dataset, write_figure
+    from ..control.statespace import resolve_actuators
+
+    if args.paper_model:
+        raise ModelError("--paper-model", True, "Eq. (45) is planar; the three-dimensional "
+                         "model is always exact")
+    if args.html:
+        raise ModelError("--html", args.html, "the interactive report covers planar "
+                         "maneuvers; use --plot or --out")
+    target = parse_spatial_target("--to", args.to)
+    start = parse_spatial_target("--from", args.start) if args.start else None
+    lin = linearize(sc, warn=False, spatial=True)
+    idx = resolve_actuators(lin, args.actuators)
+    limits = _spatial_torque_limits(args.torque_limit, lin, idx) if args.torque_limit else None
+    hinge = parse_angle("--hinge-limit", args.hinge_limit) if args.hinge_limit else None
+    tol = parse_angle("--tolerance", args.tolerance)
+    for path, kinds in ((args.out, (".nc", ".csv")), (args.plot, (".png", ".pdf", ".svg"))):
+        if path and Path(path).suffix.lower() not in kinds:
+            raise ModelError("--out" if kinds[0] == ".nc" else "--plot", path,
+                             f"must end in {' or '.join(kinds)}")
+    check_outputs([("--out", args.out, "netcdf"), ("--plot", args.plot, "figure")])
+    try:
+        res = maneuver_spatial(sc, target, duration, start=start, actuators=idx,
+                               objective=args.objective, torque_limits=limits,
+                               hinge_limits=hinge, intervals=args.intervals,
+                               loss_coefficient=args.loss_coefficient)
+    except ManeuverError as err:
+        if args.out and err.partial is not None:
+            best = _best_iterate_path(args.out)
+            write_dataset(err.partial.to_xarray(), best)
+            wrote(best, _format(best) + ", best iterate, NOT a solution")
+        raise
+    replay = None if args.no_replay else res.replay()
+    doc = _report_spatial(res, replay, tol)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(res.summary())
+        if replay is not None:
+            verdict = "within" if doc["replay_within_tolerance"] else "OUTSIDE"
+            print("\nopen-loop replay on the three-dimensional simulator (simulate_spatial, "
+                  "DOP853, rtol 1e-10):")
+            print("  final attitude error per body deg = "
+                  + np.array2string(replay.final_attitude_error_deg, precision=3)
+                  + f"  ({verdict} the tolerance {math.degrees(tol):g} deg)")
+            if res.layout.nv > 3:
+                print("  final hinge coordinate error deg = "
+                      + np.array2string(np.degrees(replay.final_hinge_error), precision=3))
+            print(f"  final speeds x duration: {doc['replay_rate_drift_deg']:.3g} deg")
+            print(f"  actuator work {doc['replay_actuator_work_J']:.6g} J, change of the "
+                  f"Jacobi integral {doc['replay_jacobi_change_J']:.6g} J")
+
+    outputs = []
+    if args.out:
+        def dataset(path: str) -> str:
+            write_dataset(res.to_xarray(), path)
+            return _format(path)
+
+        outputs.append(Output("--out", args.out, "netcdf", dataset))
+    if args.plot:
+        def figure(path: str) -> str:
+            write_figure(res.plot(replay), path)
+            return figure_format(path)
+
+        outputs.append(Output("--plot", args.plot, "figure", figure))
+    if outputs:
+        done, failure = write_outputs(outputs, lambda p: write_dataset(res.to_xarray(), p))
+        if args.out and not failure:
+            _best_iterate_path(args.out).unlink(missing_ok=True)
         for path, fmt in done:
             wrote(path, fmt)
         if failure:

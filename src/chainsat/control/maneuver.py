@@ -1454,7 +1454,7 @@ class SpatialManeuverResult:
 
         T = self.duration
         fig, ax = new_figure(4, f"{self.spacecraft.name}: {self.objective}-optimal "
-                                f"three-dimensional maneuver, T = {T:.4g} s "
+                                f"3-D maneuver, T = {T:.4g} s "
                                 f"({T / self.spacecraft.orbit.period:.3g} orbit), {self.status}")
         t, q, v, u = self.sample(10)
         tm = t / 60.0

@@ -86,3 +86,49 @@ def parse_torque_limits(field: str, text: str, actuator_names: Sequence[str],
             raise ModelError(f"{field}.{key}", value, "must be > 0 N m")
         out[short[key]] = v
     return out
+
+
+_EULER_PARTS = ("pitch", "roll", "yaw")
+
+
+def is_spatial_target(text: str | None) -> bool:
+    """Whether an angle list names three-dimensional coordinates (``B0.roll=...``)."""
+    return bool(text) and any("." in item.split("=", 1)[0] for item in text.split(","))
+
+
+def parse_spatial_target(field: str, text: str) -> dict[str, object]:
+    """Three-dimensional targets for :func:`chainsat.control.maneuver.spatial_coordinates`.
+
+    ``"B0.roll=30deg,B0.yaw_deg=-10,gimbal.q1=0.2rad,B0.quaternion=0.9:0.1:0.3:0.3"`` ->
+    ``{"B0.roll": rad, "B0.yaw": rad, "gimbal.q1": rad, "B0.quaternion": [w, x, y, z]}``.
+    Angles need a unit, in the value (``30deg``) or in the name (``roll_deg=30``); a
+    quaternion is four numbers separated by colons, scalar first. Planar names (``phi0``,
+    a body name) keep their meaning (B0's pitch, a revolute hinge's angle).
+    """
+    out: dict[str, object] = {}
+    for key, value in _pairs(field, text):
+        name, dot, part = key.partition(".")
+        unit = None
+        for suffix in ("_deg", "_rad"):
+            if part.endswith(suffix):
+                part, unit = part[: -len(suffix)], suffix[1:]
+        if part in ("quaternion", "quat"):
+            items = value.split(":")
+            try:
+                q = [float(x) for x in items]
+            except ValueError:
+                q = []
+            if len(q) != 4 or not all(math.isfinite(x) for x in q):
+                raise ModelError(f"{field}.{key}", value,
+                                 "must be four numbers w:x:y:z, e.g. 0.9659:0:0.2588:0")
+            out[f"{name}.quaternion"] = q
+            continue
+        if unit is not None:
+            m = re.fullmatch(rf"\s*({_NUM})\s*", value)
+            if not m:
+                raise ModelError(f"{field}.{key}", value, f"must be a number (in {unit})")
+            angle = float(m.group(1)) * (math.pi / 180.0 if unit == "deg" else 1.0)
+        else:
+            angle = parse_angle(f"{field}.{key}", value)
+        out[f"{name}{dot}{part}"] = angle
+    return out
