@@ -184,6 +184,5 @@ def test_cli_three_dimensional_maneuver(tmp_path, capsys):
     doc = json.loads(capsys.readouterr().out)
     assert code == 0
     assert np.allclose(doc["target_attitude_deg"], [0.0, 10.0, 0.0], atol=1e-9)
-    with pytest.raises(SystemExit) as exc:
-        main(["maneuver", str(HUB_GIMBAL), "--to", "hub.spin=1deg", "--duration", "0.1orbit"])
-    assert exc.value.code == 2
+    for bad in ("hub.spin=1deg", "hub.roll=1", "hub.quaternion=1:0:0"):
+        assert main(["maneuver", str(HUB_GIMBAL), "--to", bad, "--duration", "0.1orbit"]) == 2
