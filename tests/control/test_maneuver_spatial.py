@@ -186,3 +186,55 @@ def test_cli_three_dimensional_maneuver(tmp_path, capsys):
     assert np.allclose(doc["target_attitude_deg"], [0.0, 10.0, 0.0], atol=1e-9)
     for bad in ("hub.spin=1deg", "hub.roll=1", "hub.quaternion=1:0:0"):
         assert main(["maneuver", str(HUB_GIMBAL), "--to", bad, "--duration", "0.1orbit"]) == 2
+
+
+def test_estimate_in_three_dimensions_against_closed_forms():
+    from chainsat.control.estimate import estimate
+
+    # slew of a free body about a principal axis: the Gramian optimum of the double
+    # integrator is the cubic, int u^2 = 12 I^2 angle^2 / T^3, on both rows
+    sc = chain([100.0], [(300.0, 400.0, 500.0)], [(0.0, 0.0)], [(0.0, 0.0)], NO_GRAVITY_RATE)
+    T, angle = 100.0, 0.3
+    est = estimate(sc, slew={"B0.yaw": angle}, duration=T, actuators="B0", intervals=6)
+    (_, df), = est.cases
+    u2 = df.loc["G_E[B0].x", "torque2_N2_m2_s"]
+    # (the tables integrate by the trapezoid rule on 400 samples: 1e-5)
+    assert u2["linear closed form"] == pytest.approx(_cubic_cost(300.0, angle, T), rel=1e-4)
+    assert u2["exact optimizer"] == pytest.approx(_cubic_cost(300.0, angle, T), rel=1e-3)
+    # hold of a body rolled by theta about t2, at rest in F_t: Euler's equations with the
+    # inertial rate Omega t3 need u = Omega^2 t3 x I t3 - 3 Omega^2 t1 x I t1, both about
+    # y: (1 + 3) Omega^2 (I3 - I1) sin(theta) cos(theta) (linear: theta for sin cos); an
+    # external torque is cancelled one for one
+    sc = chain([100.0], [(300.0, 400.0, 500.0)], [(0.0, 0.0)], [(0.0, 0.0)], 1.1e-3)
+    th = math.radians(20.0)
+    dist = np.array([[1e-3, 0.0, -2e-3]])
+    est = estimate(sc, hold_attitude={"B0.roll": th}, duration=600.0, actuators="B0",
+                   lqr_hold=False)
+    (_, df), = est.cases
+    w2 = 4 * 1.1e-3**2
+    peak = df["peak_torque_N_m"]
+    assert peak[("G_E[B0].y", "exact static")] == pytest.approx(
+        w2 * 200.0 * math.sin(th) * math.cos(th), rel=1e-9)
+    assert peak[("G_E[B0].y", "linear closed form")] == pytest.approx(w2 * 200.0 * th,
+                                                                      rel=1e-9)
+    est = estimate(sc, hold_torque=dist, duration=600.0, actuators="B0", lqr_hold=False)
+    (_, df), = est.cases
+    assert np.allclose(df.xs("exact static", level="method")["peak_torque_N_m"],
+                       np.abs(dist[0]), rtol=1e-9)
+
+
+def test_cli_estimate_three_dimensional(capsys):
+    import json
+
+    from chainsat.cli import main
+
+    code = main(["estimate", str(HUB_GIMBAL), "--hold-torque", "hub.x=1e-4,hub.z=-2e-4",
+                 "--duration", "0.05orbit", "--no-lqr", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 0
+    rows = {(r["actuator"], r["method"]): r["peak_torque_N_m"] for r in doc["rows"]}
+    # the hub's own torques cancel a torque on the hub one for one
+    assert rows[("G_E[hub].x", "exact static")] == pytest.approx(1e-4, rel=1e-9)
+    assert rows[("G_E[hub].z", "linear closed form")] == pytest.approx(2e-4, rel=1e-9)
+    assert main(["estimate", str(HUB_GIMBAL), "--hold-torque", "hub.w=1", "--duration",
+                 "0.05orbit"]) == 2

@@ -30,7 +30,7 @@ from ..linear import linearize
 from ..model import Spacecraft
 from .gramian import min_energy_slew
 from .lqr import hold, lqr, static_hold_torque
-from .maneuver import ManeuverResult, _angles, maneuver
+from .maneuver import ManeuverResult, _angles, _names_3d, maneuver
 from .results import actuator_table, driven_rates
 from .statespace import input_names, resolve_actuators
 
@@ -117,11 +117,17 @@ def estimate(sc: Spacecraft, *, slew: Mapping | Sequence[float] | None = None,
     sc : Spacecraft
     slew : (n,) array or mapping, optional
         Target relative angles of a rest-to-rest slew from equilibrium, rad (a mapping
-        {``"phi0"`` | body | index: rad} changes only those angles).
+        {``"phi0"`` | body | index: rad} changes only those angles). A three-dimensional
+        model (or names such as ``"B0.roll"``) takes the targets of
+        :func:`chainsat.control.maneuver.spatial_coordinates`; the linear closed form is then
+        the Gramian optimum of the three-dimensional linear model in its minimal coordinates,
+        the holds its statics, and the LQR rows fly :func:`chainsat.control.hold` in three
+        dimensions (holds of the equilibrium attitude only).
     duration : float
         Slew time and hold time, s.
     hold_torque : (n,) array, optional
-        Constant external torque G_E^p on each body to hold against, N m.
+        Constant external torque G_E^p on each body to hold against, N m; for a
+        three-dimensional model (n, 3), body components.
     hold_attitude : (n,) array or mapping, optional
         Attitude to hold against gravity (relative rad); default the equilibrium.
     actuators : see :func:`chainsat.control.statespace.resolve_actuators` (default G_E^0 and
@@ -145,6 +151,11 @@ def estimate(sc: Spacecraft, *, slew: Mapping | Sequence[float] | None = None,
         raise ModelError("estimate", None, "give a slew, a hold torque or a hold attitude")
     n = sc.n_bodies
     lin = linearize(sc, warn=False)
+    if (lin.is_spatial or _names_3d(slew) or _names_3d(hold_attitude)
+            or (hold_torque is not None and np.ndim(hold_torque) == 2)):
+        lin = lin if lin.is_spatial else linearize(sc, warn=False, spatial=True)
+        return _estimate_spatial(sc, lin, slew, duration, hold_torque, hold_attitude, actuators,
+                                 torque_limits, intervals, lqr_hold, samples)
     idx = resolve_actuators(sc.body_names, actuators)
     names = [input_names(sc.body_names)[k] for k in idx]
     est = Estimate()
@@ -197,3 +208,107 @@ def estimate(sc: Spacecraft, *, slew: Mapping | Sequence[float] | None = None,
         df = pd.concat(frames).sort_index(level=0, sort_remaining=False)
         est.cases.append((title, df.loc[names]))
     return est
+
+
+def _estimate_spatial(sc: Spacecraft, lin, slew, duration: float, hold_torque, hold_attitude,
+                      actuators, torque_limits, intervals: int, lqr_hold: bool,
+                      samples: int) -> Estimate:
+    """:func:`estimate` on the three-dimensional model (minimal coordinates x about the
+    equilibrium; inputs per body axis and per hinge degree of freedom)."""
+    from ..dynamics.spatial_model import SpatialModel
+    from ..floquet import to_minimal
+    from .casadi_spatial import spatial_dynamics
+    from .maneuver import _affine_inputs, maneuver_spatial, spatial_coordinates
+    from .spatial_hold import hold_spatial
+
+    model = SpatialModel.from_spacecraft(sc)
+    lay = model.layout
+    nq, nv = lay.nq, lay.nv
+    idx = resolve_actuators(lin, actuators)
+    names = [lin.input_names[k] for k in idx]
+    est = Estimate()
+    period = sc.orbit.period
+    when = f"{duration:.6g} s ({duration / period:.4g} orbit)"
+    y_eq = lin.state_eq
+    B = lin.B[:, idx]  # generalized force (speed rows) per unit actuator torque
+
+    def describe(q: np.ndarray) -> str:
+        from .. import rotations as rt
+
+        att = np.degrees(rt.quat_to_euler321(q[:4]))
+        text = f"{lay.body_names[0]} pitch/roll/yaw " + "/".join(f"{a:+.4g}" for a in att)
+        h = np.degrees(lay.hinge_coordinates(np.concatenate([q, np.zeros(nv)])))
+        if h.size:
+            text += ", hinges " + "/".join(f"{a:+.4g}" for a in h)
+        return text + " deg"
+
+    if slew is not None:
+        q_target = spatial_coordinates(lay, "slew", slew, y_eq[:nq])
+        y_target = np.concatenate([q_target, np.zeros(nv)])
+        xT = to_minimal(model, y_eq, y_target)[:nv]
+        title = f"slew to {describe(q_target)} in {when}, rest to rest"
+        lin_slew = min_energy_slew(lin, np.zeros(nv), xT, duration, idx)
+        t = np.linspace(0.0, duration, samples + 1)
+        x = lin_slew.state(t)
+        u = lin_slew.control(t)
+        lin_table = actuator_table(t, u, x[:, nv:] @ B, names)
+        opt = maneuver_spatial(sc, q_target, duration, start=y_eq[:nq], actuators=idx,
+                               torque_limits=torque_limits, intervals=intervals)
+        est.maneuvers.append(opt)
+        df = pd.concat([_rows(lin_table, "linear closed form"),
+                        _rows(opt.actuators_table(), "exact optimizer")]).sort_index(
+            level=0, sort_remaining=False)
+        est.cases.append((title, df.loc[names]))
+    if hold_torque is not None or hold_attitude is not None:
+        q_h = spatial_coordinates(lay, "hold_attitude", hold_attitude, y_eq[:nq])
+        dist = (np.zeros((lay.n, 3)) if hold_torque is None
+                else np.asarray(hold_torque, dtype=float))
+        if dist.shape != (lay.n, 3):
+            raise ModelError("hold_torque", np.asarray(hold_torque).tolist(),
+                             f"need ({lay.n}, 3) body torques (body components) in N m")
+        at_eq = bool(np.allclose(q_h, y_eq[:nq], rtol=0.0, atol=1e-15))
+        parts = []
+        if np.any(dist):
+            parts.append("external torque " + ", ".join(
+                f"{lay.body_names[k]} {np.array2string(dist[k], precision=4)} N m"
+                for k in range(lay.n) if np.any(dist[k])))
+        if not at_eq:
+            parts.append(describe(q_h))
+        title = f"hold against {' and '.join(parts) or 'nothing'} for {when}"
+        y_h = np.concatenate([q_h, np.zeros(nv)])
+        # linear statics: B_a u = K x_h - (generalized force of the disturbance)
+        n_u = 3 * lay.n + nv - 3
+        d_full = np.concatenate([dist.ravel(), np.zeros(nv - 3)])
+        need = lin.K @ to_minimal(model, y_eq, y_h)[:nv] - lin.B @ d_full
+        u_lin = _balance(B, need, names, "linear")
+        # exact statics: zero accelerations at rest at the hold attitude
+        f0, Bf = _affine_inputs(spatial_dynamics(model))(q_h, np.zeros(nv))
+        f0, Bf = np.array(f0).ravel(), np.array(Bf)
+        u_ex = _balance(Bf[:, idx], -(f0 + Bf @ np.concatenate([d_full[:3 * lay.n],
+                                                                 np.zeros(n_u - 3 * lay.n)])),
+                        names, "exact")
+        frames = [_rows(_constant_table(u_lin, duration, names), "linear closed form"),
+                  _rows(_constant_table(u_ex, duration, names), "exact static")]
+        if lqr_hold and at_eq:
+            design = lqr(lin, idx, max_torque=max(float(np.abs(u_ex).max()), 1e-6) * 2.0)
+            res = hold_spatial(sc, design, orbits=duration / period, y0=y_h,
+                               disturbance=dist, saturation=torque_limits)
+            frames.append(_rows(res.actuators(), "exact LQR"))
+            err = res.pointing()["max_error_deg"].max()
+            est.notes.append(f"exact LQR hold: largest pointing error {err:.3g} deg (the LQR "
+                             "does not know the disturbance; weights: 1 deg, max torque 2x "
+                             "static)")
+        df = pd.concat(frames).sort_index(level=0, sort_remaining=False)
+        est.cases.append((title, df.loc[names]))
+    return est
+
+
+def _balance(B: np.ndarray, need: np.ndarray, names: Sequence[str], which: str) -> np.ndarray:
+    """Least-squares torques with B u = need; ModelError if they cannot balance it."""
+    u, *_ = np.linalg.lstsq(B, need, rcond=None)
+    resid = float(np.abs(B @ u - need).max())
+    if resid > 1e-9 * max(float(np.abs(need).max()), 1e-300):
+        raise ModelError("actuators", list(names), f"cannot hold this attitude statically "
+                         f"({which} model: unbalanced {resid:.3g}); add actuators or choose "
+                         "another attitude")
+    return u
