@@ -1211,6 +1211,15 @@ class SpatialManeuverResult:
         """Full target state (at rest)."""
         return np.concatenate([self.q_target, np.zeros(self.layout.nv)])
 
+    @property
+    def max_norm_error(self) -> float:
+        """Largest | |q| - 1 | of the quaternions at the nodes (the collocation's drift)."""
+        lay = self.layout
+        rows = [int(lay.q_start[k]) for k in range(lay.n)
+                if lay.kinds[k] in ("base", "spherical")]
+        return float(max(np.abs(np.linalg.norm(self.q[:, s:s + 4], axis=1) - 1.0).max()
+                         for s in rows))
+
     def control(self, t: np.ndarray | float) -> np.ndarray:
         """Actuator torques (..., m) at times t (s): linear between nodes, as designed."""
         t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.t[0], self.t[-1])
@@ -1338,7 +1347,7 @@ class SpatialManeuverResult:
             f"{self.t.size - 1} Hermite-Simpson intervals, unit quaternions",
             f"IPOPT: {self.status} ({'success' if self.success else 'FAILED'}) after "
             f"{self.iterations} iterations, {self.solve_time:.2f} s; max constraint violation "
-            f"{self.max_violation:.2e}",
+            f"{self.max_violation:.2e}; largest quaternion norm error {self.max_norm_error:.1e}",
             "start:  " + self._coordinates_text(self.q_start),
             "target: " + self._coordinates_text(self.q_target),
             f"objective value {self.objective_value:.6g} "
