@@ -140,10 +140,11 @@ class NLPDynamics:
         Number of inputs u (all actuators the model has; the maneuver picks a subset).
     residual : casadi.Function
         ``(q, v, a, u) -> r`` (n_v,): the equations of motion in implicit form, r = 0 on the
-        motion, a = dv/dt; r in N m.
+        motion, a = dv/dt; r in N m for the planar chain (M a - f), in rad/s^2 for the
+        three-dimensional model (a - f, :mod:`chainsat.control.casadi_spatial`).
     residual_scale : (n_v,) array
-        Size of each residual row per unit of a (kg m^2: the diagonal of the mass matrix at
-        the start), used to scale the constraint rows.
+        Size of each residual row per unit of a (planar: kg m^2, the diagonal of the mass
+        matrix at the start; three-dimensional: one), used to scale the constraint rows.
     qdot : casadi.Function
         ``(q, v) -> dq/dt`` (n_q,): the kinematics (v itself for angles).
     rates : casadi.Function

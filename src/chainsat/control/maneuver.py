@@ -595,10 +595,13 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
         For "energy", first solve "torque2" and start from it.
     loss_coefficient : float
         c of the "energy" objective: motor copper loss per squared torque, W/(N m)^2 (>= 0).
+    spatial : bool, optional
+        Force (True) or refuse (False) the three-dimensional model; by default it is used
+        when the spacecraft needs it or the target names three-dimensional coordinates.
 
     Returns
     -------
-    ManeuverResult
+    ManeuverResult or SpatialManeuverResult
     """
     if spatial is None:
         spatial = sc.needs_3d or _names_3d(target) or _names_3d(start)

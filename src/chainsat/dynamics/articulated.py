@@ -22,7 +22,10 @@ inertias; B0 floats (``a_0 = -IA_0^-1 pA_0``); outward: hinge accelerations.
 
 The kernels use only arithmetic and ``np.cos/np.sin/np.sqrt`` on scalars, so the very same code
 runs compiled (numba, float) and, through ``.py_func``, on complex numbers: complex-step
-differentiation gives the exact linearization (:mod:`chainsat.dynamics.spatial_linear`).
+differentiation gives the exact linearization (:mod:`chainsat.dynamics.spatial_linear`). Rebound
+with CasADi's math for ``np``, it also runs on symbols (object arrays), which is the optimizer's
+model (:mod:`chainsat.control.casadi_spatial`); the one branch on state values lives in
+:func:`_rotvec_factor`, which has a branch-free symbolic twin there.
 
 Packed model (built by :class:`chainsat.dynamics.spatial_model.SpatialModel`):
 ``ints`` (n, 6): kind code, parent, q_start, q_count, v_start, v_count;
