@@ -167,7 +167,8 @@ def test_cli_three_dimensional_maneuver(tmp_path, capsys):
     out = tmp_path / "m.nc"
     code = main(["maneuver", str(HUB_GIMBAL), "--to",
                  "hub.roll=10deg,hub.yaw_deg=-5,instrument.q2=10deg", "--duration", "0.1orbit",
-                 "--intervals", "16", "--tolerance", "1deg", "--json", "--out", str(out)])
+                 "--intervals", "8", "--hinge-limit", "30deg", "--tolerance", "1deg", "--json",
+                 "--out", str(out)])
     doc = json.loads(capsys.readouterr().out)
     assert code == 0 and doc["success"] and doc["replay_within_tolerance"]
     assert np.allclose(doc["target_attitude_deg"], [0.0, 10.0, -5.0], atol=1e-9)
