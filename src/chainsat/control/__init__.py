@@ -3,13 +3,23 @@
 The paper's two uses (Sec. I and VII): an initial estimate of control requirements in power
 and energy (:func:`estimate`), and optimal large-angle maneuvers with gravity torques included
 (:func:`maneuver`), using a torque on the main body (G_E^0, reaction wheels or jets) and servo
-torques at the hinges (G_H^(n-1,n)). See ``docs/control.md``.
+torques at the hinges (G_H^(n-1,n)); in three dimensions the same transcription runs on the
+articulated-body kernel evaluated on CasADi symbols (:func:`maneuver_spatial`). See
+``docs/control.md``.
 """
 
 from .estimate import Estimate, estimate
 from .gramian import LinearSlew, gramian, min_energy_slew
 from .lqr import HoldResult, LQRDesign, hold, lqr, static_hold_torque
-from .maneuver import ManeuverError, ManeuverResult, Replay, maneuver
+from .maneuver import (
+    ManeuverError,
+    ManeuverResult,
+    Replay,
+    SpatialManeuverResult,
+    SpatialReplay,
+    maneuver,
+    maneuver_spatial,
+)
 from .statespace import (
     Controllability,
     controllability,
@@ -28,6 +38,8 @@ __all__ = [
     "ManeuverError",
     "ManeuverResult",
     "Replay",
+    "SpatialManeuverResult",
+    "SpatialReplay",
     "controllability",
     "default_actuators",
     "estimate",
@@ -36,6 +48,7 @@ __all__ = [
     "input_names",
     "lqr",
     "maneuver",
+    "maneuver_spatial",
     "min_energy_slew",
     "resolve_actuators",
     "static_hold_torque",
