@@ -240,3 +240,21 @@ def test_cli_estimate_three_dimensional(capsys):
     assert rows[("G_E[hub].z", "linear closed form")] == pytest.approx(2e-4, rel=1e-9)
     assert main(["estimate", str(HUB_GIMBAL), "--hold-torque", "hub.w=1", "--duration",
                  "0.05orbit"]) == 2
+
+
+def test_energy_optimum_spends_less_than_the_torque2_optimum():
+    # the torque^2 optimum is feasible for the energy problem, so the energy optimum's
+    # integral of |P| cannot exceed it; the objective is that integral (plus the small rho
+    # term), recomputed here from the dense design histories
+    sc = load(HUB_GIMBAL)
+    T = 0.1 * sc.orbit.period
+    target = {"hub.roll": math.radians(10.0), "instrument.q1": math.radians(20.0)}
+    common = dict(intervals=8, hinge_limits=math.radians(30.0), torque_limits=0.002)
+    first = maneuver(sc, target, T, **common)
+    best = maneuver(sc, target, T, objective="energy", **common)
+    assert best.success
+    e_first = first.actuators_table()["energy_abs_J"].sum()
+    e_best = best.actuators_table()["energy_abs_J"].sum()
+    assert e_best < 0.5 * e_first
+    assert best.objective_value == pytest.approx(e_best, rel=2e-2)
+    assert np.abs(best.u).max() <= 0.002 * (1 + 1e-9)
