@@ -25,7 +25,7 @@ from tests.strategies import TABLE1
 CLI = [sys.executable, "-W", "ignore", "-m", "chainsat.cli"]
 # Spinning B0 at 3000 rad per radian of orbit makes steps tiny: a run long enough to interrupt
 # that has produced only a few output samples (so the partial file is small and quick).
-SLOW = ["--orbits", "100", "--samples-per-orbit", "10", "--dphi-dtheta", "3000,0,0,0,0"]
+SLOW = ["--orbits", "1000", "--samples-per-orbit", "1", "--dphi-dtheta", "3000,0,0,0,0"]
 
 
 def _env() -> dict:
