@@ -2,19 +2,63 @@
 
 :class:`SpatialModel` packs a :class:`~chainsat.model.Spacecraft` once into the plain arrays
 of :mod:`chainsat.dynamics.articulated` (like Pinocchio's ``Model``); :class:`SpatialData`
-holds the scratch of one evaluation (like ``Data``). :func:`rhs`, :func:`jacobi_integral` and
-:func:`hinge_loads` check shapes once and call the kernels.
+holds the scratch of one evaluation (like ``Data``). :meth:`SpatialModel.rhs` is the hot
+entry from Python (one compiled call of two arguments, see :func:`_rhs_at`); :func:`rhs`,
+:func:`jacobi_integral` and :func:`hinge_loads` check shapes and call the kernels.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+from llvmlite import ir
+from numba import carray, njit, types
+from numba.extending import intrinsic
 
 from ..model import Spacecraft
 from . import articulated as ab
 from .coordinates import KIND_CODE, StateLayout
+
+# The numba dispatcher type-checks and unboxes every array argument of every call (~70 ns
+# each on the bench box), so the ten of ``ab.rhs`` cost about 1 us, half of a five-body
+# evaluation. A float SpatialData therefore keeps one int64 table of its model's and its own
+# buffers' addresses, and the hot entry passes only y and that table's address; the kernel
+# that runs is ``ab.rhs`` itself. Table slots:
+T_N, T_SIZE, T_NH, T_INTS, T_PROPS, T_OMEGA, T_BT, T_HT, T_WS, T_IA, T_TMP, T_OUT = range(12)
+NTABLE = 12
+
+
+@intrinsic
+def _f64_at(typingctx, addr):
+    """The float64 pointer at integer address ``addr``."""
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], ir.DoubleType().as_pointer())
+    return types.CPointer(types.float64)(types.int64), codegen
+
+
+@intrinsic
+def _i64_at(typingctx, addr):
+    """The int64 pointer at integer address ``addr``."""
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], ir.IntType(64).as_pointer())
+    return types.CPointer(types.int64)(types.int64), codegen
+
+
+@njit(cache=True)
+def _rhs_at(y, table):
+    """``ab.rhs`` on the buffers listed in the int64 table at address ``table``, writing
+    the table's output buffer. The GIL is kept (releasing and taking it back costs as much as
+    a body's kinematics); threads use :func:`chainsat.dynamics.articulated.rhs`."""
+    t = carray(_i64_at(table), NTABLE)
+    n, nh = t[T_N], t[T_NH]
+    if y.shape[0] != t[T_SIZE]:
+        raise ValueError("y does not have this model's length nq + nv")
+    ab.rhs(carray(_i64_at(t[T_INTS]), (n, ab.NINT)), carray(_f64_at(t[T_PROPS]), (n, ab.NPROP)),
+           carray(_f64_at(t[T_OMEGA]), 1)[0], y, carray(_f64_at(t[T_BT]), (n, 3)),
+           carray(_f64_at(t[T_HT]), nh), carray(_f64_at(t[T_WS]), (n, ab.NW)),
+           carray(_f64_at(t[T_IA]), (n, 36)), carray(_f64_at(t[T_TMP]), ab.NTMP),
+           carray(_f64_at(t[T_OUT]), t[T_SIZE]))
 
 
 @dataclass(frozen=True)
@@ -71,20 +115,82 @@ class SpatialModel:
 
     def create_data(self, dtype: type = float) -> SpatialData:
         """Fresh scratch for one evaluation at a time (``complex`` for complex steps)."""
-        n = self.n
-        return SpatialData(np.zeros((n, ab.NW), dtype=dtype), np.zeros((n, 36), dtype=dtype),
+        n, nh = self.n, self.layout.nv - 3
+        data = SpatialData(np.zeros((n, ab.NW), dtype=dtype), np.zeros((n, 36), dtype=dtype),
                            np.zeros(ab.NTMP, dtype=dtype),
-                           np.zeros(self.layout.size, dtype=dtype))
+                           np.zeros(self.layout.size, dtype=dtype),
+                           np.zeros((n, 3), dtype=dtype), np.zeros(nh, dtype=dtype))
+        data.model = self
+        if data.out.dtype == np.float64:
+            if not (self.ints.flags.c_contiguous and self.ints.dtype == np.int64
+                    and self.ints.shape == (n, ab.NINT) and self.props.flags.c_contiguous
+                    and self.props.dtype == np.float64 and self.props.shape == (n, ab.NPROP)):
+                raise ValueError("ints and props must be C-contiguous (n, NINT) int64 and "
+                                 "(n, NPROP) float64 arrays, as from_spacecraft packs them")
+            # the hot entry's address table; data keeps every listed buffer alive (the
+            # model's through data.model)
+            omega = np.array([self.omega])
+            table = np.zeros(NTABLE, dtype=np.int64)
+            table[T_N], table[T_SIZE], table[T_NH] = n, self.layout.size, nh
+            for slot, arr in ((T_INTS, self.ints), (T_PROPS, self.props), (T_OMEGA, omega),
+                              (T_BT, data.body_torque), (T_HT, data.hinge_torque),
+                              (T_WS, data.ws), (T_IA, data.IA), (T_TMP, data.tmp),
+                              (T_OUT, data.out)):
+                table[slot] = arr.ctypes.data
+            data._keep = (omega, table)
+            data._address = int(table.ctypes.data)
+        return data
+
+    def rhs(self, y: np.ndarray, data: SpatialData) -> np.ndarray:
+        """dy/dt of the three-dimensional chain, the hot entry from Python (as Pinocchio's
+        ``aba(model, data, q, v, tau)``): one compiled call, nothing allocated.
+
+        The same kernel as :func:`rhs` (all terms, O(N)), with the applied torques held in
+        ``data.body_torque`` (n, 3) and ``data.hinge_torque`` (nv - 3,) (N m, set them in
+        place; zero when made).
+
+        Parameters
+        ----------
+        y : (nq + nv,) float array
+            State in the layout of :mod:`chainsat.dynamics.coordinates`.
+        data : SpatialData
+            Made by this model's :meth:`create_data` (float, or ``complex`` for complex
+            steps, which run the same kernel in Python).
+
+        Returns
+        -------
+        (nq + nv,) array: ``data.out``, overwritten by the next call.
+        """
+        if data.model is not self:
+            raise ValueError("data was not made by this model's create_data")
+        address = data._address
+        if address:
+            _rhs_at(y, address)
+        else:
+            y = np.ascontiguousarray(y, dtype=data.out.dtype)
+            if y.shape != data.out.shape:
+                raise ValueError(f"y must have shape {data.out.shape}, got {y.shape}")
+            ab.rhs.py_func(self.ints, self.props, self.omega, y, data.body_torque,
+                           data.hinge_torque, data.ws, data.IA, data.tmp, data.out)
+        return data.out
 
 
-@dataclass
+@dataclass(eq=False)
 class SpatialData:
-    """Per-call scratch of :func:`rhs` (not shared between threads)."""
+    """Per-call scratch of the three-dimensional right-hand side (not shared between
+    threads): workspace ``ws``, articulated inertias ``IA``, scratch ``tmp``, output ``out``
+    and the applied torques ``body_torque``, ``hinge_torque`` that :meth:`SpatialModel.rhs`
+    reads. Made by :meth:`SpatialModel.create_data`."""
 
     ws: np.ndarray
     IA: np.ndarray
     tmp: np.ndarray
     out: np.ndarray
+    body_torque: np.ndarray
+    hinge_torque: np.ndarray
+    model: SpatialModel | None = field(default=None, repr=False)
+    _address: int = field(default=0, repr=False)
+    _keep: tuple = field(default=(), repr=False)
 
 
 def _inputs(model: SpatialModel, body_torque, hinge_torque, dtype):

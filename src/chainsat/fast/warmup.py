@@ -46,7 +46,9 @@ def warmup() -> float:
     simulate_spatial(sc3, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
     simulate_spatial(sc3, OutputTimes(t=(10.0,)), Solver(backend="scipy"), progress=False)
     spatial = SpatialModel.from_spacecraft(sc3)
-    linear_matrices(spatial, equilibrium(spatial)[0])
+    y_eq = equilibrium(spatial)[0]
+    linear_matrices(spatial, y_eq)
+    spatial.rhs(y_eq, spatial.create_data())  # the hot entry from Python
     return time.perf_counter() - start
 
 
