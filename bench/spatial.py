@@ -2,10 +2,12 @@
 
 1. One right-hand side of an n-body ball-jointed chain (free-floating B0, full inertia tensors,
    l and c off the body axes, every orbital term) from Python with preallocated data:
-   ``chainsat.dynamics.articulated.rhs`` against Pinocchio's bare ``aba`` on the same tree
-   (free flyer plus spherical joints). Before a time is quoted the accelerations are
-   compared at one random state with Pinocchio given the orbital loads (computed in
-   Python) as external forces, by ``aba`` and by its dense route (``crba`` + ``rnea``).
+   ``SpatialModel.rhs(y, data)`` against Pinocchio's bare ``aba(model, data, q, v, tau)`` on
+   the same tree (free flyer plus spherical joints); beside it the kernel alone in a compiled
+   loop, so that the cost of the call from Python shows. Before a time is quoted the
+   accelerations are compared at one random state with Pinocchio given the orbital loads
+   (computed in Python) as external forces, by ``aba`` and by its dense route (``crba`` +
+   ``rnea``).
 2. Ten orbits of Table 1's chain with four spherical hinges (15 attitude degrees of freedom,
    18 with the mass centre's translation; physical full inertias), DOP853 rtol 1e-10 atol
    1e-12, 2001 outputs: chainsat's ``simulate_spatial`` against PyDy (Kane + Cython),
@@ -29,6 +31,7 @@ from contextlib import contextmanager
 import common
 import numpy as np
 import spatial_problem as sp
+from numba import njit
 from scipy.integrate import solve_ivp
 
 from chainsat import rotations as rt
@@ -111,6 +114,14 @@ def _cpu_time_limit(seconds: float):
         signal.signal(signal.SIGPROF, old)
 
 
+@njit(cache=True)
+def _kernel_loop(ints, props, omega, y, bt, ht, ws, IA, tmp, out, reps):
+    """``reps`` calls of the kernel from compiled code: its cost without the call from
+    Python."""
+    for _ in range(reps):
+        ab.rhs(ints, props, omega, y, bt, ht, ws, IA, tmp, out)
+
+
 def _peer_accelerations(model: SpatialModel, kin: dict, a: np.ndarray) -> np.ndarray:
     """A peer's inertial-frame accelerations [B0 linear, B0 angular, joints] in chainsat's
     speeds' derivatives: B0's rate relative to F_t differs from the inertial one by the
@@ -133,14 +144,18 @@ def bench_rhs(quick: bool) -> tuple[str, dict]:
         model = SpatialModel.from_spacecraft(sc)
         d = model.create_data()
         y = sp.random_state(model)
-        bt = np.zeros((n, 3))
-        ht = np.zeros(model.layout.nv - 3)
-        args = (model.ints, model.props, model.omega, y, bt, ht, d.ws, d.IA, d.tmp, d.out)
-        ab.rhs(*args)
+        model.rhs(y, d)
         number = max(1, 50000 // n)
-        t_c, _ = median_cpu(lambda args=args: ab.rhs(*args), 5 if quick else 9, number)
+        reps = 5 if quick else 9
+        t_c, _ = median_cpu(lambda model=model, y=y, d=d: model.rhs(y, d), reps, number)
         per_body[n] = t_c / n
-        cells = [str(n), str(model.layout.nv), _fmt_t(t_c), f"{t_c / n * 1e9:.0f} ns"]
+        k = model.create_data()
+        args = (model.ints, model.props, model.omega, y, k.body_torque, k.hinge_torque, k.ws,
+                k.IA, k.tmp, k.out)
+        _kernel_loop(*args, 1)
+        t_k = median_cpu(lambda args=args, r=number: _kernel_loop(*args, r), reps)[0] / number
+        cells = [str(n), str(model.layout.nv), _fmt_t(t_c), f"{t_c / n * 1e9:.0f} ns",
+                 _fmt_t(t_k)]
         ref = d.out[model.layout.nq:].copy()
         scale = float(np.max(np.abs(ref)))
         if pin is None:
@@ -172,7 +187,6 @@ def bench_rhs(quick: bool) -> tuple[str, dict]:
             else:
                 dense = "not run (dense nv x nv)"
             checks.append([str(n), f"{dev_aba:.1e}", dense])
-            reps = 5 if quick else 9
             for forces in (False, True):
                 g = pps.bare_aba(ch, x, forces)
                 g()
@@ -183,8 +197,9 @@ def bench_rhs(quick: bool) -> tuple[str, dict]:
             cells += [f"fails here: {_err(err, 45)}", "-"]
         rows.append(cells)
     flat = per_body[SIZES[-1]] / per_body[50]
-    text = _table(["bodies", "dof", "chainsat articulated.rhs (all terms, from Python), "
-                   "median CPU time per call", "per body",
+    text = _table(["bodies", "dof", "chainsat SpatialModel.rhs(y, data) (all terms, from "
+                   "Python), median CPU time per call", "per body",
+                   "the same kernel alone, in a compiled loop",
                    "Pinocchio bare aba, no external forces (ratio to chainsat)",
                    "Pinocchio aba with a fixed set of external forces (ratio)"], rows)
     text += (f"\n\nPer-body cost at {SIZES[-1]} bodies / at 50 bodies: {flat:.2f} (linear in N "
