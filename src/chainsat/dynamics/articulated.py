@@ -34,7 +34,9 @@ every parent before its children, so the same passes serve chains and trees.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
+
+from .addresses import f64_at, i64_at
 
 # ints columns
 KIND, PARENT, QS, QC, VS, VC = range(6)
@@ -356,6 +358,28 @@ def rhs(ints, props, omega, y, body_torque, hinge_torque, ws, IA, tmp, out):
     """
     rhs_frame(ints, props, omega, 0.0, omega * omega, y, body_torque, hinge_torque, ws, IA,
               tmp, out)
+
+
+# Slots of the address table of :func:`rhs_at` (built by SpatialModel.create_data)
+T_N, T_SIZE, T_NH, T_INTS, T_PROPS, T_OMEGA, T_BT, T_HT, T_WS, T_IA, T_TMP, T_OUT = range(12)
+NTABLE = 12
+
+
+@njit(cache=True)
+def rhs_at(y, table):
+    """:func:`rhs` on the buffers whose addresses the int64 table at address ``table`` lists
+    (slots ``T_*``), for calls from Python: the dispatcher then checks two arguments, not ten.
+    Raises ValueError if y's length is not the table's. The GIL is kept (releasing and taking
+    it back would cost a tenth of a five-body call); threads call :func:`rhs`."""
+    t = carray(i64_at(table), NTABLE)
+    n, nh, size = t[T_N], t[T_NH], t[T_SIZE]
+    if y.shape[0] != size:
+        raise ValueError("y does not have this model's length nq + nv")
+    rhs(carray(i64_at(t[T_INTS]), (n, NINT)), carray(f64_at(t[T_PROPS]), (n, NPROP)),
+        carray(f64_at(t[T_OMEGA]), 1)[0], y, carray(f64_at(t[T_BT]), (n, 3)),
+        carray(f64_at(t[T_HT]), nh), carray(f64_at(t[T_WS]), (n, NW)),
+        carray(f64_at(t[T_IA]), (n, 36)), carray(f64_at(t[T_TMP]), NTMP),
+        carray(f64_at(t[T_OUT]), size))
 
 
 @njit(cache=True, nogil=True)

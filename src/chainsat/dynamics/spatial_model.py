@@ -3,8 +3,9 @@
 :class:`SpatialModel` packs a :class:`~chainsat.model.Spacecraft` once into the plain arrays
 of :mod:`chainsat.dynamics.articulated` (like Pinocchio's ``Model``); :class:`SpatialData`
 holds the scratch of one evaluation (like ``Data``). :meth:`SpatialModel.rhs` is the hot
-entry from Python (one compiled call of two arguments, see :func:`_rhs_at`); :func:`rhs`,
-:func:`jacobi_integral` and :func:`hinge_loads` check shapes and call the kernels.
+entry from Python (one compiled call of two arguments,
+:func:`~chainsat.dynamics.articulated.rhs_at`); :func:`rhs`, :func:`jacobi_integral` and
+:func:`hinge_loads` check shapes and call the kernels.
 """
 
 from __future__ import annotations
@@ -12,53 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from llvmlite import ir
-from numba import carray, njit, types
-from numba.extending import intrinsic
 
 from ..model import Spacecraft
 from . import articulated as ab
 from .coordinates import KIND_CODE, StateLayout
-
-# The numba dispatcher type-checks and unboxes every array argument of every call (~70 ns
-# each on the bench box), so the ten of ``ab.rhs`` cost about 1 us, half of a five-body
-# evaluation. A float SpatialData therefore keeps one int64 table of its model's and its own
-# buffers' addresses, and the hot entry passes only y and that table's address; the kernel
-# that runs is ``ab.rhs`` itself. Table slots:
-T_N, T_SIZE, T_NH, T_INTS, T_PROPS, T_OMEGA, T_BT, T_HT, T_WS, T_IA, T_TMP, T_OUT = range(12)
-NTABLE = 12
-
-
-@intrinsic
-def _f64_at(typingctx, addr):
-    """The float64 pointer at integer address ``addr``."""
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], ir.DoubleType().as_pointer())
-    return types.CPointer(types.float64)(types.int64), codegen
-
-
-@intrinsic
-def _i64_at(typingctx, addr):
-    """The int64 pointer at integer address ``addr``."""
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], ir.IntType(64).as_pointer())
-    return types.CPointer(types.int64)(types.int64), codegen
-
-
-@njit(cache=True)
-def _rhs_at(y, table):
-    """``ab.rhs`` on the buffers listed in the int64 table at address ``table``, writing
-    the table's output buffer. The GIL is kept (releasing and taking it back costs as much as
-    a body's kinematics); threads use :func:`chainsat.dynamics.articulated.rhs`."""
-    t = carray(_i64_at(table), NTABLE)
-    n, nh = t[T_N], t[T_NH]
-    if y.shape[0] != t[T_SIZE]:
-        raise ValueError("y does not have this model's length nq + nv")
-    ab.rhs(carray(_i64_at(t[T_INTS]), (n, ab.NINT)), carray(_f64_at(t[T_PROPS]), (n, ab.NPROP)),
-           carray(_f64_at(t[T_OMEGA]), 1)[0], y, carray(_f64_at(t[T_BT]), (n, 3)),
-           carray(_f64_at(t[T_HT]), nh), carray(_f64_at(t[T_WS]), (n, ab.NW)),
-           carray(_f64_at(t[T_IA]), (n, 36)), carray(_f64_at(t[T_TMP]), ab.NTMP),
-           carray(_f64_at(t[T_OUT]), t[T_SIZE]))
 
 
 @dataclass(frozen=True)
@@ -130,12 +88,12 @@ class SpatialModel:
             # the hot entry's address table; data keeps every listed buffer alive (the
             # model's through data.model)
             omega = np.array([self.omega])
-            table = np.zeros(NTABLE, dtype=np.int64)
-            table[T_N], table[T_SIZE], table[T_NH] = n, self.layout.size, nh
-            for slot, arr in ((T_INTS, self.ints), (T_PROPS, self.props), (T_OMEGA, omega),
-                              (T_BT, data.body_torque), (T_HT, data.hinge_torque),
-                              (T_WS, data.ws), (T_IA, data.IA), (T_TMP, data.tmp),
-                              (T_OUT, data.out)):
+            table = np.zeros(ab.NTABLE, dtype=np.int64)
+            table[ab.T_N], table[ab.T_SIZE], table[ab.T_NH] = n, self.layout.size, nh
+            for slot, arr in ((ab.T_INTS, self.ints), (ab.T_PROPS, self.props),
+                              (ab.T_OMEGA, omega), (ab.T_BT, data.body_torque),
+                              (ab.T_HT, data.hinge_torque), (ab.T_WS, data.ws),
+                              (ab.T_IA, data.IA), (ab.T_TMP, data.tmp), (ab.T_OUT, data.out)):
                 table[slot] = arr.ctypes.data
             data._keep = (omega, table)
             data._address = int(table.ctypes.data)
@@ -165,7 +123,7 @@ class SpatialModel:
             raise ValueError("data was not made by this model's create_data")
         address = data._address
         if address:
-            _rhs_at(y, address)
+            ab.rhs_at(y, address)
         else:
             y = np.ascontiguousarray(y, dtype=data.out.dtype)
             if y.shape != data.out.shape:
