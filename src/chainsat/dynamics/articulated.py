@@ -590,6 +590,63 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
             wk[W_UU] -= sp0
             wk[W_UU + 1] -= sp1
             wk[W_UU + 2] -= sp2
+            # Ia = IA - U' D^-1 U'^T annihilates S' = [1; H x], so its lower right block K
+            # gives all of it: [[H x K (H x)^T, H x K], [K (H x)^T, K]] (a third of the
+            # general update's work). K = IA_ll - U_l D^-1 U_l^T, U_l the lower rows of U';
+            # the columns of U_l D^-1 go to x6[0:3], x6[3:6], Iv[0:3] (free here).
+            di0, di1, di2 = wk[W_DI], wk[W_DI + 1], wk[W_DI + 2]
+            di4, di5, di8 = wk[W_DI + 4], wk[W_DI + 5], wk[W_DI + 8]
+            for i in range(3):
+                a0, a1, a2 = wk[W_U + 3 + i], wk[W_U + 9 + i], wk[W_U + 15 + i]
+                x6[i] = a0 * di0 + a1 * di1 + a2 * di2
+                x6[3 + i] = a0 * di1 + a1 * di4 + a2 * di5
+                Iv[i] = a0 * di2 + a1 * di5 + a2 * di8
+            for i in range(3):
+                for j in range(i, 3):
+                    acc = (IAk[6 * (3 + i) + 3 + j] - x6[i] * wk[W_U + 3 + j]
+                           - x6[3 + i] * wk[W_U + 9 + j] - Iv[i] * wk[W_U + 15 + j])
+                    scratch[6 * (3 + i) + 3 + j] = acc
+                    scratch[6 * (3 + j) + 3 + i] = acc
+            # Q = H x K (upper right), its transpose lower left; P = rows of Q crossed by H
+            for j in range(3):
+                k0 = scratch[6 * 3 + 3 + j]
+                k1 = scratch[6 * 4 + 3 + j]
+                k2 = scratch[6 * 5 + 3 + j]
+                q0 = H1 * k2 - H2 * k1
+                q1 = H2 * k0 - H0 * k2
+                q2 = H0 * k1 - H1 * k0
+                scratch[3 + j] = q0
+                scratch[6 + 3 + j] = q1
+                scratch[12 + 3 + j] = q2
+                scratch[6 * (3 + j)] = q0
+                scratch[6 * (3 + j) + 1] = q1
+                scratch[6 * (3 + j) + 2] = q2
+            for i in range(3):
+                q0, q1, q2 = scratch[6 * i + 3], scratch[6 * i + 4], scratch[6 * i + 5]
+                scratch[6 * i] = H1 * q2 - H2 * q1
+                scratch[6 * i + 1] = H2 * q0 - H0 * q2
+                scratch[6 * i + 2] = H0 * q1 - H1 * q0
+            # pa = pA + Ia c + U' D^-1 u', Ia c = [H x (K e); K e] with e = c_lin - H x c_ang
+            c0, c1, c2 = wk[W_CB], wk[W_CB + 1], wk[W_CB + 2]
+            e0 = wk[W_CB + 3] - (H1 * c2 - H2 * c1)
+            e1 = wk[W_CB + 4] - (H2 * c0 - H0 * c2)
+            e2 = wk[W_CB + 5] - (H0 * c1 - H1 * c0)
+            ke0 = scratch[21] * e0 + scratch[22] * e1 + scratch[23] * e2
+            ke1 = scratch[27] * e0 + scratch[28] * e1 + scratch[29] * e2
+            ke2 = scratch[33] * e0 + scratch[34] * e1 + scratch[35] * e2
+            u0, u1, u2 = wk[W_UU], wk[W_UU + 1], wk[W_UU + 2]
+            g0 = di0 * u0 + di1 * u1 + di2 * u2
+            g1 = di1 * u0 + di4 * u1 + di5 * u2
+            g2 = di2 * u0 + di5 * u1 + di8 * u2
+            for i in range(6):
+                Iv[i] = (wk[W_PA + i] + wk[W_U + i] * g0 + wk[W_U + 6 + i] * g1
+                         + wk[W_U + 12 + i] * g2)
+            Iv[0] += H1 * ke2 - H2 * ke1
+            Iv[1] += H2 * ke0 - H0 * ke2
+            Iv[2] += H0 * ke1 - H1 * ke0
+            Iv[3] += ke0
+            Iv[4] += ke1
+            Iv[5] += ke2
         elif nd > 0:
             # U = IA S (6 x nd), D = S^T U
             for j in range(nd):
@@ -620,7 +677,7 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
             qs = ints[k, QS]
             for j in range(nd):
                 wk[W_UU + j] -= props[k, P_K + j] * y[qs + j]
-        if nd > 0:
+        if nd > 0 and kind != SPHERICAL:
             # W = U D^-1; Ia = IA - W U^T (symmetric: upper half, mirrored);
             # pa = pA + Ia c + W u
             for a in range(nd):
@@ -646,7 +703,7 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
                 for a in range(nd):
                     acc += W[6 * a + i] * x6[a]
                 Iv[i] = acc
-        else:
+        elif nd == 0:
             for i in range(36):
                 scratch[i] = IAk[i]
             for i in range(6):
