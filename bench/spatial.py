@@ -114,7 +114,7 @@ def _cpu_time_limit(seconds: float):
         signal.signal(signal.SIGPROF, old)
 
 
-@njit(cache=True)
+@njit  # not cached: numba's cache would not see a change of the kernel's file
 def _kernel_loop(ints, props, omega, y, bt, ht, ws, IA, tmp, out, reps):
     """``reps`` calls of the kernel from compiled code: its cost without the call from
     Python."""
