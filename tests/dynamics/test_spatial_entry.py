@@ -7,6 +7,8 @@ its output must be that call's bit for bit, and agree with the second route (Kan
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -86,11 +88,18 @@ def test_complex_data_runs_the_same_kernel_in_python():
                                atol=1e-13 * np.max(np.abs(d.out)))
 
 
-def test_entry_refuses_a_wrong_length_and_another_models_data():
+def test_entry_refuses_a_wrong_length_another_models_data_and_swapped_buffers():
+    """The compiled call reads buffers by address: it must never see a state of another
+    length, another model's table, or a buffer that is no longer the one listed."""
     model = sm.SpatialModel.from_spacecraft(_chain())
     other = sm.SpatialModel.from_spacecraft(_chain())
     y = rest_state(model.layout)
+    d = model.create_data()
     with pytest.raises(ValueError, match="length"):
-        model.rhs(y[:-1], model.create_data())
+        model.rhs(y[:-1], d)
+    with pytest.raises(ValueError, match="length"):
+        model.rhs(np.r_[y, 0.0], d)
     with pytest.raises(ValueError, match="create_data"):
         model.rhs(y, other.create_data())
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        d.body_torque = np.ones((model.n, 3))

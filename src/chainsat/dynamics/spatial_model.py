@@ -74,30 +74,29 @@ class SpatialModel:
     def create_data(self, dtype: type = float) -> SpatialData:
         """Fresh scratch for one evaluation at a time (``complex`` for complex steps)."""
         n, nh = self.n, self.layout.nv - 3
-        data = SpatialData(np.zeros((n, ab.NW), dtype=dtype), np.zeros((n, 36), dtype=dtype),
-                           np.zeros(ab.NTMP, dtype=dtype),
-                           np.zeros(self.layout.size, dtype=dtype),
-                           np.zeros((n, 3), dtype=dtype), np.zeros(nh, dtype=dtype))
-        data.model = self
-        if data.out.dtype == np.float64:
+        ws, IA = np.zeros((n, ab.NW), dtype=dtype), np.zeros((n, 36), dtype=dtype)
+        tmp, out = np.zeros(ab.NTMP, dtype=dtype), np.zeros(self.layout.size, dtype=dtype)
+        bt, ht = np.zeros((n, 3), dtype=dtype), np.zeros(nh, dtype=dtype)
+        address, keep = 0, ()
+        if out.dtype == np.float64:
             if not (self.ints.flags.c_contiguous and self.ints.dtype == np.int64
                     and self.ints.shape == (n, ab.NINT) and self.props.flags.c_contiguous
                     and self.props.dtype == np.float64 and self.props.shape == (n, ab.NPROP)):
                 raise ValueError("ints and props must be C-contiguous (n, NINT) int64 and "
                                  "(n, NPROP) float64 arrays, as from_spacecraft packs them")
-            # the hot entry's address table; data keeps every listed buffer alive (the
-            # model's through data.model)
+            # the hot entry's address table; the data object is frozen and keeps every
+            # listed buffer alive, so the addresses stay valid while it exists
             omega = np.array([self.omega])
             table = np.zeros(ab.NTABLE, dtype=np.int64)
             table[ab.T_N], table[ab.T_SIZE], table[ab.T_NH] = n, self.layout.size, nh
-            for slot, arr in ((ab.T_INTS, self.ints), (ab.T_PROPS, self.props),
-                              (ab.T_OMEGA, omega), (ab.T_BT, data.body_torque),
-                              (ab.T_HT, data.hinge_torque), (ab.T_WS, data.ws),
-                              (ab.T_IA, data.IA), (ab.T_TMP, data.tmp), (ab.T_OUT, data.out)):
+            listed = ((ab.T_INTS, self.ints), (ab.T_PROPS, self.props), (ab.T_OMEGA, omega),
+                      (ab.T_BT, bt), (ab.T_HT, ht), (ab.T_WS, ws), (ab.T_IA, IA),
+                      (ab.T_TMP, tmp), (ab.T_OUT, out))
+            for slot, arr in listed:
                 table[slot] = arr.ctypes.data
-            data._keep = (omega, table)
-            data._address = int(table.ctypes.data)
-        return data
+            address = int(table.ctypes.data)
+            keep = (table, *(arr for _, arr in listed))
+        return SpatialData(ws, IA, tmp, out, bt, ht, self, address, keep)
 
     def rhs(self, y: np.ndarray, data: SpatialData) -> np.ndarray:
         """dy/dt of the three-dimensional chain, the hot entry from Python (as Pinocchio's
@@ -133,12 +132,13 @@ class SpatialModel:
         return data.out
 
 
-@dataclass(eq=False)
+@dataclass(frozen=True, eq=False)
 class SpatialData:
     """Per-call scratch of the three-dimensional right-hand side (not shared between
     threads): workspace ``ws``, articulated inertias ``IA``, scratch ``tmp``, output ``out``
     and the applied torques ``body_torque``, ``hinge_torque`` that :meth:`SpatialModel.rhs`
-    reads. Made by :meth:`SpatialModel.create_data`."""
+    reads (write into them in place; the buffers cannot be swapped). Made by
+    :meth:`SpatialModel.create_data`."""
 
     ws: np.ndarray
     IA: np.ndarray
@@ -146,7 +146,7 @@ class SpatialData:
     out: np.ndarray
     body_torque: np.ndarray
     hinge_torque: np.ndarray
-    model: SpatialModel | None = field(default=None, repr=False)
+    model: SpatialModel = field(repr=False)
     _address: int = field(default=0, repr=False)
     _keep: tuple = field(default=(), repr=False)
 
