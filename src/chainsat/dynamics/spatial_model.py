@@ -2,13 +2,15 @@
 
 :class:`SpatialModel` packs a :class:`~chainsat.model.Spacecraft` once into the plain arrays
 of :mod:`chainsat.dynamics.articulated` (like Pinocchio's ``Model``); :class:`SpatialData`
-holds the scratch of one evaluation (like ``Data``). :func:`rhs`, :func:`jacobi_integral` and
-:func:`hinge_loads` check shapes once and call the kernels.
+holds the scratch of one evaluation (like ``Data``). :meth:`SpatialModel.rhs` is the hot
+entry from Python (one compiled call of two arguments,
+:func:`~chainsat.dynamics.articulated.rhs_at`); :func:`rhs`, :func:`jacobi_integral` and
+:func:`hinge_loads` check shapes and call the kernels.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -71,20 +73,82 @@ class SpatialModel:
 
     def create_data(self, dtype: type = float) -> SpatialData:
         """Fresh scratch for one evaluation at a time (``complex`` for complex steps)."""
-        n = self.n
-        return SpatialData(np.zeros((n, ab.NW), dtype=dtype), np.zeros((n, 36), dtype=dtype),
-                           np.zeros(ab.NTMP, dtype=dtype),
-                           np.zeros(self.layout.size, dtype=dtype))
+        n, nh = self.n, self.layout.nv - 3
+        ws, IA = np.zeros((n, ab.NW), dtype=dtype), np.zeros((n, 36), dtype=dtype)
+        tmp, out = np.zeros(ab.NTMP, dtype=dtype), np.zeros(self.layout.size, dtype=dtype)
+        bt, ht = np.zeros((n, 3), dtype=dtype), np.zeros(nh, dtype=dtype)
+        address, keep = 0, ()
+        if out.dtype == np.float64:
+            if not (self.ints.flags.c_contiguous and self.ints.dtype == np.int64
+                    and self.ints.shape == (n, ab.NINT) and self.props.flags.c_contiguous
+                    and self.props.dtype == np.float64 and self.props.shape == (n, ab.NPROP)):
+                raise ValueError("ints and props must be C-contiguous (n, NINT) int64 and "
+                                 "(n, NPROP) float64 arrays, as from_spacecraft packs them")
+            # the hot entry's address table; the data object is frozen and keeps every
+            # listed buffer alive, so the addresses stay valid while it exists
+            omega = np.array([self.omega])
+            table = np.zeros(ab.NTABLE, dtype=np.int64)
+            table[ab.T_N], table[ab.T_SIZE], table[ab.T_NH] = n, self.layout.size, nh
+            listed = ((ab.T_INTS, self.ints), (ab.T_PROPS, self.props), (ab.T_OMEGA, omega),
+                      (ab.T_BT, bt), (ab.T_HT, ht), (ab.T_WS, ws), (ab.T_IA, IA),
+                      (ab.T_TMP, tmp), (ab.T_OUT, out))
+            for slot, arr in listed:
+                table[slot] = arr.ctypes.data
+            address = int(table.ctypes.data)
+            keep = (table, *(arr for _, arr in listed))
+        return SpatialData(ws, IA, tmp, out, bt, ht, self, address, keep)
+
+    def rhs(self, y: np.ndarray, data: SpatialData) -> np.ndarray:
+        """dy/dt of the three-dimensional chain, the hot entry from Python (as Pinocchio's
+        ``aba(model, data, q, v, tau)``): one compiled call, nothing allocated.
+
+        The same kernel as :func:`rhs` (all terms, O(N)), with the applied torques held in
+        ``data.body_torque`` (n, 3) and ``data.hinge_torque`` (nv - 3,) (N m, set them in
+        place; zero when made).
+
+        Parameters
+        ----------
+        y : (nq + nv,) float array
+            State in the layout of :mod:`chainsat.dynamics.coordinates`.
+        data : SpatialData
+            Made by this model's :meth:`create_data` (float, or ``complex`` for complex
+            steps, which run the same kernel in Python).
+
+        Returns
+        -------
+        (nq + nv,) array: ``data.out``, overwritten by the next call.
+        """
+        if data.model is not self:
+            raise ValueError("data was not made by this model's create_data")
+        address = data._address
+        if address:
+            ab.rhs_at(y, address)
+        else:
+            y = np.ascontiguousarray(y, dtype=data.out.dtype)
+            if y.shape != data.out.shape:
+                raise ValueError(f"y must have shape {data.out.shape}, got {y.shape}")
+            ab.rhs.py_func(self.ints, self.props, self.omega, y, data.body_torque,
+                           data.hinge_torque, data.ws, data.IA, data.tmp, data.out)
+        return data.out
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class SpatialData:
-    """Per-call scratch of :func:`rhs` (not shared between threads)."""
+    """Per-call scratch of the three-dimensional right-hand side (not shared between
+    threads): workspace ``ws``, articulated inertias ``IA``, scratch ``tmp``, output ``out``
+    and the applied torques ``body_torque``, ``hinge_torque`` that :meth:`SpatialModel.rhs`
+    reads (write into them in place; the buffers cannot be swapped). Made by
+    :meth:`SpatialModel.create_data`."""
 
     ws: np.ndarray
     IA: np.ndarray
     tmp: np.ndarray
     out: np.ndarray
+    body_torque: np.ndarray
+    hinge_torque: np.ndarray
+    model: SpatialModel = field(repr=False)
+    _address: int = field(default=0, repr=False)
+    _keep: tuple = field(default=(), repr=False)
 
 
 def _inputs(model: SpatialModel, body_torque, hinge_torque, dtype):

@@ -55,7 +55,9 @@ def warmup() -> float:
                      Orbit("rate_rad_s", 1e-3, eccentricity=0.1))
     simulate_spatial(ecc, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
     spatial = SpatialModel.from_spacecraft(sc3)
-    linear_matrices(spatial, equilibrium(spatial)[0])
+    y_eq = equilibrium(spatial)[0]
+    linear_matrices(spatial, y_eq)
+    spatial.rhs(y_eq, spatial.create_data())  # the hot entry from Python
     return time.perf_counter() - start
 
 
