@@ -153,3 +153,19 @@ def test_planar_modes_are_the_pitch_modes_of_the_three_dimensional_model(sc, dat
     np.testing.assert_allclose(np.sort(spatial.eigenvalues[pitch]),
                                np.sort(planar.eigenvalues), rtol=1e-6, atol=1e-9 * scale)
     assert planar.stable or not spatial.stable  # stable in 3-D: stable in pitch
+
+
+@pytest.mark.parametrize("damping", [0.0, 0.5])
+def test_pitch_and_roll_yaw_of_equal_frequency_keep_their_labels(damping):
+    """Two bodies hinged at their common mass centre pitch independently at
+    3 (I22 - I11) / I33 (closed form: 1 and 4/3 here) while a roll-yaw mode of the pair also
+    sits at exactly 1; the degenerate pair must not mix pitch with roll-yaw, and with a heavy
+    hinge damper the undamped values must still be the two pitch roots, one each."""
+    bodies = (chainsat.Body("B0", 1.0, [[1, 0, 0], [0, 2, 0], [0, 0, 3]], (0, 0, 0), (0, 0, 0)),
+              chainsat.Body("B1", 1.0, [[1, 0, 0], [0, 2, 0], [0, 0, 2.25]], (0, 0, 0),
+                            (0, 0, 0)))
+    sc = Spacecraft(bodies, (Hinge(0.0, damping),), chainsat.Orbit("rate_rad_s", 1e-3))
+    res = chainsat.linearize(sc, spatial=True).modes()
+    pitch = [k for k, lab in enumerate(res.labels) if lab == "pitch"]
+    assert len(pitch) == 2
+    np.testing.assert_allclose(np.sort(res.eigenvalues[pitch]), [1.0, 4.0 / 3.0], rtol=1e-9)

@@ -143,8 +143,10 @@ class LinearModel:
             self.modes()._repr_html_())
 
     def is_statically_stable(self) -> bool:
-        """True if K is positive definite."""
-        return bool(np.linalg.eigvalsh(0.5 * (self.K + self.K.T))[0] > 0.0)
+        """True if K is positive definite (beyond round-off: a neutral direction, such as a
+        body with I11 = I22 free in pitch, is not statically stable)."""
+        ev = np.linalg.eigvalsh(0.5 * (self.K + self.K.T))
+        return bool(ev[0] > 1e-12 * max(float(np.max(np.abs(ev))), np.finfo(float).tiny))
 
     def modes(self):
         """Modal analysis; see :func:`chainsat.modal.modes`."""

@@ -462,8 +462,7 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
     t3 and in-plane translations, "roll-yaw" when none is, else "coupled".
     """
     n = lin.n
-    A, _ = lin.state_matrices()
-    lam, V = np.linalg.eig(A)
+    lam, V = _block_eig(lin)
     scale = max(float(np.max(np.abs(lam))), lin.omega)
     tol = 1e-7 * scale
     # one representative per mode: Im > 0 for pairs, each real root by itself
@@ -517,23 +516,65 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
         complex_shapes=S, growth=growth, spatial=True)
 
 
+def _block_eig(lin: LinearModel, A: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and eigenvectors of the state matrix, one decoupled group at a time.
+
+    Coordinates that M, G, K and C do not couple (pitch and roll-yaw of a planar chain) are
+    solved apart, so a pitch and a roll-yaw mode of equal frequency keep shapes that lie in
+    their own group instead of an arbitrary mix of the two (which would defeat the labels).
+    """
+    from scipy.sparse.csgraph import connected_components
+
+    n = lin.n
+    if A is None:
+        A, _ = lin.state_matrices()
+    W = sum(np.abs(X) for X in (lin.M, lin.G, lin.K, lin.C))
+    linked = W > 1e-13 * max(float(W.max()), np.finfo(float).tiny)
+    count, group = connected_components(linked, directed=False)
+    lam = np.empty(2 * n, complex)
+    V = np.zeros((2 * n, 2 * n), complex)
+    col = 0
+    for g in range(count):
+        idx = np.flatnonzero(group == g)
+        s = np.concatenate([idx, n + idx])
+        lg, vg = np.linalg.eig(A[np.ix_(s, s)])
+        k = len(s)
+        lam[col:col + k] = lg
+        V[s, col:col + k] = vg
+        col += k
+    return lam, V
+
+
 def _undamped_eigenvalues(lin: LinearModel, S: np.ndarray) -> np.ndarray:
     """omega_k^2 / Omega^2 of the damped modes' undamped counterparts (C = 0, gyroscopic
     coupling kept), as the planar ``eigenvalues`` are of K x = w^2 M x: each damped shape is
-    assigned the undamped root whose eigenvector it resembles most (M-weighted modal
-    assurance criterion); an imaginary root i w gives (w / Omega)^2, a real one a gives
-    -(a / Omega)^2 (divergent)."""
+    assigned its own undamped mode, the one-to-one assignment that maximizes the total
+    M-weighted modal assurance criterion (so the set of values is exactly the undamped set,
+    however heavily damped the modes are); an imaginary root i w gives (w / Omega)^2, a real
+    one a gives -(a / Omega)^2 (divergent)."""
+    from scipy.optimize import linear_sum_assignment
+
     n = lin.n
     Minv = np.linalg.inv(lin.M)
     A0 = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ lin.K, -Minv @ lin.G]])
-    lam0, V0 = np.linalg.eig(A0)
+    lam0, V0 = _block_eig(lin, A0)
+    scale = max(float(np.max(np.abs(lam0))) / lin.omega, 1.0)
+    tol = 1e-7 * scale * lin.omega
+    # one root per undamped mode: i w with w > 0, or the non-negative root of a real pair
+    rep = (lam0.imag > tol) | ((np.abs(lam0.imag) <= tol) & (lam0.real >= -tol))
+    if rep.sum() < S.shape[1]:  # not expected from M, G, K; keep every root then
+        rep[:] = True
+    lam0, V0 = lam0[rep], V0[:, rep]
     X = V0[:n]
     cross = np.abs(X.conj().T @ lin.M @ S) ** 2
     norm_x = np.real(np.einsum("ir,ij,jr->r", X.conj(), lin.M, X))
     norm_s = np.real(np.einsum("ik,ij,jk->k", S.conj(), lin.M, S))
-    owner = np.argmax(cross / np.outer(norm_x, norm_s), axis=0)
+    mac = cross / np.outer(norm_x, norm_s)
+    owner = np.empty(S.shape[1], int)
+    rows, cols = linear_sum_assignment(-mac)
+    owner[cols] = rows
     root = lam0[owner] / lin.omega
-    scale = max(float(np.max(np.abs(lam0))) / lin.omega, 1.0)
     real = np.abs(root.imag) <= 1e-7 * scale
     return np.where(real, -root.real**2, root.imag**2)
 
