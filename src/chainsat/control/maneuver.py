@@ -1384,8 +1384,7 @@ class SpatialManeuverResult:
         hl = (self.hinge_limits if self.hinge_limits is not None
               else np.full(lay.n - 1, np.nan))
         coords_names = [f"q{j}" for j in range(lay.nq)]
-        hinge_dofs = [nm.replace("dq[", "q[").replace("w[", "rot[")
-                      for nm in lay.speed_names()[3:]]
+        hinge_dofs = lay.minimal_names()[3:]
         data = {
             "coordinate": (("t", "q_index"), q, {"long_name": "coordinates q (quaternions w "
                                                  "first, hinge angles in rad)"}),

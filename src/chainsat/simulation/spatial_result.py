@@ -158,8 +158,9 @@ class SpatialSimulationResult:
                           {"long_name": "quaternion component"}),
             "axis": ("axis", ["1", "2", "3"], {"long_name": "body axis"}),
             "angle": ("angle", ["pitch", "roll", "yaw"], {"long_name": "3-2-1 angle"}),
-            "hinge_dof": ("hinge_dof", [s.split("[", 1)[1] for s in lay.speed_names()[3:]],
-                          {"long_name": "hinge degree of freedom"}),
+            "hinge_dof": ("hinge_dof", lay.minimal_names()[3:],
+                          {"long_name": "hinge degree of freedom (rot: rotation-vector "
+                           "component of a spherical hinge; q: a hinge angle)"}),
         }
         data = {
             "quaternion": (("time", "body", "component"), self.quaternion,
