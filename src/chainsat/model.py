@@ -223,7 +223,8 @@ def check_bodies(bodies: tuple[Body, ...]) -> None:
     if np.any(not_rigid):
         warn(f"{name_bodies(list(names[not_rigid]))}: principal moments break the triangle "
              "inequality (no rigid body has them); the planar model uses only I33 and "
-             "I22 - I11 and proceeds.", NonPhysicalInertiaWarning)
+             "I22 - I11 and proceeds; three-dimensional results use every moment and describe "
+             "no real body.", NonPhysicalInertiaWarning)
 
 
 HINGE_KINDS = ("revolute", "universal", "spherical", "fixed")

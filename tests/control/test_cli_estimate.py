@@ -90,3 +90,14 @@ def test_infeasible_maneuver_exits_3_and_keeps_best_iterate(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 3 and "IPOPT status" in err and "best iterate" in err
     assert not out.exists() and (tmp_path / "x.best-iterate.nc").exists()
+
+
+@pytest.mark.parametrize("target", ["phi0=5deg", "B0.roll=5deg"])
+def test_maneuver_on_an_eccentric_orbit_says_it_needs_a_circular_one(capsys, target):
+    from chainsat.examples import path as example_path
+
+    status = main(["maneuver", str(example_path("eccentric_resonance")), "--to", target,
+                   "--duration", "0.1orbit"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1
+    assert "orbit.eccentricity" in err[0] and "circular orbit" in err[0]

@@ -118,6 +118,9 @@ def run(args: argparse.Namespace) -> int:
     from ..control.statespace import aliases, input_names, resolve_actuators
 
     sc = load(args.model)
+    if not sc.orbit.is_circular:
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
+                         "optimal maneuvers need a circular orbit")
     names = sc.body_names
     period = sc.orbit.period
     duration = parse_duration("--duration", args.duration, period)

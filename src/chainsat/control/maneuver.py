@@ -618,6 +618,9 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
         raise ModelError("duration", duration, "must be a finite time > 0 s")
     if not (isinstance(intervals, int) and intervals >= 2):
         raise ModelError("intervals", intervals, "must be an integer >= 2")
+    if not sc.orbit.is_circular:
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
+                         "optimal maneuvers need a circular orbit")
     names_b = sc.body_names
     n = sc.n_bodies
     lin = linearize(sc, warn=False)
@@ -1574,7 +1577,7 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
         raise ModelError("intervals", intervals, "must be an integer >= 2")
     if not sc.orbit.is_circular:
         raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
-                         "three-dimensional maneuvers need a circular orbit")
+                         "optimal maneuvers need a circular orbit")
     model = SpatialModel.from_spacecraft(sc)
     lay = model.layout
     nq, n = lay.nq, lay.n
