@@ -75,3 +75,19 @@ def test_hold_respects_saturation():
     res = hold(sc, design, orbits=0.1, saturation=2e-4, samples_per_orbit=100)
     assert np.max(np.abs(res.u)) <= 2e-4 * (1 + 1e-12)
     assert "saturated: " in res.summary()
+    # the histories as a Dataset: torque and power per actuator, power = torque x driven rate
+    ds = res.to_xarray()
+    assert ds["torque"].attrs["units"] == "N m" and ds.sizes["actuator"] == res.u.shape[1]
+    np.testing.assert_array_equal(ds["power"].values, res.u * res.rates)
+    np.testing.assert_allclose(np.linalg.norm(ds["quaternion"].values, axis=-1), 1.0,
+                               atol=1e-9)
+    assert len(res.to_pandas()) == len(res.t)
+
+
+def test_sparse_samples_of_a_fast_loop_are_flagged():
+    from chainsat.control.results import resolution_note
+
+    t = np.linspace(0.0, 100.0, 11)  # 10 s apart
+    assert resolution_note(t, np.array([-0.05 + 0.05j])) is None  # time constant 14 s
+    note = resolution_note(t, np.array([-0.05, -2.0]))  # time constant 0.5 s
+    assert note is not None and "10 s apart" in note and "0.5 s" in note

@@ -19,7 +19,14 @@ from ..dynamics import exact
 from ..errors import ModelError
 from ..linear import LinearModel
 from ..model import Spacecraft
-from .results import actuator_table, driven_rates, expand_inputs, label_axes, new_figure
+from .results import (
+    actuator_table,
+    driven_rates,
+    expand_inputs,
+    label_axes,
+    new_figure,
+    resolution_note,
+)
 from .statespace import input_names, resolve_actuators
 
 
@@ -227,6 +234,9 @@ class HoldResult:
                  "", "pointing error (absolute angles):",
                  self.pointing().to_string(float_format=lambda x: f"{x:.5g}"),
                  "", "actuators:", self.actuators().to_string(float_format=lambda x: f"{x:.5g}")]
+        note = resolution_note(self.t, self.design.poles)
+        if note:
+            lines.append(note)
         return "\n".join(lines)
 
     def to_xarray(self):

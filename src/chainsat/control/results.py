@@ -54,6 +54,25 @@ def _trapz(y: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.trapezoid(y, t, axis=0)
 
 
+def resolution_note(t: np.ndarray, poles: np.ndarray) -> str | None:
+    """A line for reports when the output samples are too sparse for the closed loop.
+
+    The actuator figures are trapezoidal sums over the output samples; they resolve the
+    torque history only if the samples are closer than the fastest closed-loop time constant
+    1 / max|p| (poles p in rad/s). Returns None when they are.
+    """
+    t = np.asarray(t, dtype=float)
+    fastest = float(np.max(np.abs(poles))) if len(poles) else 0.0
+    if len(t) < 2 or fastest == 0.0:
+        return None
+    dt = float(np.max(np.diff(t)))
+    if dt * fastest <= 1.0:
+        return None
+    return (f"note: the actuator figures come from output samples {dt:.3g} s apart, coarser "
+            f"than the fastest closed-loop time constant {1.0 / fastest:.3g} s, so RMS, power "
+            "and energies are not resolved (sample more finely, or slow the design)")
+
+
 def actuator_table(t: np.ndarray, u: np.ndarray, rates: np.ndarray,
                    names: Sequence[str]) -> pd.DataFrame:
     """Peak and RMS torque, peak power and energies per actuator from sampled histories.

@@ -18,7 +18,7 @@ import pandas as pd
 from ..dynamics.spatial_model import SpatialModel
 from ..errors import ModelError
 from ..model import Spacecraft
-from .results import actuator_table, label_axes, new_figure
+from .results import actuator_table, label_axes, new_figure, resolution_note
 
 
 @dataclass
@@ -91,7 +91,38 @@ class SpatialHoldResult:
             lines.append("saturated: " + (", ".join(n for n, h in zip(self.design.names, hit,
                                                                        strict=True) if h)
                                           or "never"))
+        note = resolution_note(self.t, self.design.poles)
+        if note:
+            lines.append(note)
         return "\n".join(lines)
+
+    def to_xarray(self):
+        """Time histories: quaternions, pointing error per body, torques and power per
+        actuator (CF-style units and long names)."""
+        import xarray as xr
+
+        names = list(self.sim.spacecraft.body_names)
+        ds = xr.Dataset(
+            {"quaternion": (("t", "body", "component"), np.asarray(self.sim.quaternion),
+                            {"units": "1", "long_name": "body to orbital frame F_t quaternion, "
+                             "scalar first"}),
+             "pointing_error": (("t", "body"), np.radians(self.pointing_error_deg),
+                                {"units": "rad", "long_name": "rotation from the held "
+                                 "attitude"}),
+             "torque": (("t", "actuator"), self.u, {"units": "N m",
+                                                    "long_name": "applied actuator torque"}),
+             "power": (("t", "actuator"), self.u * self.rates,
+                       {"units": "W", "long_name": "actuator mechanical power"})},
+            coords={"t": ("t", self.t, {"units": "s", "long_name": "time since start"}),
+                    "body": names, "component": ["w", "x", "y", "z"],
+                    "actuator": list(self.design.names)},
+            attrs={"description": "LQR attitude hold, exact three-dimensional model"})
+        return ds
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Wide table of the time histories, indexed by time (s)."""
+        return self.to_xarray().drop_vars(["quaternion", "component"]).to_dataframe().unstack(
+            ["body", "actuator"]).dropna(axis=1, how="all")
 
     def plot(self):
         """Pointing error per body and torques against orbits."""
