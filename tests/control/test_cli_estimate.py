@@ -101,3 +101,17 @@ def test_maneuver_on_an_eccentric_orbit_says_it_needs_a_circular_one(capsys, tar
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1
     assert "orbit.eccentricity" in err[0] and "circular orbit" in err[0]
+
+
+def test_a_replay_outside_the_tolerance_exits_4_with_a_hint(capsys):
+    # eight intervals cannot resolve the light gimbal's swing: the replay misses by degrees
+    from chainsat.examples import path as example_path
+
+    status = main(["maneuver", str(example_path("hub_gimbal")), "--to",
+                   "hub.roll_deg=15,instrument.q2=10deg", "--duration", "0.1orbit",
+                   "--intervals", "8"])
+    captured = capsys.readouterr()
+    assert status == 4
+    assert "OUTSIDE the tolerance" in captured.out
+    hint = [ln for ln in captured.err.splitlines() if ln.startswith("chainsat:")]
+    assert len(hint) == 1 and "--intervals" in hint[0] and "--hinge-limit" in hint[0]

@@ -216,6 +216,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"chainsat: error: {failure}", file=sys.stderr)
             return EXIT_OUTPUT
     if replay is not None and not doc["replay_within_tolerance"]:
+        print(f"chainsat: the open-loop replay ends outside the tolerance: {args.intervals} "
+              "collocation intervals do not resolve this motion (light or fast bodies); raise "
+              "--intervals, or bound the hinges with --hinge-limit", file=sys.stderr)
         return 4
     return 0
 
@@ -367,5 +370,8 @@ def _run_spatial(args: argparse.Namespace, sc, duration: float) -> int:
             print(f"chainsat: error: {failure}", file=sys.stderr)
             return EXIT_OUTPUT
     if replay is not None and not doc["replay_within_tolerance"]:
+        print(f"chainsat: the open-loop replay ends outside the tolerance: {args.intervals} "
+              "collocation intervals do not resolve this motion (light or fast bodies); raise "
+              "--intervals, or bound the hinges with --hinge-limit", file=sys.stderr)
         return 4
     return 0
