@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 NPROP = 11
@@ -307,3 +308,22 @@ def rhs_dense(props, omega, a, b, W, Mw, y, body_torque, hinge_torque, quadratic
         out[n + i] = s / Mw[i, i]
     for k in range(n):
         out[k] = y[n + k]
+
+
+@njit(cache=True, nogil=True)
+def accelerations_recursive(props, omega, ws, Y, body_torque, hinge_torque, quadratic, acc):
+    """Absolute accelerations d2theta/dt2 at every row of Y (rad/s^2) into ``acc`` (nt, n):
+    :func:`rhs_recursive` along a trajectory in one compiled call, with the torques of each
+    row (``hinge_torque[:, 0]`` is ignored: B0 has no inboard hinge)."""
+    n = acc.shape[1]
+    out = np.empty(2 * n)
+    bt = np.empty(n)
+    ht = np.empty(n)
+    for k in range(Y.shape[0]):
+        for j in range(n):
+            bt[j] = body_torque[k, j]
+            ht[j] = hinge_torque[k, j]
+        ht[0] = 0.0
+        rhs_recursive(props, omega, ws, Y[k], bt, ht, quadratic, out)
+        for j in range(n):
+            acc[k, j] = out[n + j]

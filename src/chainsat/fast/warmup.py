@@ -38,6 +38,13 @@ def warmup() -> float:
             integrate(arrays, y0, t, quadratic=quadratic, formulation=formulation)
         model = FastModel.from_arrays(arrays, formulation)
         rhs(model, model.create_data(), y0)
+    # accelerations along a trajectory (post-processing of every planar run)
+    from .kernels import accelerations_recursive
+
+    rec = FastModel.from_arrays(arrays, "recursive")
+    zeros = np.zeros((2, 2))
+    accelerations_recursive(rec.props, rec.omega, rec.create_data().ws, np.vstack([y0, y0]),
+                            zeros, zeros, True, np.empty((2, 2)))
     # the ensemble kernel of Monte Carlo response sweeps
     from .ensemble import Ensemble, integrate_many
 

@@ -673,17 +673,16 @@ def _fast_accelerations(sc: Spacecraft, quadratic: bool, y: np.ndarray, bt: np.n
     fast = _fast_module()
     if fast is None:
         return None
+    from ..fast.kernels import accelerations_recursive
+
     fm = fast.FastModel.from_arrays(sc.arrays, "recursive")
     data = fm.create_data()
     n = sc.n_bodies
     acc = np.empty((len(y), n))
-    out = np.empty(2 * n)
-    for k in range(len(y)):
-        data.body_torque[:] = bt[k]
-        data.hinge_torque[:] = ht[k]
-        data.hinge_torque[0] = 0.0
-        fast.rhs(fm, data, np.ascontiguousarray(y[k]), out, quadratic=quadratic)
-        acc[k] = out[n:]
+    bt = np.ascontiguousarray(np.broadcast_to(bt, (len(y), n)), dtype=float)
+    ht = np.ascontiguousarray(np.broadcast_to(ht, (len(y), n)), dtype=float)
+    accelerations_recursive(fm.props, fm.omega, data.ws, np.ascontiguousarray(y, dtype=float),
+                            bt, ht, bool(quadratic), acc)
     return acc
 
 
