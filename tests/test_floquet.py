@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 import chainsat
 from chainsat.floquet import floquet
-from chainsat.model import Body, InitialState, Orbit, Spacecraft
+from chainsat.model import Body, Hinge, InitialState, Orbit, Spacecraft
 from chainsat.simulation.spatial import OutputTimes, Solver, simulate_spatial
 
 
@@ -139,8 +139,6 @@ def test_sweep_floquet_chart_finds_the_resonance_tongue(tmp_path):
 
 
 def ball_chain(e: float) -> Spacecraft:
-    from chainsat.model import Hinge
-
     # modes at 0.67, 1.16, 1.81, 1.98, 2.35, 3.13 cycles per orbit: clear of the resonances
     bodies = (Body("B0", 100.0, (40.0, 50.0, 70.0), l=(1.0, 0.0, 0.0)),
               Body("B1", 20.0, (5.0, 8.0, 9.0), c=(0.8, 0.0, 0.0)))
@@ -220,3 +218,73 @@ def test_undamped_multipliers_conserve_phase_volume(e, i1, i2):
     # monodromy's entries: judge the well-conditioned cases
     assume(np.max(np.abs(res.multipliers)) < 10.0)
     assert abs(np.prod(res.multipliers) - 1.0) < 1e-6
+
+
+def hinged_pair(e: float) -> Spacecraft:
+    """Two bodies and a revolute hinge about t3, all in the orbit plane: a planar chain."""
+    bodies = (Body("B0", 100.0, (40.0, 50.0, 70.0), l=(1.0, 0.0, 0.0)),
+              Body("B1", 20.0, (5.0, 8.0, 9.0), c=(0.8, 0.0, 0.0)))
+    return Spacecraft(bodies, (Hinge(stiffness=2e-5),), Orbit("altitude_km", 600.0,
+                                                              eccentricity=e))
+
+
+def full_route(sc: Spacecraft, planar: bool):
+    """The batched route iterating on every minimal coordinate (``planar=False``) or on the
+    in-plane ones only."""
+    from chainsat import floquet as fq
+    from chainsat.dynamics import spatial_linear as sl
+    from chainsat.dynamics.spatial_model import SpatialModel
+
+    model = SpatialModel.from_spacecraft(sc)
+    nv = model.layout.nv
+    y_ref, _ = sl.equilibrium(model, max_iter=0)
+    scale = np.concatenate([np.ones(nv), np.full(nv, model.omega)])
+    return fq._floquet_batched(sc, model, y_ref, scale, Solver(rtol=1e-11, atol=1e-13),
+                               1e-9, 12, 1e-6, planar=planar)
+
+
+@pytest.mark.parametrize("sc", [body_on(0.1, (1.0, 3.0, 3.5)), hinged_pair(0.05)],
+                         ids=["body", "pair"])
+def test_planar_route_equals_the_full_batched_route(sc):
+    from chainsat.dynamics import spatial_linear as sl
+    from chainsat.dynamics.spatial_model import SpatialModel
+    from chainsat.floquet import in_plane_coordinates
+
+    model = SpatialModel.from_spacecraft(sc)
+    sub = in_plane_coordinates(sc, model, sl.equilibrium(model, max_iter=0)[0])
+    assert sub is not None and len(sub) == 2 * sc.n_bodies  # pitch and hinge angles, rates
+    planar, full = full_route(sc, True), full_route(sc, False)
+    assert planar.multipliers.shape == full.multipliers.shape == (2 * model.layout.nv,)
+    for mu in full.multipliers:
+        assert np.min(np.abs(planar.multipliers - mu)) < 1e-8
+    np.testing.assert_allclose(planar.y0, full.y0, atol=1e-9)
+    # the periodic solution stays in the orbit plane: no roll or yaw
+    assert np.all(planar.peak_deg[:, 1:] == 0.0) and planar.peak_deg[0, 0] > 0.1
+
+
+def test_planar_chain_circular_multipliers_are_the_modal_exponentials():
+    sc = hinged_pair(0.0)
+    res = floquet(sc)
+    f = chainsat.linearize(sc, spatial=True).modes().damped_cycles_per_orbit
+    expected = np.concatenate([np.exp(2j * np.pi * f), np.exp(-2j * np.pi * f)])
+    assert len(expected) == len(res.multipliers) == 8
+    for mu in expected:
+        assert np.min(np.abs(res.multipliers - mu)) < 1e-6
+
+
+def test_out_of_plane_geometry_takes_the_full_route():
+    from chainsat.dynamics import spatial_linear as sl
+    from chainsat.dynamics.spatial_model import SpatialModel
+    from chainsat.floquet import in_plane_coordinates
+
+    for sc in (ball_chain(0.05), body_on(0.05, ((1.0, 0.0, 0.1), (0.0, 3.0, 0.0),
+                                                  (0.1, 0.0, 3.5)))):
+        model = SpatialModel.from_spacecraft(sc)
+        assert in_plane_coordinates(sc, model, sl.equilibrium(model, max_iter=0)[0]) is None
+
+
+def test_without_peaks_the_multipliers_are_the_same():
+    sc = body_on(0.1, (1.0, 3.0, 3.5))
+    with_peaks, without = floquet(sc), floquet(sc, peaks=False)
+    np.testing.assert_array_equal(without.multipliers, with_peaks.multipliers)
+    assert np.all(np.isnan(without.peak_deg)) and without.peak_deg.shape == (1, 3)

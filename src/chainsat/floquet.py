@@ -64,7 +64,8 @@ class FloquetResult:
     iterations : int
         Newton iterations used.
     peak_deg : (n, 3) array
-        Largest |pitch|, |roll|, |yaw| of each body over the periodic solution, deg.
+        Largest |pitch|, |roll|, |yaw| of each body over the periodic solution, deg (NaN
+        when :func:`floquet` was asked for no peaks).
     """
 
     spacecraft: Spacecraft
@@ -162,6 +163,30 @@ def _axis_quat(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """(c, 4) quaternions of rotations by ``angle`` (c,) about the unit ``axis``."""
     return np.concatenate([np.cos(0.5 * angle)[:, None],
                            np.sin(0.5 * angle)[:, None] * np.asarray(axis)[None, :]], axis=1)
+
+
+def in_plane_coordinates(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray
+                         ) -> np.ndarray | None:
+    """Indices of the in-plane minimal coordinates and speeds (pitch of B0 and the hinge
+    angles, then their rates) when the chain and its vertical reference are planar, else None.
+
+    Planar means every hinge a revolute about t3, every l and c in the t1-t2 plane and no
+    products of inertia I13, I23 (:attr:`Spacecraft.is_planar` without its circular orbit):
+    an eccentric orbit stays in its plane, so the out-of-plane coordinates remain exactly zero
+    (an invariant subspace) and the mirror through the orbit plane maps flows onto flows."""
+    lay = model.layout
+    if not sc.is_chain or not all(h.is_planar for h in sc.hinges):
+        return None
+    for body in sc.bodies:
+        inertia = np.array(body.inertia)
+        if body.l[2] != 0.0 or body.c[2] != 0.0 or inertia[0, 2] != 0.0 \
+                or inertia[1, 2] != 0.0:
+            return None
+    if lay.kinds[0] != "base" or any(k != "revolute" for k in lay.kinds[1:]) \
+            or np.any(y_ref[1:3] != 0.0):  # B0 turned about t3 only
+        return None
+    pos = [2] + [int(3 + j) for j in range(lay.nv - 3)]
+    return np.array(pos + [lay.nv + j for j in pos])
 
 
 class _BatchedFlow:
@@ -287,7 +312,7 @@ class _BatchedFlow:
 
 def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
             max_iter: int = 12, step: float = 1e-6,
-            monodromy: str = "batched") -> FloquetResult:
+            monodromy: str = "batched", peaks: bool = True) -> FloquetResult:
     """Periodic solution of period one orbit and its Floquet multipliers.
 
     Parameters
@@ -307,6 +332,9 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         All perturbed flows in one compiled integration (needs DOP853 and a backend other
         than ``scipy``; with those the ``differences`` route is taken), or one
         :func:`~chainsat.simulation.spatial.simulate_spatial` run per flow.
+    peaks : bool
+        Whether to integrate the periodic solution once more for ``peak_deg`` (NaN if not:
+        a stability chart needs only the multipliers).
 
     Returns
     -------
@@ -351,7 +379,7 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     iterations = 0
     J = None
     if monodromy == "batched" and solver.method == "DOP853" and solver.backend != "scipy":
-        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step)
+        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step, peaks)
     for it in range(1, max_iter + 1):
         iterations = it
         F = flow_map(x) - x
@@ -368,8 +396,11 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     mult = mult[np.argsort(-np.abs(mult))]
     xs = x * scale
     y0 = lay.normalize(sl.from_minimal(model, y_ref, xs[:nv], xs[nv:]))
-    one = simulate_spatial(sc, OutputTimes(1.0, 200), solver, y0=y0, progress=False)
-    peak = np.max(np.abs(one.euler_deg), axis=0)
+    if peaks:
+        one = simulate_spatial(sc, OutputTimes(1.0, 200), solver, y0=y0, progress=False)
+        peak = np.max(np.abs(one.euler_deg), axis=0)
+    else:
+        peak = np.full((lay.n, 3), np.nan)
     return FloquetResult(sc, y0, mult, residual, iterations, peak)
 
 
@@ -381,19 +412,44 @@ def _not_converged(max_iter: int, residual: float) -> None:
 
 def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
                      scale: np.ndarray, solver: Solver, tol: float, max_iter: int,
-                     step: float) -> FloquetResult:
+                     step: float, peaks: bool = True, planar: bool = True) -> FloquetResult:
     """:func:`floquet` by batches of the compiled flow.
 
     Newton's method on the one-orbit map with Broyden's update of its Jacobian: one batch
     gives the map and a forward-difference Jacobian, then each iteration integrates only the
     candidate (the Jacobian is refreshed by a batch when the residual stops halving). The
-    multipliers come from a central-difference batch at the periodic solution."""
+    multipliers come from a central-difference batch at the periodic solution.
+
+    A planar chain (``planar`` and :func:`in_plane_coordinates`) iterates on its in-plane
+    coordinates only, the out-of-plane ones staying exactly zero. Its monodromy is then block
+    diagonal (the mirror through the orbit plane keeps the in-plane map even and the
+    out-of-plane map odd in the out-of-plane coordinates): both blocks come from one final
+    batch, the in-plane one by central differences and the out-of-plane one by forward
+    differences, which the oddness makes central ones."""
     flow = _BatchedFlow(sc, model, y_ref, scale, solver, step)
-    dim = 2 * model.layout.nv
+    full = 2 * model.layout.nv
+    sub = in_plane_coordinates(sc, model, y_ref) if planar else None
+    if sub is None:
+        sub = np.arange(full)
+    dim = len(sub)
     eye = np.eye(dim)
-    x = np.zeros(dim)
-    mapped, J = flow.map_and_jacobian(x, central=False)
-    F = mapped - x
+    E = np.zeros((dim, full))
+    E[np.arange(dim), sub] = step
+
+    def embed(z: np.ndarray) -> np.ndarray:
+        x = np.zeros(full)
+        x[sub] = z
+        return x
+
+    def forward(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The map at z and its forward-difference Jacobian, in one batch."""
+        x = embed(z)
+        mapped = flow.map(np.vstack([x, x + E]))[:, sub]
+        return mapped[0], (mapped[1:] - mapped[0]).T / step
+
+    z = np.zeros(dim)
+    mapped, J = forward(z)
+    F = mapped - z
     residual = float(np.max(np.abs(F)))
     iterations = 0
     best, stalled = residual, 0
@@ -404,34 +460,50 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
             raise SimulationError("Newton shooting did not converge (the periodicity residual "
                                   "stopped falling); a resonance may leave no periodic "
                                   "solution near the vertical")
-        dx = -np.linalg.solve(J - eye, F)
+        dz = -np.linalg.solve(J - eye, F)
         # a trust region: steps of at most STEP_MAX (rad, or orbital rates), and a candidate
         # that leaves the neighbourhood of the vertical is no periodic libration about it
         # (and a fast tumble would cost a great many steps to integrate)
-        longest = float(np.max(np.abs(dx)))
+        longest = float(np.max(np.abs(dz)))
         if longest > STEP_MAX:
-            dx *= STEP_MAX / longest
-        x_new = x + dx
-        if float(np.max(np.abs(x_new))) > REACH:
+            dz *= STEP_MAX / longest
+        z_new = z + dz
+        if float(np.max(np.abs(z_new))) > REACH:
             raise SimulationError(
                 f"Newton shooting left the vertical (|x| > {REACH:g} rad or orbital rates); "
                 "a resonance may leave no periodic solution near it")
-        mapped_new = flow.map(x_new[None, :])[0]
-        F_new = mapped_new - x_new
+        x_new = embed(z_new)
+        mapped_new = flow.map(x_new[None, :])[0, sub]
+        F_new = mapped_new - z_new
         res_new = float(np.max(np.abs(F_new)))
         if res_new > 0.5 * residual and res_new > tol:
-            J = flow.jacobian(x_new, mapped_new)
-        else:  # Broyden: J dx reproduces the observed change of the map
+            J = (flow.map(x_new + E)[:, sub] - mapped_new).T / step
+        else:  # Broyden: J dz reproduces the observed change of the map
             dg = mapped_new - mapped
-            J = J + np.outer(dg - J @ dx, dx) / (dx @ dx)
+            J = J + np.outer(dg - J @ dz, dz) / (dz @ dz)
         stalled = 0 if res_new < 0.9 * best else stalled + 1
         best = min(best, res_new)
-        x, mapped, F, residual = x_new, mapped_new, F_new, res_new
-    mapped, J = flow.map_and_jacobian(x, central=True)
-    residual = float(np.max(np.abs(mapped - x)))
-    mult = np.linalg.eigvals(J)
+        z, mapped, F, residual = z_new, mapped_new, F_new, res_new
+    x = embed(z)
+    if dim == full:
+        mapped, J = flow.map_and_jacobian(x, central=True)
+        residual = float(np.max(np.abs(mapped - x)))
+        mult = np.linalg.eigvals(J)
+    else:
+        out = np.setdiff1d(np.arange(full), sub)
+        Eo = np.zeros((len(out), full))
+        Eo[np.arange(len(out)), out] = step
+        mapped = flow.map(np.vstack([x, x + E, x - E, x + Eo]))
+        residual = float(np.max(np.abs(mapped[0] - x)))
+        J_in = (mapped[1:dim + 1, sub] - mapped[dim + 1:2 * dim + 1, sub]).T / (2.0 * step)
+        J_out = mapped[2 * dim + 1:, out].T / step  # the map is zero out of plane at x
+        mult = np.concatenate([np.linalg.eigvals(J_in), np.linalg.eigvals(J_out)])
     mult = mult[np.argsort(-np.abs(mult))]
     y0 = flow.states(x[None, :])[0]
-    y = flow.integrate(y0[None, :], np.linspace(0.0, flow.period, 201))[:, 0]
-    peak = np.max(np.abs(np.degrees(rt.quat_to_euler321(flow.body_quaternions(y)))), axis=0)
+    if peaks:
+        y = flow.integrate(y0[None, :], np.linspace(0.0, flow.period, 201))[:, 0]
+        peak = np.max(np.abs(np.degrees(rt.quat_to_euler321(flow.body_quaternions(y)))),
+                      axis=0)
+    else:
+        peak = np.full((model.layout.n, 3), np.nan)
     return FloquetResult(sc, y0, mult, residual, max(iterations, 1), peak)

@@ -347,7 +347,8 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", ChainsatWarning)
-                    res = floquet(sc, Solver(rtol=options.rtol, atol=options.atol))
+                    res = floquet(sc, Solver(rtol=options.rtol, atol=options.atol),
+                                  peaks=False)
             except (SimulationError, ModelError, ArithmeticError, ValueError,
                     np.linalg.LinAlgError) as err:
                 status[i] = f"no periodic solution: {err}"
