@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from . import rotations as rt
 from .dynamics import articulated as ab
@@ -165,6 +166,71 @@ def _axis_quat(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
                            np.sin(0.5 * angle)[:, None] * np.asarray(axis)[None, :]], axis=1)
 
 
+@njit(cache=True, nogil=True)
+def _states_kernel(X: np.ndarray, scale: np.ndarray, y_ref: np.ndarray, blocks: np.ndarray,
+                   nq: int, nv: int) -> np.ndarray:
+    """:meth:`_BatchedFlow.states` for all rows at once (blocks: rows of position start in
+    y, start in x, count, ball flag)."""
+    c = X.shape[0]
+    Y = np.empty((c, y_ref.shape[0]))
+    for i in range(c):
+        Y[i] = y_ref
+        for m in range(nv):
+            Y[i, nq + m] = X[i, nv + m] * scale[nv + m]
+        for b in range(blocks.shape[0]):
+            qs, j, nd, ball = blocks[b, 0], blocks[b, 1], blocks[b, 2], blocks[b, 3]
+            if ball == 0:
+                for m in range(nd):
+                    Y[i, qs + m] += X[i, j + m] * scale[j + m]
+                continue
+            t1, t2, t3 = X[i, j] * scale[j], X[i, j + 1] * scale[j + 1], X[i, j + 2] * scale[j + 2]
+            a = math.sqrt(t1 * t1 + t2 * t2 + t3 * t3)
+            half = 0.5 - a * a / 48.0 if a < 1e-8 else math.sin(0.5 * a) / a
+            w2, x2, y2, z2 = math.cos(0.5 * a), half * t1, half * t2, half * t3
+            w1, x1, y1, z1 = y_ref[qs], y_ref[qs + 1], y_ref[qs + 2], y_ref[qs + 3]
+            w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+            x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+            y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+            z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+            norm = math.sqrt(w * w + x * x + y * y + z * z)
+            Y[i, qs], Y[i, qs + 1], Y[i, qs + 2], Y[i, qs + 3] = (w / norm, x / norm, y / norm,
+                                                                  z / norm)
+    return Y
+
+
+@njit(cache=True, nogil=True)
+def _minimal_kernel(Y: np.ndarray, scale: np.ndarray, y_ref: np.ndarray, blocks: np.ndarray,
+                    nq: int, nv: int) -> np.ndarray:
+    """:meth:`_BatchedFlow.minimal` for all rows at once."""
+    c = Y.shape[0]
+    X = np.empty((c, 2 * nv))
+    for i in range(c):
+        for m in range(nv):
+            X[i, nv + m] = Y[i, nq + m] / scale[nv + m]
+        for b in range(blocks.shape[0]):
+            qs, j, nd, ball = blocks[b, 0], blocks[b, 1], blocks[b, 2], blocks[b, 3]
+            if ball == 0:
+                for m in range(nd):
+                    X[i, j + m] = (Y[i, qs + m] - y_ref[qs + m]) / scale[j + m]
+                continue
+            w2, x2, y2, z2 = Y[i, qs], Y[i, qs + 1], Y[i, qs + 2], Y[i, qs + 3]
+            norm = math.sqrt(w2 * w2 + x2 * x2 + y2 * y2 + z2 * z2)
+            w2, x2, y2, z2 = w2 / norm, x2 / norm, y2 / norm, z2 / norm
+            w1, x1, y1, z1 = y_ref[qs], -y_ref[qs + 1], -y_ref[qs + 2], -y_ref[qs + 3]
+            w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+            x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+            y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+            z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+            if w < 0:
+                w, x, y, z = -w, -x, -y, -z
+            sv = math.sqrt(x * x + y * y + z * z)
+            fac = 2.0 if sv < 1e-12 else 2.0 * math.atan2(sv, w) / sv
+            X[i, j] = fac * x / scale[j]
+            X[i, j + 1] = fac * y / scale[j + 1]
+            X[i, j + 2] = fac * z / scale[j + 2]
+    return X
+
+
 def in_plane_coordinates(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray
                          ) -> np.ndarray | None:
     """Indices of the in-plane minimal coordinates and speeds (pitch of B0 and the hinge
@@ -213,44 +279,21 @@ class _BatchedFlow:
             ball = lay.kinds[k] in ("base", "spherical")
             self.blocks.append((qs, j, nd, ball))
             j += nd
+        self.block_table = np.array(self.blocks, dtype=np.int64).reshape(-1, 4)
+        self.y_ref = np.ascontiguousarray(y_ref, dtype=float)
+        self.scale = np.ascontiguousarray(scale, dtype=float)
 
     def states(self, X: np.ndarray) -> np.ndarray:
         """(c, nq + nv) unit-quaternion states of the (c, 2 nv) scaled minimal points."""
         lay = self.model.layout
-        Xs = X * self.scale
-        Y = np.tile(self.y_ref, (X.shape[0], 1))
-        Y[:, lay.nq:] = Xs[:, lay.nv:]
-        for qs, j, nd, ball in self.blocks:
-            if not ball:
-                Y[:, qs:qs + nd] += Xs[:, j:j + nd]
-                continue
-            th = Xs[:, j:j + 3]
-            a = np.sqrt(np.sum(th * th, axis=1))
-            half = np.where(a < 1e-8, 0.5 - a * a / 48.0,
-                            np.sin(0.5 * a) / np.where(a < 1e-8, 1.0, a))
-            dq = np.concatenate([np.cos(0.5 * a)[:, None], half[:, None] * th], axis=1)
-            q = _qmul(self.y_ref[qs:qs + 4], dq)
-            Y[:, qs:qs + 4] = q / np.linalg.norm(q, axis=1)[:, None]
-        return Y
+        return _states_kernel(np.ascontiguousarray(X, dtype=float), self.scale, self.y_ref,
+                              self.block_table, lay.nq, lay.nv)
 
     def minimal(self, Y: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`states` ((c, nq + nv) -> (c, 2 nv), scaled)."""
         lay = self.model.layout
-        X = np.empty((Y.shape[0], 2 * lay.nv))
-        X[:, lay.nv:] = Y[:, lay.nq:]
-        for qs, j, nd, ball in self.blocks:
-            if not ball:
-                X[:, j:j + nd] = Y[:, qs:qs + nd] - self.y_ref[qs:qs + nd]
-                continue
-            q = Y[:, qs:qs + 4] / np.linalg.norm(Y[:, qs:qs + 4], axis=1)[:, None]
-            ref = self.y_ref[qs:qs + 4] * np.array([1.0, -1.0, -1.0, -1.0])
-            dq = _qmul(ref, q)
-            dq *= np.where(dq[:, 0] < 0, -1.0, 1.0)[:, None]
-            sv = np.linalg.norm(dq[:, 1:], axis=1)
-            fac = np.where(sv < 1e-12, 2.0,
-                           2.0 * np.arctan2(sv, dq[:, 0]) / np.where(sv < 1e-12, 1.0, sv))
-            X[:, j:j + 3] = fac[:, None] * dq[:, 1:]
-        return X / self.scale
+        return _minimal_kernel(np.ascontiguousarray(Y), self.scale, self.y_ref,
+                               self.block_table, lay.nq, lay.nv)
 
     def body_quaternions(self, Y: np.ndarray) -> np.ndarray:
         """(c, n, 4) body -> F_t quaternions of the (c, nq + nv) states, w >= 0 (what
