@@ -577,6 +577,10 @@ def sweep(
     # models integrate one sample at a time: small chunks spread over processes.
     batched = ("response" in kinds and "floquet" not in kinds and sc.is_chain
                and not sc.needs_3d)
+    if "floquet" in kinds and chunk is None:
+        # a point costs milliseconds, more near the resonances where Newton fails: chunks of
+        # about a second keep the last ones from running on one core while the others idle
+        size = min(size, 128)
     if "response" in kinds and chunk is None:
         if not batched:
             size = max(1, min(size, 16))
