@@ -16,7 +16,8 @@ every copy takes the same steps, so the differences are those of one smooth disc
 (internal numerical differentiation) and carry no step-size-control noise; one call gives
 both the Newton residual and the Jacobian. ``monodromy="differences"`` integrates each flow
 separately through :func:`chainsat.simulation.spatial.simulate_spatial` (any solver, SciPy's
-included).
+included). On a planar chain the batched route iterates on the in-plane coordinates only
+(:func:`in_plane_coordinates`) and takes the block-diagonal monodromy from one final batch.
 
 On a circular orbit the periodic solution is the equilibrium and the multipliers are
 exp(lambda T) for the eigenvalues lambda of the linear model: exp(+-2 pi i f) for a mode of f
@@ -239,7 +240,21 @@ def in_plane_coordinates(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray
     Planar means every hinge a revolute about t3, every l and c in the t1-t2 plane and no
     products of inertia I13, I23 (:attr:`Spacecraft.is_planar` without its circular orbit):
     an eccentric orbit stays in its plane, so the out-of-plane coordinates remain exactly zero
-    (an invariant subspace) and the mirror through the orbit plane maps flows onto flows."""
+    (an invariant subspace) and the mirror through the orbit plane maps flows onto flows.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+    model : SpatialModel
+        Its three-dimensional model.
+    y_ref : (nq + nv,) array
+        The reference state the minimal coordinates are taken about (the vertical).
+
+    Returns
+    -------
+    (2 (N + 1),) int array or None
+        Positions of the in-plane entries among the 2 nv minimal coordinates and speeds.
+    """
     lay = model.layout
     if not sc.is_chain or not all(h.is_planar for h in sc.hinges):
         return None
