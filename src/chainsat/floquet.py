@@ -16,7 +16,8 @@ every copy takes the same steps, so the differences are those of one smooth disc
 (internal numerical differentiation) and carry no step-size-control noise; one call gives
 both the Newton residual and the Jacobian. ``monodromy="differences"`` integrates each flow
 separately through :func:`chainsat.simulation.spatial.simulate_spatial` (any solver, SciPy's
-included).
+included). On a planar chain the batched route iterates on the in-plane coordinates only
+(:func:`in_plane_coordinates`) and takes the block-diagonal monodromy from one final batch.
 
 On a circular orbit the periodic solution is the equilibrium and the multipliers are
 exp(lambda T) for the eigenvalues lambda of the linear model: exp(+-2 pi i f) for a mode of f
@@ -29,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from . import rotations as rt
 from .dynamics import articulated as ab
@@ -64,7 +66,8 @@ class FloquetResult:
     iterations : int
         Newton iterations used.
     peak_deg : (n, 3) array
-        Largest |pitch|, |roll|, |yaw| of each body over the periodic solution, deg.
+        Largest |pitch|, |roll|, |yaw| of each body over the periodic solution, deg (NaN
+        when :func:`floquet` was asked for no peaks).
     """
 
     spacecraft: Spacecraft
@@ -164,6 +167,109 @@ def _axis_quat(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
                            np.sin(0.5 * angle)[:, None] * np.asarray(axis)[None, :]], axis=1)
 
 
+@njit(cache=True, nogil=True)
+def _states_kernel(X: np.ndarray, scale: np.ndarray, y_ref: np.ndarray, blocks: np.ndarray,
+                   nq: int, nv: int) -> np.ndarray:
+    """:meth:`_BatchedFlow.states` for all rows at once (blocks: rows of position start in
+    y, start in x, count, ball flag)."""
+    c = X.shape[0]
+    Y = np.empty((c, y_ref.shape[0]))
+    for i in range(c):
+        Y[i] = y_ref
+        for m in range(nv):
+            Y[i, nq + m] = X[i, nv + m] * scale[nv + m]
+        for b in range(blocks.shape[0]):
+            qs, j, nd, ball = blocks[b, 0], blocks[b, 1], blocks[b, 2], blocks[b, 3]
+            if ball == 0:
+                for m in range(nd):
+                    Y[i, qs + m] += X[i, j + m] * scale[j + m]
+                continue
+            t1, t2, t3 = X[i, j] * scale[j], X[i, j + 1] * scale[j + 1], X[i, j + 2] * scale[j + 2]
+            a = math.sqrt(t1 * t1 + t2 * t2 + t3 * t3)
+            half = 0.5 - a * a / 48.0 if a < 1e-8 else math.sin(0.5 * a) / a
+            w2, x2, y2, z2 = math.cos(0.5 * a), half * t1, half * t2, half * t3
+            w1, x1, y1, z1 = y_ref[qs], y_ref[qs + 1], y_ref[qs + 2], y_ref[qs + 3]
+            w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+            x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+            y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+            z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+            norm = math.sqrt(w * w + x * x + y * y + z * z)
+            Y[i, qs], Y[i, qs + 1], Y[i, qs + 2], Y[i, qs + 3] = (w / norm, x / norm, y / norm,
+                                                                  z / norm)
+    return Y
+
+
+@njit(cache=True, nogil=True)
+def _minimal_kernel(Y: np.ndarray, scale: np.ndarray, y_ref: np.ndarray, blocks: np.ndarray,
+                    nq: int, nv: int) -> np.ndarray:
+    """:meth:`_BatchedFlow.minimal` for all rows at once."""
+    c = Y.shape[0]
+    X = np.empty((c, 2 * nv))
+    for i in range(c):
+        for m in range(nv):
+            X[i, nv + m] = Y[i, nq + m] / scale[nv + m]
+        for b in range(blocks.shape[0]):
+            qs, j, nd, ball = blocks[b, 0], blocks[b, 1], blocks[b, 2], blocks[b, 3]
+            if ball == 0:
+                for m in range(nd):
+                    X[i, j + m] = (Y[i, qs + m] - y_ref[qs + m]) / scale[j + m]
+                continue
+            w2, x2, y2, z2 = Y[i, qs], Y[i, qs + 1], Y[i, qs + 2], Y[i, qs + 3]
+            norm = math.sqrt(w2 * w2 + x2 * x2 + y2 * y2 + z2 * z2)
+            w2, x2, y2, z2 = w2 / norm, x2 / norm, y2 / norm, z2 / norm
+            w1, x1, y1, z1 = y_ref[qs], -y_ref[qs + 1], -y_ref[qs + 2], -y_ref[qs + 3]
+            w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+            x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+            y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+            z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+            if w < 0:
+                w, x, y, z = -w, -x, -y, -z
+            sv = math.sqrt(x * x + y * y + z * z)
+            fac = 2.0 if sv < 1e-12 else 2.0 * math.atan2(sv, w) / sv
+            X[i, j] = fac * x / scale[j]
+            X[i, j + 1] = fac * y / scale[j + 1]
+            X[i, j + 2] = fac * z / scale[j + 2]
+    return X
+
+
+def in_plane_coordinates(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray
+                         ) -> np.ndarray | None:
+    """Indices of the in-plane minimal coordinates and speeds (pitch of B0 and the hinge
+    angles, then their rates) when the chain and its vertical reference are planar, else None.
+
+    Planar means every hinge a revolute about t3, every l and c in the t1-t2 plane and no
+    products of inertia I13, I23 (:attr:`Spacecraft.is_planar` without its circular orbit):
+    an eccentric orbit stays in its plane, so the out-of-plane coordinates remain exactly zero
+    (an invariant subspace) and the mirror through the orbit plane maps flows onto flows.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+    model : SpatialModel
+        Its three-dimensional model.
+    y_ref : (nq + nv,) array
+        The reference state the minimal coordinates are taken about (the vertical).
+
+    Returns
+    -------
+    (2 (N + 1),) int array or None
+        Positions of the in-plane entries among the 2 nv minimal coordinates and speeds.
+    """
+    lay = model.layout
+    if not sc.is_chain or not all(h.is_planar for h in sc.hinges):
+        return None
+    for body in sc.bodies:
+        inertia = np.array(body.inertia)
+        if body.l[2] != 0.0 or body.c[2] != 0.0 or inertia[0, 2] != 0.0 \
+                or inertia[1, 2] != 0.0:
+            return None
+    if lay.kinds[0] != "base" or any(k != "revolute" for k in lay.kinds[1:]) \
+            or np.any(y_ref[1:3] != 0.0):  # B0 turned about t3 only
+        return None
+    pos = [2] + [int(3 + j) for j in range(lay.nv - 3)]
+    return np.array(pos + [lay.nv + j for j in pos])
+
+
 class _BatchedFlow:
     """The one-orbit map of states and their perturbed copies in one compiled integration;
     minimal coordinates (rotation vectors about ``y_ref``, scaled by ``scale``) converted for
@@ -188,44 +294,21 @@ class _BatchedFlow:
             ball = lay.kinds[k] in ("base", "spherical")
             self.blocks.append((qs, j, nd, ball))
             j += nd
+        self.block_table = np.array(self.blocks, dtype=np.int64).reshape(-1, 4)
+        self.y_ref = np.ascontiguousarray(y_ref, dtype=float)
+        self.scale = np.ascontiguousarray(scale, dtype=float)
 
     def states(self, X: np.ndarray) -> np.ndarray:
         """(c, nq + nv) unit-quaternion states of the (c, 2 nv) scaled minimal points."""
         lay = self.model.layout
-        Xs = X * self.scale
-        Y = np.tile(self.y_ref, (X.shape[0], 1))
-        Y[:, lay.nq:] = Xs[:, lay.nv:]
-        for qs, j, nd, ball in self.blocks:
-            if not ball:
-                Y[:, qs:qs + nd] += Xs[:, j:j + nd]
-                continue
-            th = Xs[:, j:j + 3]
-            a = np.sqrt(np.sum(th * th, axis=1))
-            half = np.where(a < 1e-8, 0.5 - a * a / 48.0,
-                            np.sin(0.5 * a) / np.where(a < 1e-8, 1.0, a))
-            dq = np.concatenate([np.cos(0.5 * a)[:, None], half[:, None] * th], axis=1)
-            q = _qmul(self.y_ref[qs:qs + 4], dq)
-            Y[:, qs:qs + 4] = q / np.linalg.norm(q, axis=1)[:, None]
-        return Y
+        return _states_kernel(np.ascontiguousarray(X, dtype=float), self.scale, self.y_ref,
+                              self.block_table, lay.nq, lay.nv)
 
     def minimal(self, Y: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`states` ((c, nq + nv) -> (c, 2 nv), scaled)."""
         lay = self.model.layout
-        X = np.empty((Y.shape[0], 2 * lay.nv))
-        X[:, lay.nv:] = Y[:, lay.nq:]
-        for qs, j, nd, ball in self.blocks:
-            if not ball:
-                X[:, j:j + nd] = Y[:, qs:qs + nd] - self.y_ref[qs:qs + nd]
-                continue
-            q = Y[:, qs:qs + 4] / np.linalg.norm(Y[:, qs:qs + 4], axis=1)[:, None]
-            ref = self.y_ref[qs:qs + 4] * np.array([1.0, -1.0, -1.0, -1.0])
-            dq = _qmul(ref, q)
-            dq *= np.where(dq[:, 0] < 0, -1.0, 1.0)[:, None]
-            sv = np.linalg.norm(dq[:, 1:], axis=1)
-            fac = np.where(sv < 1e-12, 2.0,
-                           2.0 * np.arctan2(sv, dq[:, 0]) / np.where(sv < 1e-12, 1.0, sv))
-            X[:, j:j + 3] = fac[:, None] * dq[:, 1:]
-        return X / self.scale
+        return _minimal_kernel(np.ascontiguousarray(Y), self.scale, self.y_ref,
+                               self.block_table, lay.nq, lay.nv)
 
     def body_quaternions(self, Y: np.ndarray) -> np.ndarray:
         """(c, n, 4) body -> F_t quaternions of the (c, nq + nv) states, w >= 0 (what
@@ -287,7 +370,7 @@ class _BatchedFlow:
 
 def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
             max_iter: int = 12, step: float = 1e-6,
-            monodromy: str = "batched") -> FloquetResult:
+            monodromy: str = "batched", peaks: bool = True) -> FloquetResult:
     """Periodic solution of period one orbit and its Floquet multipliers.
 
     Parameters
@@ -307,6 +390,9 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         All perturbed flows in one compiled integration (needs DOP853 and a backend other
         than ``scipy``; with those the ``differences`` route is taken), or one
         :func:`~chainsat.simulation.spatial.simulate_spatial` run per flow.
+    peaks : bool
+        Whether to integrate the periodic solution once more for ``peak_deg`` (NaN if not:
+        a stability chart needs only the multipliers).
 
     Returns
     -------
@@ -351,7 +437,7 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     iterations = 0
     J = None
     if monodromy == "batched" and solver.method == "DOP853" and solver.backend != "scipy":
-        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step)
+        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step, peaks)
     for it in range(1, max_iter + 1):
         iterations = it
         F = flow_map(x) - x
@@ -368,8 +454,11 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     mult = mult[np.argsort(-np.abs(mult))]
     xs = x * scale
     y0 = lay.normalize(sl.from_minimal(model, y_ref, xs[:nv], xs[nv:]))
-    one = simulate_spatial(sc, OutputTimes(1.0, 200), solver, y0=y0, progress=False)
-    peak = np.max(np.abs(one.euler_deg), axis=0)
+    if peaks:
+        one = simulate_spatial(sc, OutputTimes(1.0, 200), solver, y0=y0, progress=False)
+        peak = np.max(np.abs(one.euler_deg), axis=0)
+    else:
+        peak = np.full((lay.n, 3), np.nan)
     return FloquetResult(sc, y0, mult, residual, iterations, peak)
 
 
@@ -381,19 +470,44 @@ def _not_converged(max_iter: int, residual: float) -> None:
 
 def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
                      scale: np.ndarray, solver: Solver, tol: float, max_iter: int,
-                     step: float) -> FloquetResult:
+                     step: float, peaks: bool = True, planar: bool = True) -> FloquetResult:
     """:func:`floquet` by batches of the compiled flow.
 
     Newton's method on the one-orbit map with Broyden's update of its Jacobian: one batch
     gives the map and a forward-difference Jacobian, then each iteration integrates only the
     candidate (the Jacobian is refreshed by a batch when the residual stops halving). The
-    multipliers come from a central-difference batch at the periodic solution."""
+    multipliers come from a central-difference batch at the periodic solution.
+
+    A planar chain (``planar`` and :func:`in_plane_coordinates`) iterates on its in-plane
+    coordinates only, the out-of-plane ones staying exactly zero. Its monodromy is then block
+    diagonal (the mirror through the orbit plane keeps the in-plane map even and the
+    out-of-plane map odd in the out-of-plane coordinates): both blocks come from one final
+    batch, the in-plane one by central differences and the out-of-plane one by forward
+    differences, which the oddness makes central ones."""
     flow = _BatchedFlow(sc, model, y_ref, scale, solver, step)
-    dim = 2 * model.layout.nv
+    full = 2 * model.layout.nv
+    sub = in_plane_coordinates(sc, model, y_ref) if planar else None
+    if sub is None:
+        sub = np.arange(full)
+    dim = len(sub)
     eye = np.eye(dim)
-    x = np.zeros(dim)
-    mapped, J = flow.map_and_jacobian(x, central=False)
-    F = mapped - x
+    E = np.zeros((dim, full))
+    E[np.arange(dim), sub] = step
+
+    def embed(z: np.ndarray) -> np.ndarray:
+        x = np.zeros(full)
+        x[sub] = z
+        return x
+
+    def forward(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The map at z and its forward-difference Jacobian, in one batch."""
+        x = embed(z)
+        mapped = flow.map(np.vstack([x, x + E]))[:, sub]
+        return mapped[0], (mapped[1:] - mapped[0]).T / step
+
+    z = np.zeros(dim)
+    mapped, J = forward(z)
+    F = mapped - z
     residual = float(np.max(np.abs(F)))
     iterations = 0
     best, stalled = residual, 0
@@ -404,34 +518,50 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
             raise SimulationError("Newton shooting did not converge (the periodicity residual "
                                   "stopped falling); a resonance may leave no periodic "
                                   "solution near the vertical")
-        dx = -np.linalg.solve(J - eye, F)
+        dz = -np.linalg.solve(J - eye, F)
         # a trust region: steps of at most STEP_MAX (rad, or orbital rates), and a candidate
         # that leaves the neighbourhood of the vertical is no periodic libration about it
         # (and a fast tumble would cost a great many steps to integrate)
-        longest = float(np.max(np.abs(dx)))
+        longest = float(np.max(np.abs(dz)))
         if longest > STEP_MAX:
-            dx *= STEP_MAX / longest
-        x_new = x + dx
-        if float(np.max(np.abs(x_new))) > REACH:
+            dz *= STEP_MAX / longest
+        z_new = z + dz
+        if float(np.max(np.abs(z_new))) > REACH:
             raise SimulationError(
                 f"Newton shooting left the vertical (|x| > {REACH:g} rad or orbital rates); "
                 "a resonance may leave no periodic solution near it")
-        mapped_new = flow.map(x_new[None, :])[0]
-        F_new = mapped_new - x_new
+        x_new = embed(z_new)
+        mapped_new = flow.map(x_new[None, :])[0, sub]
+        F_new = mapped_new - z_new
         res_new = float(np.max(np.abs(F_new)))
         if res_new > 0.5 * residual and res_new > tol:
-            J = flow.jacobian(x_new, mapped_new)
-        else:  # Broyden: J dx reproduces the observed change of the map
+            J = (flow.map(x_new + E)[:, sub] - mapped_new).T / step
+        else:  # Broyden: J dz reproduces the observed change of the map
             dg = mapped_new - mapped
-            J = J + np.outer(dg - J @ dx, dx) / (dx @ dx)
+            J = J + np.outer(dg - J @ dz, dz) / (dz @ dz)
         stalled = 0 if res_new < 0.9 * best else stalled + 1
         best = min(best, res_new)
-        x, mapped, F, residual = x_new, mapped_new, F_new, res_new
-    mapped, J = flow.map_and_jacobian(x, central=True)
-    residual = float(np.max(np.abs(mapped - x)))
-    mult = np.linalg.eigvals(J)
+        z, mapped, F, residual = z_new, mapped_new, F_new, res_new
+    x = embed(z)
+    if dim == full:
+        mapped, J = flow.map_and_jacobian(x, central=True)
+        residual = float(np.max(np.abs(mapped - x)))
+        mult = np.linalg.eigvals(J)
+    else:
+        out = np.setdiff1d(np.arange(full), sub)
+        Eo = np.zeros((len(out), full))
+        Eo[np.arange(len(out)), out] = step
+        mapped = flow.map(np.vstack([x, x + E, x - E, x + Eo]))
+        residual = float(np.max(np.abs(mapped[0] - x)))
+        J_in = (mapped[1:dim + 1, sub] - mapped[dim + 1:2 * dim + 1, sub]).T / (2.0 * step)
+        J_out = mapped[2 * dim + 1:, out].T / step  # the map is zero out of plane at x
+        mult = np.concatenate([np.linalg.eigvals(J_in), np.linalg.eigvals(J_out)])
     mult = mult[np.argsort(-np.abs(mult))]
     y0 = flow.states(x[None, :])[0]
-    y = flow.integrate(y0[None, :], np.linspace(0.0, flow.period, 201))[:, 0]
-    peak = np.max(np.abs(np.degrees(rt.quat_to_euler321(flow.body_quaternions(y)))), axis=0)
+    if peaks:
+        y = flow.integrate(y0[None, :], np.linspace(0.0, flow.period, 201))[:, 0]
+        peak = np.max(np.abs(np.degrees(rt.quat_to_euler321(flow.body_quaternions(y)))),
+                      axis=0)
+    else:
+        peak = np.full((model.layout.n, 3), np.nan)
     return FloquetResult(sc, y0, mult, residual, max(iterations, 1), peak)
