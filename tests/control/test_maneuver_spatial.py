@@ -258,3 +258,33 @@ def test_energy_optimum_spends_less_than_the_torque2_optimum():
     assert e_best < 0.5 * e_first
     assert best.objective_value == pytest.approx(e_best, rel=2e-2)
     assert np.abs(best.u).max() <= 0.002 * (1 + 1e-9)
+
+
+def test_a_tree_maneuver_reaches_its_target_and_balances_its_work():
+    """A hub carrying two solar-array wings (a tree): slew the hub in roll while one wing's
+    drive turns; the replay ends on the target (checked from the replayed quaternion against
+    the 3-2-1 angles as given) and the actuators' work equals the change of the Jacobi
+    integral."""
+    from chainsat.io import model_file
+
+    wing = {"mass_kg": 30.0, "inertia_kg_m2": [10.0, 90.0, 100.0], "parent": "hub"}
+    doc = {"name": "wings", "orbit": {"altitude_km": 550.0},
+           "body": [{"name": "hub", "mass_kg": 800.0, "inertia_kg_m2": [533.3, 533.3, 533.3]},
+                    {"name": "wing_up", "c_m": [3.0, 0.0, 0.0], **wing},
+                    {"name": "wing_down", "c_m": [-3.0, 0.0, 0.0], **wing}],
+           "hinge": [{"at_m": [1.0, 0.0, 0.0], "stiffness_N_m_per_rad": 0.01},
+                     {"at_m": [-1.0, 0.0, 0.0], "stiffness_N_m_per_rad": 0.01}]}
+    sc = model_file.from_dict(doc)
+    assert not sc.is_chain
+    roll, drive = math.radians(10.0), math.radians(5.0)
+    res = maneuver_spatial(sc, {"hub.roll": roll, "wing_up.q1": drive},
+                           0.1 * sc.orbit.period, intervals=10)
+    rep = res.replay()
+    assert res.success
+    q_end = np.asarray(rep.sim.y)[-1, :4]
+    q_goal = rt.euler321_to_quat(0.0, roll, 0.0)
+    assert math.degrees(2 * math.acos(min(1.0, abs(float(q_end @ q_goal))))) < 1e-3
+    hinges = np.asarray(rep.sim.hinge_coordinates)[-1]
+    np.testing.assert_allclose(hinges, [drive, 0.0], atol=math.radians(1e-3))
+    jac = np.asarray(rep.sim.jacobi)
+    assert abs(rep.work() - (jac[-1] - jac[0])) <= 1e-3 * np.max(np.abs(jac - jac[0]))
