@@ -222,8 +222,7 @@ def check_bodies(bodies: tuple[Body, ...]) -> None:
     not_rigid = moments[:, 0] + moments[:, 1] < moments[:, 2] * (1.0 - 1e-12)
     if np.any(not_rigid):
         warn(f"{name_bodies(list(names[not_rigid]))}: principal moments break the triangle "
-             "inequality (no rigid body has them); the planar model uses only I33 and "
-             "I22 - I11 and proceeds; three-dimensional results use every moment and describe "
+             "inequality; the planar model uses only I33 and I22 - I11; 3-D results describe "
              "no real body.", NonPhysicalInertiaWarning)
 
 
