@@ -115,3 +115,13 @@ def test_a_replay_outside_the_tolerance_exits_4_with_a_hint(capsys):
     assert "OUTSIDE the tolerance" in captured.out
     hint = [ln for ln in captured.err.splitlines() if ln.startswith("chainsat:")]
     assert len(hint) == 1 and "--intervals" in hint[0] and "--hinge-limit" in hint[0]
+
+
+def test_a_bad_three_dimensional_target_is_reported_as_typed(capsys):
+    from chainsat.examples import path as example_path
+
+    status = main(["maneuver", str(example_path("hub_gimbal")), "--to", "hub.rol=30deg",
+                   "--duration", "0.1orbit"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1
+    assert "--to.hub.rol = '30deg'" in err[0] and "roll" in err[0]

@@ -290,6 +290,21 @@ def _report_spatial(res, replay, tol_rad: float) -> dict:
     return doc
 
 
+def _as_typed(err: ModelError, args: argparse.Namespace) -> ModelError:
+    """A target or start error as the user typed it: ``--to.hub.rol = '30deg'`` rather than
+    the library's ``target.hub.rol = 0.5236`` (radians)."""
+    from ..control.parsing import _pairs
+
+    for prefix, flag, text in (("target.", "--to", args.to), ("start.", "--from", args.start)):
+        if text and err.field.startswith(prefix):
+            key = err.field[len(prefix):]
+            typed = dict(_pairs(flag, text))
+            if key in typed:
+                value = typed[key] if isinstance(err.value, int | float) else err.value
+                return ModelError(f"{flag}.{key}", value, err.rule)
+    return err
+
+
 def _run_spatial(args: argparse.Namespace, sc, duration: float) -> int:
     """The three-dimensional maneuver: targets by B0's 3-2-1 angles or quaternion and hinge
     coordinates; replayed on the three-dimensional simulator."""
@@ -317,10 +332,13 @@ def _run_spatial(args: argparse.Namespace, sc, duration: float) -> int:
                              f"must end in {' or '.join(kinds)}")
     check_outputs([("--out", args.out, "netcdf"), ("--plot", args.plot, "figure")])
     try:
-        res = maneuver_spatial(sc, target, duration, start=start, actuators=idx,
-                               objective=args.objective, torque_limits=limits,
-                               hinge_limits=hinge, intervals=args.intervals,
-                               loss_coefficient=args.loss_coefficient)
+        try:
+            res = maneuver_spatial(sc, target, duration, start=start, actuators=idx,
+                                   objective=args.objective, torque_limits=limits,
+                                   hinge_limits=hinge, intervals=args.intervals,
+                                   loss_coefficient=args.loss_coefficient)
+        except ModelError as err:
+            raise _as_typed(err, args) from None
     except ManeuverError as err:
         if args.out and err.partial is not None:
             best = _best_iterate_path(args.out)

@@ -983,7 +983,8 @@ def _hinge_body(layout, key: str, field: str) -> int:
         return names.index(key)
     if key.startswith("H") and key[1:].isdigit() and 1 <= int(key[1:]) < layout.n:
         return int(key[1:])
-    raise ModelError(field, key, f"unknown body; use one of {', '.join(names)} (or H1..)")
+    raise ModelError(field, key, f"unknown body; use one of {', '.join(names)} "
+                     "(or H1, H2, ... for hinges)")
 
 
 def spatial_coordinates(layout, field: str, value, base: np.ndarray) -> np.ndarray:
