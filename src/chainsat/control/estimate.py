@@ -200,13 +200,8 @@ def estimate(sc: Spacecraft, *, slew: Mapping | Sequence[float] | None = None,
             design = lqr(lin, idx, max_torque=max(float(np.abs(u_ex).max()), 1e-6) * 2.0)
             res = hold(sc, design, orbits=duration / period, phi0=phi_h, dphi0_rad_s=np.zeros(n),
                        phi_ref=phi_h, disturbance=dist, saturation=torque_limits)
-            frames.append(_rows(res.actuators(), "exact LQR"))
-            err = res.pointing()["max_error_deg"].max()
-            est.notes.append(f"exact LQR hold: largest pointing error {err:.3g} deg (the LQR "
-                             "does not know the disturbance; weights: 1 deg, max torque 2x "
-                             "static)")
-        df = pd.concat(frames).sort_index(level=0, sort_remaining=False)
-        est.cases.append((title, df.loc[names]))
+            _add_lqr_rows(est, frames, res)
+        _add_case(est, title, frames, names)
     return est
 
 
@@ -293,14 +288,23 @@ def _estimate_spatial(sc: Spacecraft, lin, slew, duration: float, hold_torque, h
             design = lqr(lin, idx, max_torque=max(float(np.abs(u_ex).max()), 1e-6) * 2.0)
             res = hold_spatial(sc, design, orbits=duration / period, y0=y_h,
                                disturbance=dist, saturation=torque_limits)
-            frames.append(_rows(res.actuators(), "exact LQR"))
-            err = res.pointing()["max_error_deg"].max()
-            est.notes.append(f"exact LQR hold: largest pointing error {err:.3g} deg (the LQR "
-                             "does not know the disturbance; weights: 1 deg, max torque 2x "
-                             "static)")
-        df = pd.concat(frames).sort_index(level=0, sort_remaining=False)
-        est.cases.append((title, df.loc[names]))
+            _add_lqr_rows(est, frames, res)
+        _add_case(est, title, frames, names)
     return est
+
+
+def _add_lqr_rows(est, frames: list, res) -> None:
+    """The exact LQR hold's actuator rows and its pointing note (planar or 3-D hold)."""
+    frames.append(_rows(res.actuators(), "exact LQR"))
+    err = res.pointing()["max_error_deg"].max()
+    est.notes.append(f"exact LQR hold: largest pointing error {err:.3g} deg (the LQR does not "
+                     "know the disturbance; weights: 1 deg, max torque 2x static)")
+
+
+def _add_case(est, title: str, frames: list, names: Sequence[str]) -> None:
+    """One hold case: the rows of every route, grouped by actuator in ``names`` order."""
+    df = pd.concat(frames).sort_index(level=0, sort_remaining=False)
+    est.cases.append((title, df.loc[names]))
 
 
 def _balance(B: np.ndarray, need: np.ndarray, names: Sequence[str], which: str) -> np.ndarray:
