@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import carray, njit
 
+from ..fast import CACHE_DIR as _CACHE_DIR  # noqa: F401 (numba's cache, set before the kernels)
 from .addresses import f64_at, i64_at
 
 # ints columns
