@@ -244,13 +244,19 @@ def linearize(sc: Spacecraft, phi: np.ndarray | None = None, warn: bool = True,
                          "on an eccentric orbit the vertical is no equilibrium and there are "
                          "no modes; use the Floquet analysis (chainsat stability, "
                          "chainsat.floquet)")
-    if spatial is None:
-        spatial = sc.needs_3d
-    if spatial:
-        if phi is not None:
-            raise ValueError("phi applies to the planar model; the three-dimensional "
-                             "linearization finds its equilibrium itself")
-        return _linearize_spatial(sc, warn)
+    from .dynamics.system import PlanarDynamics, dynamics_of
+
+    dyn = dynamics_of(sc, spatial=spatial)
+    if isinstance(dyn, PlanarDynamics):
+        return dyn.linearize(warn, phi)
+    if phi is not None:
+        raise ValueError("phi applies to the planar model; the three-dimensional "
+                         "linearization finds its equilibrium itself")
+    return dyn.linearize(warn)
+
+
+def _linearize_planar(sc: Spacecraft, phi: np.ndarray | None, warn: bool) -> LinearModel:
+    """The planar linear model in relative angles (Eqs. 46, 57; see :func:`linearize`)."""
     arrays = sc.arrays
     n = arrays.n
     model = exact.PlanarModel.from_arrays(arrays)

@@ -132,7 +132,7 @@ def test_replay_reaches_the_target(slew):
 
 def test_actuator_work_is_the_change_of_the_jacobi_integral(slew):
     _, rep = slew
-    jac = np.asarray(rep.sim.jacobi)
+    jac = rep.sim.jacobi()
     work = rep.work()
     assert abs(work - (jac[-1] - jac[0])) <= 1e-4 * np.max(np.abs(jac - jac[0]))
 
@@ -286,5 +286,5 @@ def test_a_tree_maneuver_reaches_its_target_and_balances_its_work():
     assert math.degrees(2 * math.acos(min(1.0, abs(float(q_end @ q_goal))))) < 1e-3
     hinges = np.asarray(rep.sim.hinge_coordinates)[-1]
     np.testing.assert_allclose(hinges, [drive, 0.0], atol=math.radians(1e-3))
-    jac = np.asarray(rep.sim.jacobi)
+    jac = rep.sim.jacobi()
     assert abs(rep.work() - (jac[-1] - jac[0])) <= 1e-3 * np.max(np.abs(jac - jac[0]))

@@ -41,7 +41,7 @@ def test_example_conserves_its_jacobi_integral_and_quaternion_norms():
     res = chainsat.simulate(sc, OutputTimes(1, 100))
     assert res.complete
     assert res.jacobi_drift() < 1e-8
-    lay = res.model.layout
+    lay = res.layout
     for k in range(lay.n):
         if lay.kinds[k] in ("base", "spherical"):
             s = lay.q_start[k]
@@ -59,14 +59,14 @@ def test_energy_balance_with_dampers_and_hinge_torque():
     tau = np.array([0.0, 0.0, 0.0, 1e-4, -1e-4])
     res = simulate_spatial(sc, OutputTimes(0.25, 8000), Solver(rtol=1e-11, atol=1e-13),
                            hinge_torque=tau)
-    lay = res.model.layout
+    lay = res.layout
     v = res.y[:, lay.nq + 3:]
     d = np.array([0.0, 0.0, 0.0, 0.01, 0.01])
     power = v @ tau - np.sum(d * v**2, axis=1)
     from scipy.integrate import cumulative_simpson
 
     work = cumulative_simpson(power, x=res.t, initial=0.0)
-    h = res.jacobi - res.jacobi[0]
+    h = res.jacobi() - res.jacobi()[0]
     assert np.max(np.abs(h - work)) < 1e-4 * np.max(np.abs(work))
 
 
@@ -170,7 +170,7 @@ def test_compiled_loop_equals_scipy_stepping():
     one = [simulate_spatial(sc, OutputTimes(t=t_end), Solver(backend=b)) for b in
            ("compiled", "scipy")]
     np.testing.assert_allclose(one[0].y, one[1].y, atol=1e-9)
-    assert np.max(np.abs(one[0].y[-1] - initial_state_spatial(sc, one[0].model))) > 1e-3
+    assert np.max(np.abs(one[0].y[-1] - initial_state_spatial(sc, one[0].spatial_model))) > 1e-3
     with pytest.raises(chainsat.ModelError, match="DOP853"):
         Solver(method="RK45", backend="compiled")
 

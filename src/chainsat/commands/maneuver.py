@@ -276,7 +276,7 @@ def _report_spatial(res, replay, tol_rad: float) -> dict:
         att = replay.final_attitude_error_deg
         hinge = np.degrees(replay.final_hinge_error)
         drift = float(np.abs(replay.final_rate_error).max()) * res.duration
-        jac = np.asarray(replay.sim.jacobi)
+        jac = replay.sim.jacobi()
         doc["replay_final_attitude_error_deg"] = att.tolist()
         doc["replay_final_hinge_error_deg"] = hinge.tolist()
         doc["replay_final_rate_error_deg_s"] = np.degrees(replay.final_rate_error).tolist()

@@ -57,7 +57,7 @@ class SpatialHoldResult:
     def pointing_error_deg(self) -> np.ndarray:
         """(nt, n) each body's rotation angle away from its held attitude, deg."""
         q = self.sim.quaternion
-        q_ref = self.sim.model.layout.quaternions(self.design.lin.state_eq)
+        q_ref = self.sim.layout.quaternions(self.design.lin.state_eq)
         dots = np.abs(np.einsum("tka,ka->tk", q, q_ref))
         return np.degrees(2.0 * np.arccos(np.clip(dots, 0.0, 1.0)))
 

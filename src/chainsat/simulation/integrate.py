@@ -1,4 +1,7 @@
-"""Time simulation of the planar chain: :func:`simulate`.
+"""Time simulation of the chain, planar or three-dimensional: :func:`simulate`.
+
+The equations come from :func:`chainsat.dynamics.system.dynamics_of`; this module integrates
+them and assembles the result. For the planar chain (the paper's variables):
 
 Internally every model integrates the state y = [theta (absolute angles phi_0p, rad),
 dtheta/dt (rad/s)], either with a SciPy ODE solver driven step by step, so that a failure, a
@@ -37,15 +40,17 @@ from typing import TYPE_CHECKING, Any, Literal, get_args
 import numpy as np
 from scipy import integrate as spi
 
-from ..dynamics import exact, paper, recursive
+from ..dynamics import exact, paper
+from ..dynamics.system import PlanarDynamics
 from ..errors import ModelError, SimulationError
 from ..linear import LinearModel, linearize
 from ..model import InitialState, Spacecraft, SpatialInitialState, finite_array
 from . import inverse_square
+from .base import SimulationResult
 from .inputs import TorqueInput, torque_input
 from .options import MAX_SAMPLES, Inputs, OutputTimes, Solver  # noqa: F401 (MAX_SAMPLES: re-export)
 from .options import time_grid as _time_grid  # noqa: F401 (the name callers knew)
-from .result import SimulationResult
+from .result import PlanarSimulationResult
 
 if TYPE_CHECKING:
     from .spatial_result import SpatialSimulationResult
@@ -465,7 +470,7 @@ def simulate(
     paper_route: Literal["lagrange", "literal"] = "lagrange",
     linear_solution: Literal["integrate", "modal"] = "integrate",
     **deprecated: Any,
-) -> SimulationResult | SpatialSimulationResult:
+) -> SimulationResult:
     """Integrate the equations of the chain from an initial state.
 
     One entry point for the planar chain and the three-dimensional model: models that need
@@ -530,7 +535,11 @@ def simulate(
 
     Returns
     -------
-    SimulationResult or SpatialSimulationResult
+    SimulationResult
+        A :class:`~chainsat.simulation.result.PlanarSimulationResult` (the paper's variables)
+        or a :class:`SpatialSimulationResult`; both offer the three-dimensional view
+        (``quaternion``, ``euler_deg``, ``omega_body``, ``hinge_loads()``, ``jacobi()``) and
+        keep the :class:`~chainsat.dynamics.system.Dynamics` that made them.
         Its ``spacecraft`` is ``sc`` with the initial state actually used: ``sc`` itself if
         no ``initial`` is given, else ``sc.with_initial`` of it (rates in d/dtheta), so that
         the exported ``spacecraft_toml`` reproduces the run. ``complete=False``
@@ -572,7 +581,7 @@ def simulate(
 
 
 def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool | None,
-                     paper_route: str, linear_solution: str) -> SimulationResult:
+                     paper_route: str, linear_solution: str) -> PlanarSimulationResult:
     """The planar run of :func:`simulate` (the paper's variables)."""
     opts = req.solver
     method, rtol, atol, backend = opts.method, opts.rtol, opts.atol, opts.backend
@@ -588,7 +597,8 @@ def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool |
     # Evaluate the inputs once at t = 0 so that a bad callable fails before integrating.
     body(0.0, phi, dphi)
     hinge(0.0, phi, dphi)
-    system = build_system(sc, model, paper_route)
+    dyn = PlanarDynamics(sc, model, paper_route)
+    system = dyn.system
     requested = backend
     backend = choose_backend(backend, model, method, body, hinge, paper_route=paper_route,
                              linear_solution=linear_solution, max_step=max_step,
@@ -646,7 +656,7 @@ def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool |
 
         t_out, y, status, message = _run_scipy(fun, y0, grid, method, rtol, atol_vec,
                                                max_step, progress, sc, max_steps)
-    result = _assemble(sc, system, t_out, y, body, hinge, status, message, settings)
+    result = _assemble(dyn, t_out, y, body, hinge, status, message, settings)
     if status == "failed":
         raise SimulationError(f"simulation failed: {message}", partial=result)
     return result
@@ -686,10 +696,11 @@ def _fast_accelerations(sc: Spacecraft, quadratic: bool, y: np.ndarray, bt: np.n
     return acc
 
 
-def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
-              body: TorqueInput, hinge: TorqueInput, status: str, message: str,
-              settings: dict) -> SimulationResult:
+def _assemble(dyn: PlanarDynamics, t: np.ndarray, y: np.ndarray, body: TorqueInput,
+              hinge: TorqueInput, status: str, message: str,
+              settings: dict) -> PlanarSimulationResult:
     """Post-process the samples: relative angles, applied torques, accelerations, Jacobi."""
+    sc, system = dyn.spacecraft, dyn.system
     n = sc.n_bodies
     theta, dtheta = y[:, :n], y[:, n:]
     phi, dphi = np.diff(theta, axis=1, prepend=0.0), np.diff(dtheta, axis=1, prepend=0.0)
@@ -720,14 +731,14 @@ def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
                         raise
         acc = fa
         if nt:
-            jac = np.asarray(recursive.jacobi_integral(sc.arrays, theta, dtheta), dtype=float)
+            jac = dyn.energy(y)
     springs = exact.spring_damper_torques(sc.arrays, phi, dphi)
     springs[:, 0] = 0.0
-    return SimulationResult(
+    return PlanarSimulationResult(
         t=t, phi=phi, dphi=dphi, phi_abs=theta, dphi_abs=dtheta, ddphi_abs=acc,
         body_torque=bt, hinge_torque=ht, spring_damper_torque=springs, model=system.name,
-        complete=status == "complete", message=message, spacecraft=sc, status=status,
-        settings=settings, jacobi_values=jac, jacobi_reference=system.jacobi_reference)
+        message=message, spacecraft=sc, status=status, settings=settings, dynamics=dyn,
+        jacobi_values=jac, jacobi_reference=dyn.energy_reference())
 
 
 def _simulate_spatial(sc: Spacecraft, model: str, req: _Request,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Literal
 
@@ -11,7 +11,7 @@ import numpy as np
 
 from ..dynamics import exact
 from ..io.atomic import atomic_write_bytes
-from ..model import Spacecraft
+from .base import SimulationResult
 
 #: ``to_xarray(hinge_loads=None)`` includes the hinge forces up to this many bodies: the
 #: Eq. (31) route is the paper's literal O(N^3)-per-sample transcription.
@@ -75,13 +75,16 @@ class EnergyBalance:
         return self.max_residual / scale if scale > self.floor else float("nan")
 
 
-@dataclass(frozen=True, eq=False)
-class SimulationResult:
-    """A simulated trajectory of the chain.
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PlanarSimulationResult(SimulationResult):
+    """A simulated trajectory of the planar chain, in the paper's variables.
+
+    Besides the three-dimensional view that every run offers (:class:`SimulationResult`:
+    ``quaternion``, ``euler_deg``, ``omega_body``, ``hinge_loads()``), it holds the paper's
+    angles and rates, the applied torques and the paper's hinge-force routes (Eq. 31).
 
     Attributes
     ----------
-    t : (nt,) time, s.
     phi, dphi : (nt, n) relative angles phi_p (rad) and rates dphi_p/dt (rad/s) (Eq. 47).
     phi_abs, dphi_abs : (nt, n) absolute angles phi_0p from the local vertical (rad), rad/s.
     ddphi_abs : (nt, n) absolute angular accelerations from the model's equations, rad/s^2.
@@ -94,19 +97,13 @@ class SimulationResult:
     spring_damper_torque : (nt, N) -k phi_n - d dphi_n/dt per hinge, N m (same layout).
     model : str
         ``paper``, ``exact``, ``inverse-square`` or ``linear``.
-    complete : bool
-        False if the run stopped early (failure or Ctrl-C); the samples are those computed.
-    message : str
-        Why the run ended.
-    spacecraft : Spacecraft
-    status : str
-        ``complete``, ``failed`` or ``interrupted``.
-    settings : dict
-        Model settings (tolerances, method, backend, ...), written as attributes on export.
     jacobi_values : (nt,) Jacobi integral of the model along the trajectory, J.
     jacobi_reference : float
         The Jacobi integral at rest in equilibrium (J); ``jacobi_drift`` divides by the
         excitation energy h(0) - jacobi_reference.
+
+    The fields of :class:`SimulationResult` (``spacecraft``, ``t``, ``status``, ``message``,
+    ``settings``, ``dynamics``) come first.
 
     Notes
     -----
@@ -116,7 +113,6 @@ class SimulationResult:
     compares the change of h with the work they did along the trajectory.
     """
 
-    t: np.ndarray
     phi: np.ndarray
     dphi: np.ndarray
     phi_abs: np.ndarray
@@ -126,11 +122,6 @@ class SimulationResult:
     hinge_torque: np.ndarray
     spring_damper_torque: np.ndarray
     model: str
-    complete: bool
-    message: str
-    spacecraft: Spacecraft
-    status: str = "complete"
-    settings: dict[str, Any] = field(default_factory=dict)
     jacobi_values: np.ndarray | None = None
     jacobi_reference: float = 0.0
 
@@ -192,16 +183,6 @@ class SimulationResult:
 
     # ---- derived quantities -------------------------------------------------------------
     @property
-    def omega(self) -> float:
-        """Orbital rate Omega, rad/s."""
-        return self.spacecraft.orbit.rate
-
-    @property
-    def orbits(self) -> np.ndarray:
-        """Orbital angle in orbits, Omega t / (2 pi)."""
-        return self.omega * self.t / (2.0 * np.pi)
-
-    @property
     def phi_abs_deg(self) -> np.ndarray:
         """Absolute angles phi_0p from the local vertical, deg."""
         return np.degrees(self.phi_abs)
@@ -217,15 +198,12 @@ class SimulationResult:
         return np.diff(self.ddphi_abs, axis=1, prepend=0.0)
 
     @property
-    def n(self) -> int:
-        """Number of bodies."""
-        return self.phi.shape[1]
+    def states(self) -> np.ndarray:
+        """(nt, 2n) states [phi_0p (rad), dphi_0p/dt (rad/s)] of :class:`PlanarDynamics`."""
+        return np.hstack([self.phi_abs, self.dphi_abs])
 
-    @property
-    def hinge_names(self) -> list[str]:
-        """``B0-B1`` style names of the hinges O_1..O_N."""
-        names = self.spacecraft.body_names
-        return [f"{names[k - 1]}-{names[k]}" for k in range(1, len(names))]
+    def _applied_torques(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.body_torque, self.hinge_torque
 
     def jacobi(self) -> np.ndarray:
         """The Jacobi integral h(t) along the trajectory, J (see ``jacobi_values``)."""
@@ -513,28 +491,6 @@ class SimulationResult:
         cols["jacobi_J"] = self.jacobi()
         return pd.DataFrame(cols, index=pd.Index(self.t, name="time_s"))
 
-    def to_netcdf(self, path: str | os.PathLike, engine: str | None = None,
-                  hinge_loads: bool | None = None) -> str:
-        """Write :meth:`to_xarray` as NetCDF, completely or not at all (temp name, rename).
-
-        Parameters
-        ----------
-        path : path
-        engine : str, optional
-            ``h5netcdf`` (NetCDF-4; needs h5py) or ``scipy`` (NetCDF-3 64-bit offset). By
-            default h5netcdf when h5py is importable, else scipy.
-        hinge_loads : bool or None
-            As in :meth:`to_xarray` (None: only for chains of at most 12 bodies).
-
-        Returns
-        -------
-        str
-            The engine used.
-        """
-        from ..io.netcdf import write
-
-        return write(self.to_xarray(hinge_loads=hinge_loads), path, engine=engine)
-
     def to_csv(self, path: str | os.PathLike) -> None:
         """Write :meth:`to_pandas` as CSV, completely or not at all.
 
@@ -557,19 +513,3 @@ class SimulationResult:
         from ..plotting import fig3
 
         return fig3(self, path=path, fig=fig)
-
-    def to_html(self, path: str | os.PathLike | None = None) -> str:
-        """Interactive report: the chain animated with a time slider beside linked plots of
-        angles, rates, hinge loads and the Jacobi integral, with the model and its modes, as
-        one self-contained HTML page, also written to ``path`` if given. Needs
-        ``chainsat[view]``."""
-        from ..view import to_html
-
-        return to_html(self.spacecraft, path, simulation=self)
-
-    def view(self, path: str | os.PathLike | None = None):
-        """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file);
-        returns the file's path."""
-        from ..view import view
-
-        return view(self.spacecraft, path, simulation=self)

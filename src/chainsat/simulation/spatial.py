@@ -93,14 +93,16 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     SpatialSimulationResult
         Complete, or marked incomplete with what was computed (failure or Ctrl-C).
     """
+    from ..dynamics.system import SpatialDynamics
     from .integrate import _run_scipy
 
     times = times or OutputTimes()
     solver = solver or Solver()
     if field not in FIELDS:
         raise ModelError("field", field, f"must be one of {', '.join(FIELDS)}")
-    mu = sc.orbit.planet.mu if field == "inverse-square" else 0.0
-    model = SpatialModel.from_spacecraft(sc)
+    dyn = SpatialDynamics(sc, "inverse-square" if field == "inverse-square" else "exact")
+    mu = dyn.mu
+    model = dyn.spatial_model
     lay = model.layout
     n, nh = lay.n, lay.nv - 3
     t_eval = times.grid(sc)
@@ -108,24 +110,12 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     bt, bt_const = _torque(body_torque, (n, 3), "body_torque")
     ht, ht_const = _torque(hinge_torque, (nh,), "hinge_torque")
     data = model.create_data(float)
-    out = data.out
-
     orbit = sc.orbit
-    circular = orbit.is_circular
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
         b = bt if bt_const else np.asarray(bt(t, y), dtype=float).reshape(n, 3)
         h = ht if ht_const else np.asarray(ht(t, y), dtype=float).reshape(nh)
-        if circular and mu == 0.0:
-            ab.rhs(model.ints, model.props, model.omega, np.ascontiguousarray(y), b, h,
-                   data.ws, data.IA, data.tmp, out)
-        else:  # the orbital frame follows the true anomaly of the Keplerian ellipse
-            nu = orbit.true_anomaly_scalar(t)
-            rate, accel, tidal = orbit.frame(nu)
-            ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu,
-                         orbit.radius_at(nu), np.ascontiguousarray(y), b, h, data.ws,
-                         data.IA, data.tmp, out)
-        return out.copy()
+        return dyn.rhs(t, y, b, h)
 
     atol = np.full(lay.size, solver.atol)
     atol[lay.nq:] *= model.omega
@@ -149,7 +139,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                     "constant" if bt_const else "callable"),
                 "hinge_torque": "none" if hinge_torque is None else (
                     "constant" if ht_const else "callable")}
-    return SpatialSimulationResult(sc, model, t, y, status, message, settings, mu,
+    return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
+                                   settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=bt if bt_const else None,
                                    hinge_torque=ht if ht_const else None)
 

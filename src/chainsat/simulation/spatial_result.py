@@ -3,43 +3,38 @@
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from .. import rotations as rt
 from ..dynamics import spatial_model as smod
 from ..dynamics.spatial_model import SpatialModel
-from ..model import Spacecraft
+from .base import SimulationResult
 
 
-@dataclass(frozen=True)
-class SpatialSimulationResult:
-    """Time histories of the three-dimensional chain.
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SpatialSimulationResult(SimulationResult):
+    """Time histories of the three-dimensional chain (roll, pitch and yaw of every body).
+
+    The fields and views of :class:`SimulationResult` (``spacecraft``, ``t``, ``status``,
+    ``message``, ``settings``, ``dynamics``; ``quaternion``, ``euler_deg``, ``omega_body``,
+    ``hinge_coordinates``, ``hinge_loads()``, ``jacobi()``), and:
 
     Attributes
     ----------
-    spacecraft : Spacecraft
-    model : SpatialModel
-    t : (nt,) times, s
-    y : (nt, nq + nv) states (layout of :mod:`chainsat.dynamics.coordinates`)
-    status : "complete", "failed" or "interrupted"
-    message : str
-    settings : dict
+    y : (nt, nq + nv) states (layout of :mod:`chainsat.dynamics.coordinates`).
+    model : str
+        ``exact`` (gravity gradient, Eq. 4) or ``inverse-square``.
+    body_torque, hinge_torque : arrays or None
+        The constant applied torques, (n, 3) body components and one per hinge degree of
+        freedom, N m (None: none, or callables, which are not recorded).
     """
 
-    spacecraft: Spacecraft
-    model: SpatialModel
-    t: np.ndarray
     y: np.ndarray
-    status: str
-    message: str
-    settings: dict
-    mu: float = 0.0  # > 0: the inverse-square field of this gravitational parameter
+    model: str = "exact"
     body_torque: np.ndarray | None = None
     hinge_torque: np.ndarray | None = None
-    _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __repr__(self) -> str:
         orbits = self.t[-1] * self.omega / (2 * np.pi) if len(self.t) else 0.0
@@ -69,87 +64,35 @@ class SpatialSimulationResult:
         return pd.DataFrame(cols, index=pd.Index(self.t, name="time_s"))
 
     @property
-    def complete(self) -> bool:
-        """Whether the run reached its end time."""
-        return self.status == "complete"
+    def states(self) -> np.ndarray:
+        """(nt, nq + nv) the states ``y``."""
+        return self.y
 
     @property
-    def omega(self) -> float:
-        """Orbital rate, rad/s."""
-        return self.model.omega
+    def mu(self) -> float:
+        """Gravitational parameter of the inverse-square field, m^3/s^2 (0: gravity
+        gradient)."""
+        return self._dynamics.mu  # type: ignore[attr-defined]
 
     @property
-    def n(self) -> int:
-        """Number of bodies."""
-        return self.model.n
+    def spatial_model(self) -> SpatialModel:
+        """The packed model of :mod:`chainsat.dynamics.spatial_model`."""
+        return self._dynamics.spatial_model
 
-    @property
-    def orbits(self) -> np.ndarray:
-        """Time in orbits."""
-        return self.t * self.omega / (2 * np.pi)
-
-    @cached_property
-    def quaternion(self) -> np.ndarray:
-        """(nt, n, 4) body -> F_t quaternions (w, x, y, z), w >= 0 chosen per sample."""
-        q = np.array([self.model.layout.quaternions(y) for y in self.y])
-        return np.where(q[..., :1] < 0, -q, q)
-
-    @cached_property
-    def euler_deg(self) -> np.ndarray:
-        """(nt, n, 3) 3-2-1 angles pitch, roll, yaw of each body from F_t, deg (see
-        :mod:`chainsat.rotations`); pitch is the paper's phi_0p."""
-        return np.degrees(rt.quat_to_euler321(self.quaternion))
-
-    @cached_property
-    def omega_body(self) -> np.ndarray:
-        """(nt, n, 3) angular velocity relative to F_t, body components, rad/s."""
-        return np.array([self.model.layout.angular_velocities(y) for y in self.y])
-
-    @cached_property
-    def hinge_coordinates(self) -> np.ndarray:
-        """(nt, nv - 3) hinge angles per degree of freedom, rad (spherical: rotation
-        vector)."""
-        return np.array([self.model.layout.hinge_coordinates(y) for y in self.y])
-
-    @cached_property
-    def jacobi(self) -> np.ndarray:
-        """(nt,) Jacobi integral, J (conserved without inputs or dampers)."""
-        radius = self.spacecraft.orbit.radius
-        return np.array([smod.jacobi_integral(self.model, y, self.mu, radius) for y in self.y])
-
-    def jacobi_drift(self) -> float:
-        """Largest |h(t) - h(0)| relative to the excitation energy h(0) - h_min (the energy
-        put in by the initial state above the equilibrium's)."""
-        from ..dynamics import spatial_linear as sl
-
-        y_eq, _ = sl.equilibrium(self.model)
-        h_eq = smod.jacobi_integral(self.model, y_eq, self.mu, self.spacecraft.orbit.radius)
-        h = self.jacobi
-        scale = max(abs(h[0] - h_eq), 1e-300)
-        return float(np.max(np.abs(h - h[0])) / scale)
-
-    @cached_property
-    def hinge_loads(self) -> tuple[np.ndarray, np.ndarray]:
-        """Force (N) and torque (N m) that B_(n-1) exerts on B_n at each hinge, B_n
-        components: two (nt, N, 3) arrays (constraint plus applied, springs, dampers)."""
-        N = self.n - 1
-        F = np.zeros((len(self.t), N, 3))
-        T = np.zeros((len(self.t), N, 3))
-        for i, y in enumerate(self.y):
-            F[i], T[i] = smod.hinge_loads(self.model, y, self.body_torque, self.hinge_torque)
-        return F, T
+    def _applied_torques(self):
+        return self.body_torque, self.hinge_torque
 
     @cached_property
     def mass_centres(self) -> np.ndarray:
         """(nt, n, 3) mass-centre positions in F_t about the composite mass centre, m."""
-        return np.array([smod.positions(self.model, y)[2] for y in self.y])
+        return np.array([smod.positions(self.spatial_model, y)[2] for y in self.y])
 
-    def to_xarray(self, hinge_loads: bool = True):
+    def to_xarray(self, hinge_loads: bool | None = True):
         """An xarray Dataset (CF-style units and long names)."""
         import xarray as xr
 
         sc = self.spacecraft
-        lay = self.model.layout
+        lay = self.layout
         coords = {
             "time": ("time", self.t, {"units": "s", "long_name": "time since start"}),
             "orbits": ("time", self.orbits, {"units": "1", "long_name": "time in orbits"}),
@@ -175,12 +118,12 @@ class SpatialSimulationResult:
             "hinge_coordinate": (("time", "hinge_dof"), self.hinge_coordinates,
                                  {"units": "rad", "long_name": "hinge angle per degree of "
                                   "freedom (spherical: rotation vector)"}),
-            "jacobi": ("time", self.jacobi, {"units": "J", "long_name": "Jacobi integral"}),
+            "jacobi": ("time", self.jacobi(), {"units": "J", "long_name": "Jacobi integral"}),
             "state": (("time", "state_index"), self.y,
                       {"long_name": "state vector (layout of chainsat.dynamics.coordinates)"}),
         }
-        if hinge_loads and self.n > 1:
-            F, T = self.hinge_loads
+        if (hinge_loads is None or hinge_loads) and self.n > 1:  # O(N) a sample: default on
+            F, T = self.hinge_loads()
             coords["hinge"] = ("hinge", [lay.hinge_name(k) for k in range(1, self.n)],
                                {"long_name": "hinge O_n, named by the bodies it joins"})
             data["hinge_force"] = (("time", "hinge", "axis"), F,
@@ -196,12 +139,6 @@ class SpatialSimulationResult:
                  "orbital_rate_rad_s": self.omega, "spacecraft_toml": dumps(sc),
                  **{f"setting_{k}": str(v) for k, v in self.settings.items()}}
         return xr.Dataset(data, coords=coords, attrs=attrs)
-
-    def to_netcdf(self, path: str | os.PathLike, engine: str | None = None) -> str:
-        """Write :meth:`to_xarray` as NetCDF, completely or not at all; returns the engine."""
-        from ..io.netcdf import write  # CF metadata, as every chainsat file
-
-        return write(self.to_xarray(), path, engine=engine)
 
     def plot(self, path: str | os.PathLike | None = None):
         """Roll, pitch and yaw of every body against orbits (Fig. 3 layout: one row per
@@ -235,18 +172,3 @@ class SpatialSimulationResult:
             fig.savefig(path, dpi=110)
             plt.close(fig)
         return fig
-
-    def to_html(self, path: str | os.PathLike | None = None) -> str:
-        """Interactive report (the chain animated beside pitch, roll, yaw, rates, hinge forces
-        and the Jacobi integral, with the model and its modes) as one self-contained HTML
-        page, also written to ``path`` if given. Needs ``chainsat[view]``."""
-        from ..view import to_html
-
-        return to_html(self.spacecraft, path, simulation=self)
-
-    def view(self, path: str | os.PathLike | None = None):
-        """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file);
-        returns the file's path."""
-        from ..view import view
-
-        return view(self.spacecraft, path, simulation=self)

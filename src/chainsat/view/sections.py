@@ -421,11 +421,11 @@ def spatial_motion(res: Any) -> Motion:
     panels.append(Panel("rate relative to F_t |ω|", "deg/s",
                         {b: rate[:, k] for k, b in enumerate(names)}))
     if res.n > 1:
-        force = np.linalg.norm(res.hinge_loads[0], axis=-1)
+        force = np.linalg.norm(res.hinge_loads().force, axis=-1)
         panels.append(Panel("hinge force |F|", "N",
                             {label: force[:, k]
                              for k, label in enumerate(hinge_labels(sc))}))
-    h = res.jacobi
+    h = res.jacobi()
     panels.append(Panel("Jacobi integral h − h(0)", "J", {"h - h(0)": h - h[0]}))
     notes = (f"three-dimensional model; {res.orbits[-1]:.3g} orbits, {res.t.size} samples; "
              f"status {res.status}: {res.message}",)

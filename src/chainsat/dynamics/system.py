@@ -1,0 +1,460 @@
+"""One dynamics interface for every analysis: :func:`dynamics_of` and :class:`Dynamics`.
+
+Modes, simulation, hinge loads, sweeps and control ask one object for the equations of a
+spacecraft, whatever its hinges: its state layout, right-hand side, linearization, hinge loads
+and energy (the Jacobi integral). Two implementations sit behind it:
+
+:class:`SpatialDynamics`
+    The general case: roll, pitch and yaw of every body, any hinge kinds, trees; the O(N)
+    articulated-body recursion (:mod:`chainsat.dynamics.articulated`) on the state layout of
+    :mod:`chainsat.dynamics.coordinates`.
+:class:`PlanarDynamics`
+    The paper's special case (revolute hinges about t3, the chain in the orbit plane), in
+    the paper's variables y = [theta (absolute angles phi_0p, rad), dtheta/dt (rad/s)], with
+    the paper's routes: ``exact`` (all rate terms), ``paper`` (Eq. 45), ``inverse-square``,
+    ``linear`` (Eq. 57).
+
+Every planar state maps onto the three-dimensional layout (:meth:`Dynamics.spatial_states`),
+so attitudes, body rates and hinge loads in three dimensions are defined for every run; for
+the planar chain they are those of the three-dimensional equations, of which planar motion is
+an exact solution (the out-of-plane coordinates stay zero).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+from ..errors import ModelError
+from ..model import Spacecraft
+
+if TYPE_CHECKING:
+    from ..linear import LinearModel
+    from .coordinates import StateLayout
+    from .spatial_model import SpatialModel
+
+PLANAR_MODELS = ("paper", "exact", "inverse-square", "linear")
+SPATIAL_MODELS = ("exact", "inverse-square")
+
+
+@dataclass(frozen=True, eq=False)
+class HingeLoads:
+    """What B_(n-1) exerts on B_n at each hinge O_n (n = 1..N), B_n components.
+
+    Attributes
+    ----------
+    force : (nt, N, 3) array
+        Force, N.
+    torque : (nt, N, 3) array
+        Torque about the hinge point O_n, N m: along a revolute axis the applied torque plus
+        spring and damper; about the locked axes the constraint torque.
+    hinge_names : list of str
+        ``parent-child`` names of the hinges.
+    """
+
+    force: np.ndarray
+    torque: np.ndarray
+    hinge_names: list[str]
+
+    def __iter__(self):  # ``force, torque = dyn.hinge_loads(y)``
+        return iter((self.force, self.torque))
+
+
+class Dynamics(ABC):
+    """The equations of one spacecraft behind every analysis (see the module docstring).
+
+    Attributes
+    ----------
+    spacecraft : Spacecraft
+    model : str
+        The equations: ``exact``, ``inverse-square`` (both kinds), ``paper``, ``linear``
+        (planar only).
+    kind : str
+        ``planar`` or ``spatial``.
+    """
+
+    kind: ClassVar[str]
+    spacecraft: Spacecraft
+    model: str
+
+    def __repr__(self) -> str:
+        return (f"<{type(self).__name__} {self.spacecraft.name}: {self.spacecraft.n_bodies} "
+                f"bodies, {self.model} model, {self.size} states>")
+
+    # ---- layout ---------------------------------------------------------------------------
+    @cached_property
+    def layout(self) -> StateLayout:
+        """The three-dimensional state layout of this spacecraft (the planar chain's too)."""
+        from .coordinates import StateLayout
+
+        return StateLayout.from_spacecraft(self.spacecraft)
+
+    @cached_property
+    def spatial_model(self) -> SpatialModel:
+        """The packed three-dimensional model (:class:`~chainsat.dynamics.spatial_model.
+        SpatialModel`) of this spacecraft."""
+        from .spatial_model import SpatialModel
+
+        return SpatialModel.from_spacecraft(self.spacecraft)
+
+    @property
+    @abstractmethod
+    def state_names(self) -> list[str]:
+        """Names of the entries of the state vector y."""
+
+    @property
+    def size(self) -> int:
+        """Length of the state vector y."""
+        return len(self.state_names)
+
+    @property
+    def hinge_names(self) -> list[str]:
+        """``parent-child`` names of the hinges O_1..O_N."""
+        return [self.layout.hinge_name(k) for k in range(1, self.spacecraft.n_bodies)]
+
+    @abstractmethod
+    def initial_state(self) -> np.ndarray:
+        """The state of the spacecraft's [initial] (rest at the vertical attitude if none)."""
+
+    @abstractmethod
+    def spatial_states(self, y: np.ndarray) -> np.ndarray:
+        """States ``y`` (one, or (nt, size)) in the three-dimensional layout of
+        :mod:`chainsat.dynamics.coordinates` (the identity for :class:`SpatialDynamics`)."""
+
+    # ---- equations ------------------------------------------------------------------------
+    @abstractmethod
+    def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
+            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+        """dy/dt at time t (s) and state y, with applied torques (N m) besides the model's
+        springs and dampers; ``None`` is no torque."""
+
+    @abstractmethod
+    def linearize(self, warn: bool = True) -> LinearModel:
+        """The linear model about the equilibrium (:func:`chainsat.linearize`)."""
+
+    @abstractmethod
+    def symbolic(self):
+        """The equations as CasADi functions for optimal control
+        (:class:`chainsat.control.casadi_model.NLPDynamics`; needs ``chainsat[control]``)."""
+
+    @abstractmethod
+    def energy(self, y: np.ndarray) -> np.ndarray:
+        """Jacobi integral h (J) at each state of ``y`` ((nt, size) -> (nt,)): conserved on a
+        circular orbit without inputs or dampers (the ``paper`` model does not conserve it)."""
+
+    @abstractmethod
+    def energy_reference(self) -> float:
+        """h at rest in equilibrium, J: the floor the excitation energy is measured from."""
+
+    def hinge_loads(self, y: np.ndarray, body_torque: np.ndarray | None = None,
+                    hinge_torque: np.ndarray | None = None) -> HingeLoads:
+        """Force and torque of B_(n-1) on B_n at every hinge, along states ``y`` (nt, size).
+
+        From the three-dimensional articulated-body recursion: the spatial force across
+        hinge n is what accelerates the outboard sub-chain, ``IA_n a_n + pA_n``, its moment
+        taken about O_n (:func:`chainsat.dynamics.spatial_model.hinge_loads`). For the planar
+        chain this uses the exact equations at the sampled states, so with ``paper`` and
+        ``linear`` the loads are the exact ones along that model's trajectory.
+
+        Parameters
+        ----------
+        y : (nt, size) array
+        body_torque, hinge_torque : arrays, optional
+            Applied torques per sample, in this dynamics' input layout ((nt, ...) or one
+            value for all samples).
+
+        Returns
+        -------
+        HingeLoads
+        """
+        from . import spatial_model as smod
+
+        y3 = np.atleast_2d(self.spatial_states(np.atleast_2d(y)))
+        nt, n = len(y3), self.spacecraft.n_bodies
+        bt, ht = self._spatial_inputs(nt, body_torque, hinge_torque)
+        F, T = np.zeros((nt, n - 1, 3)), np.zeros((nt, n - 1, 3))
+        for i in range(nt):
+            F[i], T[i] = smod.hinge_loads(self.spatial_model, y3[i], bt[i], ht[i])
+        return HingeLoads(F, T, self.hinge_names)
+
+    @abstractmethod
+    def _spatial_inputs(self, nt: int, body_torque, hinge_torque
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """Applied torques per sample in the three-dimensional layout: (nt, n, 3), (nt, nh)."""
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class SpatialDynamics(Dynamics):
+    """The three-dimensional chain (any hinge kinds; trees): the general case.
+
+    Parameters
+    ----------
+    spacecraft : Spacecraft
+    model : {"exact", "inverse-square"}
+        The paper's second-order gravity field (Eq. 4), or the exact point-mass field on
+        every body at its true position.
+    """
+
+    kind: ClassVar[str] = "spatial"
+    spacecraft: Spacecraft
+    model: str = "exact"
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.model not in SPATIAL_MODELS:
+            raise ModelError("model", self.model, "the three-dimensional model is 'exact' or "
+                             "'inverse-square' (the paper's Eq. 45 and the linear model are "
+                             "planar)")
+
+    @property
+    def field(self) -> str:
+        """``gravity-gradient`` or ``inverse-square``."""
+        return "inverse-square" if self.model == "inverse-square" else "gravity-gradient"
+
+    @property
+    def mu(self) -> float:
+        """Gravitational parameter of the inverse-square field, m^3/s^2 (0: gravity gradient)."""
+        return self.spacecraft.orbit.planet.mu if self.model == "inverse-square" else 0.0
+
+    @property
+    def state_names(self) -> list[str]:
+        lay = self.layout
+        return lay.position_names() + lay.speed_names()
+
+    def initial_state(self) -> np.ndarray:
+        from ..simulation.spatial import initial_state_spatial
+
+        return initial_state_spatial(self.spacecraft, self.spatial_model)
+
+    def spatial_states(self, y: np.ndarray) -> np.ndarray:
+        return np.asarray(y, dtype=float)
+
+    def _data(self):
+        if "data" not in self._cache:
+            self._cache["data"] = self.spatial_model.create_data(float)
+        return self._cache["data"]
+
+    def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
+            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+        """dy/dt of the three-dimensional chain (all terms, O(N)); torques (n, 3) in body
+        components and one per hinge degree of freedom, N m. On an eccentric orbit or in the
+        inverse-square field the orbital frame follows the true anomaly at t."""
+        from . import articulated as ab
+
+        model, data = self.spatial_model, self._data()
+        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
+        y = np.ascontiguousarray(y, dtype=float)
+        orbit = self.spacecraft.orbit
+        if orbit.is_circular and self.mu == 0.0:
+            data.body_torque[:] = bt[0]
+            data.hinge_torque[:] = ht[0]
+            return model.rhs(y, data).copy()
+        nu = orbit.true_anomaly_scalar(t)
+        rate, accel, tidal = orbit.frame(nu)
+        ab.rhs_field(model.ints, model.props, rate, accel, tidal, self.mu, orbit.radius_at(nu),
+                     y, np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
+                     data.IA, data.tmp, data.out)
+        return data.out.copy()
+
+    def linearize(self, warn: bool = True) -> LinearModel:
+        from ..linear import _linearize_spatial
+
+        return _linearize_spatial(self.spacecraft, warn)
+
+    def symbolic(self):
+        """The exact three-dimensional equations in implicit form on CasADi symbols, from the
+        compiled kernel's own code (:func:`chainsat.control.casadi_spatial.spatial_dynamics`),
+        in the coordinates of the state layout (quaternions for B0 and spherical hinges)."""
+        if self.mu != 0.0:
+            raise ModelError("model", self.model, "optimal control uses the gravity-gradient "
+                             "field ('exact')")
+        from ..control.casadi_spatial import spatial_dynamics
+
+        return spatial_dynamics(self.spatial_model)
+
+    def energy(self, y: np.ndarray) -> np.ndarray:
+        from . import spatial_model as smod
+
+        radius = self.spacecraft.orbit.radius
+        return np.array([smod.jacobi_integral(self.spatial_model, yy, self.mu, radius)
+                         for yy in np.atleast_2d(y)])
+
+    def energy_reference(self) -> float:
+        from . import spatial_linear as sl
+        from . import spatial_model as smod
+
+        if "h_eq" not in self._cache:
+            y_eq, _ = sl.equilibrium(self.spatial_model)
+            self._cache["h_eq"] = smod.jacobi_integral(self.spatial_model, y_eq, self.mu,
+                                                       self.spacecraft.orbit.radius)
+        return self._cache["h_eq"]
+
+    def _spatial_inputs(self, nt, body_torque, hinge_torque):
+        n, nh = self.spacecraft.n_bodies, self.layout.nv - 3
+        bt = np.zeros((nt, n, 3)) if body_torque is None else np.broadcast_to(
+            np.asarray(body_torque, dtype=float), (nt, n, 3))
+        ht = np.zeros((nt, nh)) if hinge_torque is None else np.broadcast_to(
+            np.asarray(hinge_torque, dtype=float), (nt, nh))
+        return bt, ht
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class PlanarDynamics(Dynamics):
+    """The paper's planar chain in its own variables (revolute hinges about t3).
+
+    The state is y = [theta, dtheta/dt], theta the absolute angles phi_0p from the local
+    vertical (rad); inputs are a torque per body about t3 and one per hinge O_1..O_N (N m).
+
+    Parameters
+    ----------
+    spacecraft : Spacecraft
+        A planar chain (:attr:`Spacecraft.needs_3d` False).
+    model : {"exact", "paper", "inverse-square", "linear"}
+        See :mod:`chainsat.simulation.integrate`.
+    paper_route : {"lagrange", "literal"}
+        For ``paper``: the O(N) Lagrange form (equal to Eq. 45 to round-off) or the literal
+        Eq. (45) matrices.
+    """
+
+    kind: ClassVar[str] = "planar"
+    spacecraft: Spacecraft
+    model: str = "exact"
+    paper_route: str = "lagrange"
+
+    def __post_init__(self) -> None:
+        if self.model not in PLANAR_MODELS:
+            raise ModelError("model", self.model, f"must be one of {', '.join(PLANAR_MODELS)}")
+        if self.paper_route not in ("lagrange", "literal"):
+            raise ModelError("paper_route", self.paper_route, "must be 'lagrange' or 'literal'")
+
+    @cached_property
+    def system(self):
+        """The model's accelerations and Jacobi integral in absolute angles (the planar
+        routes of :func:`chainsat.simulation.integrate.build_system`)."""
+        from ..simulation.integrate import build_system
+
+        return build_system(self.spacecraft, self.model, self.paper_route)
+
+    @property
+    def n(self) -> int:
+        return self.spacecraft.n_bodies
+
+    @property
+    def state_names(self) -> list[str]:
+        names = self.spacecraft.body_names
+        return [f"phi_0p[{b}]" for b in names] + [f"dphi_0p[{b}]" for b in names]
+
+    def initial_state(self) -> np.ndarray:
+        from ..simulation.integrate import initial_state
+
+        phi, dphi = initial_state(self.spacecraft)
+        return np.concatenate([np.cumsum(phi), np.cumsum(dphi)])
+
+    def spatial_states(self, y: np.ndarray) -> np.ndarray:
+        """The three-dimensional states of planar ones: B0's quaternion about t3, the hinge
+        angles phi_n, B0's rate about its axis 3 and the hinge rates (exact, vectorized)."""
+        y = np.asarray(y, dtype=float)
+        n = self.n
+        theta, dtheta = y[..., :n], y[..., n:]
+        phi = np.diff(theta, axis=-1)
+        dphi = np.diff(dtheta, axis=-1)
+        half = 0.5 * theta[..., :1]
+        zero = np.zeros_like(half)
+        return np.concatenate([np.cos(half), zero, zero, np.sin(half), phi,
+                               zero, zero, dtheta[..., :1], dphi], axis=-1)
+
+    def _torques(self, body_torque, hinge_torque) -> tuple[np.ndarray, np.ndarray]:
+        n = self.n
+        bt = np.zeros(n) if body_torque is None else np.asarray(body_torque, dtype=float)
+        ht = np.zeros(n) if hinge_torque is None else np.asarray(hinge_torque, dtype=float)
+        if ht.shape[-1:] == (n - 1,):  # one per hinge O_1..O_N: add B0's unused column
+            ht = np.concatenate([np.zeros((*ht.shape[:-1], 1)), ht], axis=-1)
+        return bt, ht
+
+    def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
+            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+        """[dtheta/dt, d2theta/dt2]; torques (n,) about t3 per body and (N,) per hinge."""
+        n = self.n
+        y = np.asarray(y, dtype=float)
+        bt, ht = self._torques(body_torque, hinge_torque)
+        return np.concatenate([y[n:], self.system.accel(y[:n], y[n:], bt, ht)])
+
+    def linearize(self, warn: bool = True, phi: np.ndarray | None = None) -> LinearModel:
+        """The planar linear model in relative angles (Eq. 57), about ``phi`` (rad) or the
+        equilibrium; see :func:`chainsat.linearize`."""
+        from ..linear import _linearize_planar
+
+        return _linearize_planar(self.spacecraft, phi, warn)
+
+    def symbolic(self):
+        """The planar chain in relative angles on CasADi symbols
+        (:func:`chainsat.control.casadi_model.planar_dynamics`): all rate terms for ``exact``,
+        Eq. (45) for ``paper``."""
+        if self.model not in ("exact", "paper"):
+            raise ModelError("model", self.model, "optimal control uses the 'exact' or the "
+                             "'paper' (Eq. 45) model")
+        from ..control.casadi_model import planar_dynamics
+
+        return planar_dynamics(self.spacecraft.arrays, quadratic=self.model == "exact")
+
+    def energy(self, y: np.ndarray) -> np.ndarray:
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        n = self.n
+        if self.model in ("exact", "paper"):
+            from . import recursive
+
+            return np.atleast_1d(np.asarray(
+                recursive.jacobi_integral(self.spacecraft.arrays, y[:, :n], y[:, n:]),
+                dtype=float))
+        return np.array([self.system.jacobi(yy[:n], yy[n:]) for yy in y])
+
+    def energy_reference(self) -> float:
+        return float(self.system.jacobi_reference)
+
+    def _spatial_inputs(self, nt, body_torque, hinge_torque):
+        n = self.n
+        bt, ht = self._torques(body_torque, hinge_torque)
+        b3 = np.zeros((nt, n, 3))
+        b3[:, :, 2] = np.broadcast_to(bt, (nt, n))
+        return b3, np.broadcast_to(ht, (nt, n))[:, 1:]
+
+
+def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = None,
+                paper_route: str = "lagrange") -> Dynamics:
+    """The dynamics every analysis of ``sc`` calls.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+    model : str
+        ``exact`` (default) or ``inverse-square`` for either kind; ``paper`` (Eq. 45) or
+        ``linear`` (Eq. 57) for the planar chain.
+    spatial : bool, optional
+        The three-dimensional model (True), the planar one (False: the chain's projection on
+        the orbit plane, as the paper's equations take it), or (None, default) the
+        three-dimensional one exactly when the spacecraft needs it
+        (:attr:`Spacecraft.needs_3d`: hinges other than revolute about t3, out-of-plane
+        geometry or initial state, trees, eccentric orbits).
+    paper_route : str
+        For the planar ``paper`` model: ``lagrange`` or ``literal``.
+
+    Returns
+    -------
+    Dynamics
+        :class:`SpatialDynamics` or :class:`PlanarDynamics`.
+
+    Examples
+    --------
+    >>> dyn = dynamics_of(sc)                        # doctest: +SKIP
+    >>> dydt = dyn.rhs(0.0, dyn.initial_state())     # doctest: +SKIP
+    >>> dyn.linearize().modes()                      # doctest: +SKIP
+    """
+    if spatial is None:
+        spatial = sc.needs_3d
+    if spatial:
+        return SpatialDynamics(sc, model)
+    return PlanarDynamics(sc, model, paper_route)

@@ -1,0 +1,167 @@
+"""One dynamics interface: the planar routes and the three-dimensional recursion behind it.
+
+Planar motion is an exact solution of the three-dimensional equations, so every quantity the
+interface gives for a planar chain (right-hand side, energy, hinge loads, linearization) must
+equal what the three-dimensional route gives on the mapped state. The two are written
+independently (the paper's Lagrange form in absolute angles against the articulated-body
+recursion in the orbiting frame).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import chainsat
+from chainsat.dynamics.system import PlanarDynamics, SpatialDynamics, dynamics_of
+from chainsat.simulation import OutputTimes
+from tests.strategies import chains
+
+
+def _planar_state(sc, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    n, omega = sc.n_bodies, sc.orbit.rate
+    return np.concatenate([rng.uniform(-1.0, 1.0, n), rng.uniform(-2.0, 2.0, n) * omega])
+
+
+def test_dynamics_of_picks_the_kind_the_spacecraft_needs(table1):
+    assert isinstance(dynamics_of(table1), PlanarDynamics)
+    assert isinstance(dynamics_of(table1, spatial=True), SpatialDynamics)
+    gimbal = chainsat.load("examples/hub_gimbal.toml")
+    assert isinstance(dynamics_of(gimbal), SpatialDynamics)
+    with pytest.raises(chainsat.ModelError, match="model"):
+        dynamics_of(gimbal, model="paper")
+
+
+@settings(max_examples=25, deadline=None)
+@given(sc=chains(min_bodies=1, max_bodies=5), seed=st.integers(0, 2**31 - 1))
+def test_planar_state_maps_onto_the_three_dimensional_layout(sc, seed):
+    planar = PlanarDynamics(sc)
+    y = _planar_state(sc, seed)
+    n = sc.n_bodies
+    phi = np.diff(y[:n], prepend=0.0)
+    dphi = np.diff(y[n:], prepend=0.0)
+    np.testing.assert_allclose(planar.spatial_states(y), planar.layout.from_planar(phi, dphi),
+                               rtol=0, atol=1e-14)
+
+
+@settings(max_examples=25, deadline=None)
+@given(sc=chains(min_bodies=1, max_bodies=5), seed=st.integers(0, 2**31 - 1))
+def test_planar_rhs_energy_and_hinge_loads_equal_the_three_dimensional_route(sc, seed):
+    planar, spatial = PlanarDynamics(sc), SpatialDynamics(sc)
+    n, omega = sc.n_bodies, sc.orbit.rate
+    rng = np.random.default_rng(seed)
+    y = _planar_state(sc, seed)
+    scale = omega**2 * (np.max(sc.arrays.I33)
+                        + np.sum(sc.arrays.m) * (np.sum(np.abs(sc.arrays.l)) + 1.0) ** 2)
+    body_t = rng.uniform(-1, 1, n) * scale
+    hinge_t = rng.uniform(-1, 1, n - 1) * scale
+    body3 = np.zeros((n, 3))
+    body3[:, 2] = body_t
+
+    dy = planar.rhs(0.0, y, body_t, hinge_t)
+    y3 = planar.spatial_states(y)
+    dy3 = spatial.rhs(0.0, y3, body3, hinge_t)
+    lay = spatial.layout
+    accel3 = dy3[lay.nq:]
+    # the speeds' derivatives: B0's about its axis 3, then each hinge's relative one
+    ddtheta = dy[n:]
+    expected = np.concatenate([[0.0, 0.0, ddtheta[0]], np.diff(ddtheta)])
+    tol = 1e-9 * max(np.max(np.abs(expected)), omega**2)
+    np.testing.assert_allclose(accel3, expected, rtol=0, atol=tol)
+
+    # the two Jacobi integrals may differ by a constant: compare them between two states
+    y_other = _planar_state(sc, seed + 1)
+    ys = np.vstack([y, y_other])
+    h, h3 = planar.energy(ys), spatial.energy(planar.spatial_states(ys))
+    np.testing.assert_allclose(h[1] - h[0], h3[1] - h3[0], rtol=0, atol=1e-9 * scale)
+
+    if n > 1:
+        loads = planar.hinge_loads(y[None, :], body_t[None, :], hinge_t[None, :])
+        # about the revolute axis the torque is what was applied (no springs here)
+        np.testing.assert_allclose(loads.torque[0, :, 2], hinge_t, rtol=1e-9,
+                                   atol=1e-9 * scale)
+        assert loads.hinge_names == [f"B{k - 1}-B{k}" for k in range(1, n)]
+
+
+def test_planar_hinge_forces_by_newton_euler_equal_the_interface_loads(table1):
+    """The planar result's Newton-Euler forces (t1, t2 in F_t) rotated into B_n components are
+    the in-plane part of the three-dimensional loads; the out-of-plane force is zero."""
+    import dataclasses
+
+    sprung = dataclasses.replace(table1, hinges=tuple(
+        chainsat.Hinge(stiffness=2e-4 * (k + 1), damping=1e-3) for k in range(4)))
+    res = chainsat.simulate(sprung, OutputTimes(0.5, 40))
+    loads = res.hinge_loads()
+    F = res.hinge_force_newton_euler  # (nt, N, 2), F_t components
+    theta = res.phi_abs[:, 1:]
+    c, s = np.cos(theta), np.sin(theta)
+    in_body = np.stack([c * F[..., 0] + s * F[..., 1], -s * F[..., 0] + c * F[..., 1]], -1)
+    scale = np.max(np.abs(F))
+    np.testing.assert_allclose(loads.force[..., :2], in_body, rtol=0, atol=1e-8 * scale)
+    assert np.max(np.abs(loads.force[..., 2])) <= 1e-12 * scale
+    # about the revolute axis: springs, dampers and inputs (here springs and dampers)
+    springs = res.spring_damper_torque
+    assert np.max(np.abs(springs)) > 0.0
+    np.testing.assert_allclose(loads.torque[..., 2], springs, rtol=0,
+                               atol=1e-9 * np.max(np.abs(springs)))
+
+
+def test_one_result_interface_for_both_kinds(table1):
+    """A planar chain run planar and run in three dimensions gives the same view."""
+    planar = chainsat.simulate(table1, OutputTimes(1, 50))
+    spatial = chainsat.simulate(table1, OutputTimes(1, 50), spatial=True)
+    assert isinstance(planar, chainsat.SimulationResult)
+    assert isinstance(spatial, chainsat.SimulationResult)
+    assert not planar.is_spatial and spatial.is_spatial
+    np.testing.assert_allclose(planar.euler_deg, spatial.euler_deg, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(planar.omega_body, spatial.omega_body, rtol=0,
+                               atol=1e-9 * table1.orbit.rate)
+    np.testing.assert_allclose(planar.hinge_coordinates, spatial.hinge_coordinates, atol=1e-9)
+    h, h3 = planar.jacobi(), spatial.jacobi()
+    np.testing.assert_allclose(h - h[0], h3 - h3[0], rtol=0,
+                               atol=1e-6 * np.max(np.abs(h - planar.jacobi_reference)))
+    F, F3 = planar.hinge_loads().force, spatial.hinge_loads().force
+    np.testing.assert_allclose(F, F3, rtol=0, atol=1e-6 * np.max(np.abs(F)))
+    assert planar.hinge_names == spatial.hinge_names
+
+
+def test_linearization_through_the_interface_contains_the_planar_modes(table1):
+    """The planar frequencies are the pitch modes of the three-dimensional linearization."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", chainsat.ChainsatWarning)
+        planar = dynamics_of(table1).linearize(warn=False).modes()
+        spatial = dynamics_of(table1, spatial=True).linearize(warn=False).modes()
+    pitch = np.sort(np.asarray(spatial.cycles_per_orbit)[np.asarray(spatial.labels) == "pitch"])
+    np.testing.assert_allclose(pitch, np.sort(planar.cycles_per_orbit), rtol=1e-7)
+
+
+@pytest.mark.parametrize("spatial", [False, True])
+def test_symbolic_equations_vanish_on_the_numeric_right_hand_side(table1, spatial):
+    """The CasADi equations that maneuvers use hold at the accelerations rhs() gives."""
+    pytest.importorskip("casadi")
+    dyn = dynamics_of(table1, spatial=spatial)
+    nlp = dyn.symbolic()
+    rng = np.random.default_rng(7)
+    n, omega = table1.n_bodies, table1.orbit.rate
+    y = _planar_state(table1, 3)
+    if spatial:
+        y = PlanarDynamics(table1).spatial_states(y)
+        u = rng.uniform(-1e-4, 1e-4, nlp.n_u)
+        dy = dyn.rhs(0.0, y, u[:3 * n].reshape(n, 3), u[3 * n:])
+        q, v, a = y[:nlp.n_q], y[nlp.n_q:], dy[nlp.n_q:]
+        size = np.max(np.abs(a))
+    else:
+        u = rng.uniform(-1e-4, 1e-4, nlp.n_u)
+        dy = dyn.rhs(0.0, y, u[:n], u[n:])
+        # NLPDynamics takes relative angles and rates
+        q, v, a = np.diff(y[:n], prepend=0.0), np.diff(y[n:], prepend=0.0), np.diff(
+            dy[n:], prepend=0.0)
+        size = np.max(np.abs(nlp.residual_scale)) * np.max(np.abs(dy[n:]))
+    r = np.asarray(nlp.residual(q, v, a, u)).ravel()
+    assert size > 0.0 and omega > 0.0
+    assert np.max(np.abs(r)) <= 1e-9 * size
