@@ -161,17 +161,39 @@ class SimulationResult:
             self._memo["jacobi"] = self._dynamics.energy(self.states)
         return self._memo["jacobi"]
 
+    @property
+    def excitation_energy(self) -> float:
+        """h(0) - h_eq: the Jacobi integral of the initial state above rest in equilibrium, J."""
+        return float(self.jacobi()[0] - self._dynamics.energy_reference())
+
+    @property
+    def energy_floor(self) -> float:
+        """Energies at or below this (J) are round-off: 1e-12 of Omega^2 (sum of each body's
+        largest moment of inertia + m L^2, L the sum of the hinge-vector lengths), the size of
+        the terms of h for a 1 rad excitation."""
+        bodies = self.spacecraft.bodies
+        length = sum(float(np.linalg.norm(b.l)) + float(np.linalg.norm(b.c)) for b in bodies)
+        inertia = sum(float(np.max(np.diag(np.asarray(b.inertia)))) for b in bodies)
+        return 1e-12 * self.omega**2 * (inertia + self.spacecraft.total_mass * length**2)
+
     def jacobi_drift(self, relative: bool = True) -> float:
-        """Largest |h(t) - h(0)| over the finite samples; ``relative``: divided by the
-        excitation energy h(0) - h_eq (h_eq at rest in equilibrium)."""
+        """Largest |h(t) - h(0)| over the samples up to the first non-finite one.
+
+        Parameters
+        ----------
+        relative : bool
+            True (default): divided by the excitation energy h(0) - h_eq (h_eq at rest in
+            equilibrium); NaN if that is not above :attr:`energy_floor` (the run starts at
+            rest in equilibrium): use ``relative=False``. False: the change itself, J.
+        """
         h = self.jacobi()
         finite = np.isfinite(h)
         h = h if finite.all() else h[:int(np.argmin(finite))]
         drift = float(np.max(np.abs(h - h[0]))) if h.size else float("nan")
         if not relative:
             return drift
-        scale = abs(h[0] - self._dynamics.energy_reference()) if h.size else 0.0
-        return drift / max(scale, 1e-300)
+        scale = self.excitation_energy
+        return drift / scale if scale > self.energy_floor else float("nan")
 
     # ---- views and exporters --------------------------------------------------------------
     def to_xarray(self, hinge_loads: bool | None = None):

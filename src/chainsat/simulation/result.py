@@ -214,23 +214,6 @@ class PlanarSimulationResult(SimulationResult):
                                                            self.phi_abs, self.dphi_abs))
         return self.jacobi_values
 
-    @property
-    def excitation_energy(self) -> float:
-        """h(0) - h_eq: the Jacobi integral of the initial state above rest in equilibrium, J."""
-        return float(self.jacobi()[0] - self.jacobi_reference)
-
-    @property
-    def energy_floor(self) -> float:
-        """Energies at or below this (J) are round-off: 1e-12 of Omega^2 (sum I33 + m L^2).
-
-        L is the sum of the hinge-vector lengths, so the bracket bounds the chain's moment of
-        inertia and Omega^2 times it is the size of the terms of h for a 1 rad excitation; h is
-        computed from terms that large, so energies far below it carry no information.
-        """
-        a = self.spacecraft.arrays
-        length = float(np.sum(np.abs(a.l)) + np.sum(np.abs(a.c)))
-        return 1e-12 * self.omega**2 * float(np.sum(a.I33) + np.sum(a.m) * length**2)
-
     def _valid(self) -> int:
         """Number of leading samples whose state, torques and h are all finite."""
         h = self.jacobi()
