@@ -192,3 +192,30 @@ def test_cli_three_dimensional_torques(tmp_path):
     with xr.open_dataset(nc) as ds:
         np.testing.assert_allclose(ds["quaternion"].values, ref.quaternion, atol=1e-9)
     assert main(["simulate", model, "--orbits", "0.05", "--hinge-torque", "0,1"]) == 2
+
+
+def test_cli_json_and_hinge_loads_of_a_chain_at_rest_on_the_vertical(capsys):
+    """At rest on the local vertical the gimbal holds the instrument against the tidal force,
+    3 Omega^2 m d (d: its mass centre's distance from the composite one), with no torque."""
+    import json
+
+    from chainsat.cli import main
+
+    model = EXAMPLES / "hub_gimbal.toml"
+    assert main(["simulate", str(model), "--orbits", "0.05", "--json", "--hinge-loads"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["three_dimensional"] and doc["complete"]
+    sc = chainsat.load(model)
+    hub, instrument = sc.bodies
+    x_instrument = hub.l[0] + instrument.c[0]  # both on t1, from the hub's mass centre
+    d = x_instrument * (1.0 - instrument.mass / sc.total_mass)
+    expected = 3.0 * sc.orbit.rate**2 * instrument.mass * d
+    peak = doc["hinge_loads"]["hub-instrument"]
+    assert peak["max_abs_force_N"] == pytest.approx(expected, rel=1e-9)
+    assert peak["max_abs_torque_N_m"] <= 1e-12 * expected * d
+    for body in doc["bodies"].values():
+        assert body["max_abs_pitch_deg"] == body["max_abs_roll_deg"] == 0.0
+    assert doc["jacobi_drift"]["relative"] is None  # at rest: no excitation energy to divide by
+    assert main(["simulate", str(model), "--orbits", "0.05", "--hinge-loads"]) == 0
+    text = capsys.readouterr().out
+    assert "hub-instrument" in text and f"{expected:.4e}" in text

@@ -494,7 +494,7 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
     """The three-dimensional run: same flags for time, solver, initial angles and files."""
     unsupported = [flag for flag, value in (
         ("--csv", args.csv), ("--compare", args.compare), ("--terms", args.terms),
-        ("--spectrum", args.spectrum), ("--band", args.band), ("--json", args.json)) if value]
+        ("--spectrum", args.spectrum), ("--band", args.band)) if value]
     if args.dynamics not in ("exact", "inverse-square"):
         unsupported.append(f"--model {args.dynamics}")
     if unsupported:
@@ -534,16 +534,87 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
     if failure:
         print(f"chainsat: error: {failure}", file=sys.stderr)
         status = EXIT_OUTPUT
-    euler = res.euler_deg
-    print(f"{sc.name}: three-dimensional {args.dynamics} model, {res.orbits[-1]:.4g} orbits, "
-          f"{len(res.t)} samples, {res.status}")
-    print(f"{'body':<10} {'max |pitch|':>12} {'max |roll|':>11} {'max |yaw|':>10}  (deg, from F_t)")
-    for k, name in enumerate(sc.body_names):
-        peak = np.max(np.abs(euler[:, k, :]), axis=0)
-        print(f"{name:<10} {peak[0]:>12.4f} {peak[1]:>11.4f} {peak[2]:>10.4f}")
+    if args.json:
+        import json
+
+        def document() -> str:
+            doc = spatial_summary_dict(res)
+            doc["files"] = written
+            if args.hinge_loads and res.n > 1:
+                doc["hinge_loads"] = spatial_hinge_dict(res)
+            return json.dumps(doc, indent=2)
+
+        ok = _report("--json", document)
+        return 1 if status == 0 and not ok else status
+    ok = _report("summary", lambda: spatial_summary(res, body is not None or hinge is not None))
+    if args.hinge_loads:
+        ok = _report("--hinge-loads", lambda: spatial_hinge_report(res)) and ok
+    return 1 if status == 0 and not ok else status
+
+
+def _peaks(res) -> np.ndarray:
+    """(n, 4) largest |pitch|, |roll|, |yaw| (deg) and |omega| / Omega of each body."""
+    euler = np.max(np.abs(res.euler_deg), axis=0)
+    rate = np.max(np.linalg.norm(res.omega_body, axis=-1), axis=0) / res.omega
+    return np.column_stack([euler, rate])
+
+
+def spatial_summary(res, torques: bool) -> str:
+    """The three-dimensional run's short report: peak angles per body and the Jacobi drift."""
+    sc = res.spacecraft
+    lines = [f"{sc.name}: three-dimensional {res.model} model, {res.orbits[-1]:.4g} orbits, "
+             f"{len(res.t)} samples, {res.status}",
+             f"{'body':<10} {'max |pitch|':>12} {'max |roll|':>11} {'max |yaw|':>10}  "
+             "(deg, from F_t)"]
+    for name, peak in zip(sc.body_names, _peaks(res), strict=True):
+        lines.append(f"{name:<10} {peak[0]:>12.4f} {peak[1]:>11.4f} {peak[2]:>10.4f}")
     if sc.orbit.is_circular:
         why = ("dampers act" if any(np.any(h.damping_per_dof() > 0) for h in sc.hinges)
-               else "torques act" if body is not None or hinge is not None else "")
-        print(f"Jacobi integral drift: {res.jacobi_drift():.3g} of the excitation energy"
-              + (f" ({why}: not conserved)" if why else ""))
-    return status
+               else "torques act" if torques else "")
+        rel = res.jacobi_drift()
+        note = f" ({why}: not conserved)" if why else ""
+        lines.append(f"Jacobi integral drift: {rel:.3g} of the excitation energy{note}"
+                     if np.isfinite(rel) else
+                     f"Jacobi integral drift: {res.jacobi_drift(relative=False):.3g} J{note} "
+                     "(absolute: the run starts at rest in equilibrium)")
+    return "\n".join(lines)
+
+
+def spatial_summary_dict(res) -> dict:
+    """:func:`spatial_summary` as a JSON-ready dict."""
+    sc = res.spacecraft
+    doc: dict = {"model": sc.name, "dynamics": res.model, "three_dimensional": True,
+                 "status": res.status, "complete": res.complete, "message": res.message,
+                 "orbits": float(res.orbits[-1]) if res.t.size else 0.0,
+                 "samples": len(res.t), "bodies": {}}
+    for name, peak in zip(sc.body_names, _peaks(res), strict=True):
+        doc["bodies"][name] = {"max_abs_pitch_deg": float(peak[0]),
+                               "max_abs_roll_deg": float(peak[1]),
+                               "max_abs_yaw_deg": float(peak[2]),
+                               "max_abs_rate_dtheta": float(peak[3])}
+    if sc.orbit.is_circular:
+        doc["jacobi_drift"] = {"relative": _finite_or_none(res.jacobi_drift()),
+                               "absolute_J": res.jacobi_drift(relative=False)}
+    return doc
+
+
+def spatial_hinge_dict(res) -> dict:
+    """Peak force and torque magnitude per hinge (B_(n-1) on B_n), N and N m."""
+    loads = res.hinge_loads()
+    F = np.max(np.linalg.norm(loads.force, axis=-1), axis=0)
+    T = np.max(np.linalg.norm(loads.torque, axis=-1), axis=0)
+    return {h: {"max_abs_force_N": float(f), "max_abs_torque_N_m": float(t)}
+            for h, f, t in zip(loads.hinge_names, F, T, strict=True)}
+
+
+def spatial_hinge_report(res) -> str:
+    """Peak hinge force and torque per hinge (constraint plus applied, springs, dampers)."""
+    if res.n == 1:
+        return "one body: no hinges, so no hinge loads"
+    lines = [f"{'hinge':<16}{'max|F| N':>14}{'max|T| N m':>14}"]
+    for h, peak in spatial_hinge_dict(res).items():
+        lines.append(f"{h:<16}{peak['max_abs_force_N']:>14.4e}"
+                     f"{peak['max_abs_torque_N_m']:>14.4e}")
+    lines.append("(what B(n-1) exerts on Bn at On: the force and the torque about On, constraint "
+                 "plus applied torque, springs and dampers)")
+    return "\n".join(lines)
