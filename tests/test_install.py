@@ -135,3 +135,13 @@ def test_installed_cli_version_and_bundled_examples(installed):
     assert text.stdout == (ROOT / "src" / "chainsat" / "examples" / "table1.toml").read_text()
     modes = _run_read_only(installed, "modes", "table1")
     assert modes.returncode == 0 and "stability: stable" in modes.stdout, modes.stderr
+
+
+def test_read_only_install_runs_the_three_dimensional_model(installed):
+    """The 3-D kernels live outside chainsat.fast; they too must find a cache place (or the
+    private one) before numba defines them."""
+    out = _run_read_only(installed, "simulate", "hub_gimbal", "--orbits", "0.02",
+                         "--samples-per-orbit", "200", "--out", "run3.nc")
+    assert out.returncode == 0, out.stderr
+    assert (installed["work"] / "run3.nc").stat().st_size > 0
+    assert "Traceback" not in out.stderr
