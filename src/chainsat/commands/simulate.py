@@ -495,7 +495,7 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
     unsupported = [flag for flag, value in (
         ("--csv", args.csv), ("--compare", args.compare), ("--terms", args.terms),
         ("--spectrum", args.spectrum), ("--band", args.band)) if value]
-    if args.dynamics not in ("exact", "inverse-square"):
+    if args.dynamics not in ("exact", "inverse-square", "linear"):
         unsupported.append(f"--model {args.dynamics}")
     if unsupported:
         raise ModelError(unsupported[0], "three-dimensional model",
@@ -522,7 +522,7 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
     res = simulate(sc, OutputTimes(args.orbits, args.samples_per_orbit), args.dynamics,
                    initial=_initial_state(args, sc), inputs=Inputs(body, hinge),
                    solver=Solver(args.method, args.rtol, args.atol), progress=args.progress,
-                   spatial=True)
+                   spatial=True, linear_solution=args.linear_solution)
     status = 0 if res.complete else (130 if res.status == "interrupted" else 3)
     if not res.complete:
         print(f"chainsat: {res.message}", file=sys.stderr)

@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from .spatial_model import SpatialModel
 
 PLANAR_MODELS = ("paper", "exact", "inverse-square", "linear")
-SPATIAL_MODELS = ("exact", "inverse-square")
+SPATIAL_MODELS = ("exact", "inverse-square", "linear")
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,10 +205,10 @@ class SpatialDynamics(Dynamics):
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
-        if self.model not in SPATIAL_MODELS:
-            raise ModelError("model", self.model, "the three-dimensional model is 'exact' or "
-                             "'inverse-square' (the paper's Eq. 45 and the linear model are "
-                             "planar)")
+        if self.model not in ("exact", "inverse-square"):
+            raise ModelError("model", self.model, "the three-dimensional nonlinear model is "
+                             "'exact' or 'inverse-square' (the paper's Eq. 45 is planar; "
+                             "'linear' is SpatialLinearDynamics)")
 
     @property
     def field(self) -> str:
@@ -300,6 +300,101 @@ class SpatialDynamics(Dynamics):
         ht = np.zeros((nt, nh)) if hinge_torque is None else np.broadcast_to(
             np.asarray(hinge_torque, dtype=float), (nt, nh))
         return bt, ht
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class SpatialLinearDynamics(Dynamics):
+    """The three-dimensional linear model ``M x'' + (C + G) x' + K x = B u`` about the
+    equilibrium, in its minimal coordinates (:func:`chainsat.linearize`).
+
+    The state is z = [x, v]: x the minimal coordinates about the equilibrium (rotation
+    vectors for B0 and spherical hinges, angle offsets for revolute and universal hinges,
+    rad) and v the layout's speeds (rad/s), x' = v to first order. Inputs are those of
+    :class:`SpatialDynamics`: (n, 3) body torques and one per hinge degree of freedom.
+    :meth:`spatial_states` maps z onto the full layout by the exponential map, so results
+    carry quaternions and Euler angles; the hinge loads are the exact equations' along the
+    linear trajectory.
+    """
+
+    kind: ClassVar[str] = "spatial"
+    spacecraft: Spacecraft
+    model: str = "linear"
+
+    @cached_property
+    def lin(self) -> LinearModel:
+        """The linear model (warnings were given by the caller's linearization)."""
+        import warnings
+
+        from ..errors import ChainsatWarning
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ChainsatWarning)
+            return self.linearize(warn=False)
+
+    @cached_property
+    def _first_order(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.lin.state_matrices()
+
+    @property
+    def state_names(self) -> list[str]:
+        names = list(self.lin.dof_names or [])
+        return names + [f"d/dt {x}" for x in names]
+
+    def initial_state(self) -> np.ndarray:
+        from ..simulation.spatial import initial_state_spatial
+
+        return self.from_spatial_state(initial_state_spatial(self.spacecraft,
+                                                             self.spatial_model))
+
+    def from_spatial_state(self, y: np.ndarray) -> np.ndarray:
+        """z = [x, v] of a full state ``y`` about the equilibrium (the logarithmic map)."""
+        from ..floquet import to_minimal
+
+        return to_minimal(self.spatial_model, self.lin.state_eq, np.asarray(y, dtype=float))
+
+    def spatial_states(self, y: np.ndarray) -> np.ndarray:
+        from .spatial_linear import from_minimal
+
+        z = np.asarray(y, dtype=float)
+        nv = self.lin.n
+        rows = [from_minimal(self.spatial_model, self.lin.state_eq, zz[:nv], zz[nv:])
+                for zz in np.atleast_2d(z)]
+        return np.array(rows) if z.ndim == 2 else rows[0]
+
+    def inputs_vector(self, body_torque, hinge_torque) -> np.ndarray:
+        """u (the columns of ``lin.B``) from (n, 3) body and per-dof hinge torques, N m."""
+        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
+        return np.concatenate([bt[0].ravel(), ht[0]])
+
+    def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
+            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+        """z' = A z + B u (Eq. 57's form in three dimensions)."""
+        A, B = self._first_order
+        return A @ np.asarray(y, dtype=float) + B @ self.inputs_vector(body_torque,
+                                                                       hinge_torque)
+
+    def linearize(self, warn: bool = True) -> LinearModel:
+        from ..linear import _linearize_spatial
+
+        return _linearize_spatial(self.spacecraft, warn)
+
+    def symbolic(self):
+        raise ModelError("model", "linear", "optimal control uses the 'exact' model")
+
+    def energy(self, y: np.ndarray) -> np.ndarray:
+        """x' M x' / 2 + x K x / 2 (J): the linear model's Jacobi integral about the
+        equilibrium (conserved without dampers and inputs; G does no work)."""
+        z = np.atleast_2d(np.asarray(y, dtype=float))
+        nv, lin = self.lin.n, self.lin
+        x, v = z[:, :nv], z[:, nv:]
+        return 0.5 * np.einsum("ti,ij,tj->t", v, lin.M, v) + 0.5 * np.einsum(
+            "ti,ij,tj->t", x, lin.K, x)
+
+    def energy_reference(self) -> float:
+        return 0.0
+
+    def _spatial_inputs(self, nt, body_torque, hinge_torque):
+        return SpatialDynamics._spatial_inputs(self, nt, body_torque, hinge_torque)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -431,8 +526,9 @@ def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = Non
     ----------
     sc : Spacecraft
     model : str
-        ``exact`` (default) or ``inverse-square`` for either kind; ``paper`` (Eq. 45) or
-        ``linear`` (Eq. 57) for the planar chain.
+        ``exact`` (default), ``inverse-square`` or ``linear`` (Eq. 57, in three dimensions
+        about the equilibrium in minimal coordinates) for either kind; ``paper`` (Eq. 45) for
+        the planar chain.
     spatial : bool, optional
         The three-dimensional model (True), the planar one (False: the chain's projection on
         the orbit plane, as the paper's equations take it), or (None, default) the
@@ -445,7 +541,7 @@ def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = Non
     Returns
     -------
     Dynamics
-        :class:`SpatialDynamics` or :class:`PlanarDynamics`.
+        :class:`SpatialDynamics`, :class:`SpatialLinearDynamics` or :class:`PlanarDynamics`.
 
     Examples
     --------
@@ -456,5 +552,10 @@ def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = Non
     if spatial is None:
         spatial = sc.needs_3d
     if spatial:
+        if model == "linear":
+            return SpatialLinearDynamics(sc)
+        if model not in SPATIAL_MODELS:
+            raise ModelError("model", model, "the three-dimensional model is 'exact', "
+                             "'inverse-square' or 'linear' (the paper's Eq. 45 is planar)")
         return SpatialDynamics(sc, model)
     return PlanarDynamics(sc, model, paper_route)

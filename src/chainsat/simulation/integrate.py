@@ -573,7 +573,7 @@ def simulate(
     if spatial is None:
         spatial = sc.needs_3d or isinstance(req.initial, SpatialInitialState | np.ndarray)
     if spatial:
-        return _simulate_spatial(sc, model, req, progress)
+        return _simulate_spatial(sc, model, req, progress, linear_solution)
     if isinstance(req.initial, SpatialInitialState | np.ndarray):
         raise ModelError("initial", type(req.initial).__name__, "is a three-dimensional state; "
                          "the planar model (spatial=False) takes an InitialState")
@@ -741,15 +741,15 @@ def _assemble(dyn: PlanarDynamics, t: np.ndarray, y: np.ndarray, body: TorqueInp
         jacobi_values=jac, jacobi_reference=dyn.energy_reference())
 
 
-def _simulate_spatial(sc: Spacecraft, model: str, req: _Request,
-                      progress: bool | None) -> SpatialSimulationResult:
+def _simulate_spatial(sc: Spacecraft, model: str, req: _Request, progress: bool | None,
+                      linear_solution: str = "integrate") -> SpatialSimulationResult:
     """:func:`simulate`'s request mapped onto the three-dimensional simulation."""
     from .spatial import simulate_spatial
 
-    if model not in ("exact", "inverse-square"):
+    if model not in ("exact", "inverse-square", "linear"):
         raise ModelError("model", model, "this spacecraft needs the three-dimensional model, "
-                         "which is 'exact' or 'inverse-square' (the paper's Eq. 45 and the "
-                         "linear model are planar)")
+                         "which is 'exact', 'inverse-square' or 'linear' (the paper's Eq. 45 "
+                         "is planar)")
     y0 = None
     if isinstance(req.initial, InitialState):
         from ..dynamics.coordinates import StateLayout
@@ -760,8 +760,66 @@ def _simulate_spatial(sc: Spacecraft, model: str, req: _Request,
         sc = sc.with_initial(req.initial)  # type: ignore[arg-type]
     elif req.initial is not None:
         y0 = req.initial
+    if model == "linear":
+        return _simulate_spatial_linear(sc, req, y0, linear_solution, progress)
     field = "inverse-square" if model == "inverse-square" else "gravity-gradient"
     return simulate_spatial(sc, req.times, req.solver, field=field, y0=y0,
                             body_torque=req.inputs.body_torque,  # type: ignore[arg-type]
                             hinge_torque=req.inputs.hinge_torque,  # type: ignore[arg-type]
                             progress=progress)
+
+
+def _simulate_spatial_linear(sc: Spacecraft, req: _Request, y0: np.ndarray | None,
+                             linear_solution: str, progress: bool | None
+                             ) -> SpatialSimulationResult:
+    """The three-dimensional linear model (minimal coordinates about the equilibrium),
+    integrated or by modal superposition; states kept as z = [x, v]
+    (:class:`~chainsat.dynamics.system.SpatialLinearDynamics`)."""
+    from ..dynamics.system import SpatialLinearDynamics
+    from .spatial import _torque, initial_state_spatial
+    from .spatial_result import SpatialSimulationResult
+
+    if not sc.orbit.is_circular:
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity, "the linear model is "
+                         "about the equilibrium of a circular orbit; use 'exact'")
+    dyn = SpatialLinearDynamics(sc)
+    lin = dyn.lin
+    n, nh = sc.n_bodies, lin.n - 3
+    grid = req.times.grid(sc)
+    z0 = dyn.from_spatial_state(initial_state_spatial(sc, dyn.spatial_model, y0))
+    bt, bt_const = _torque(req.inputs.body_torque, (n, 3), "body_torque")  # type: ignore[arg-type]
+    ht, ht_const = _torque(req.inputs.hinge_torque, (nh,), "hinge_torque")  # type: ignore[arg-type]
+    opts = req.solver
+    if linear_solution == "modal":
+        from .modal_response import modal_solution
+
+        if not (bt_const and ht_const):
+            raise ModelError("linear_solution", "modal",
+                             "closed-form modal superposition needs constant torques")
+        x, v = modal_solution(lin, grid, z0[:lin.n], z0[lin.n:], dyn.inputs_vector(bt, ht))
+        t_out, z = grid, np.hstack([x, v])
+        status, message = "complete", "closed-form modal superposition"
+    else:
+        def fun(t: float, zz: np.ndarray) -> np.ndarray:
+            b = bt if bt_const else np.asarray(bt(t, dyn.spatial_states(zz)), dtype=float)
+            h = ht if ht_const else np.asarray(ht(t, dyn.spatial_states(zz)), dtype=float)
+            return dyn.rhs(t, zz, b, h)
+
+        atol = np.concatenate([np.full(lin.n, opts.atol),
+                               np.full(lin.n, opts.atol * sc.orbit.rate)])
+        t_out, z, status, message = _run_scipy(fun, z0, grid, opts.method, opts.rtol, atol,
+                                               opts.max_step, progress, sc, opts.max_steps)
+    settings = {"model": "linear-3d", "linear_solution": linear_solution,
+                "method": opts.method if linear_solution == "integrate" else "n/a",
+                "rtol": opts.rtol, "atol": opts.atol,
+                "backend": "scipy" if linear_solution == "integrate" else "closed form",
+                "state": "minimal coordinates and speeds about the equilibrium",
+                "body_torque": "none" if req.inputs.body_torque is None else (
+                    "constant" if bt_const else "callable"),
+                "hinge_torque": "none" if req.inputs.hinge_torque is None else (
+                    "constant" if ht_const else "callable")}
+    # as the nonlinear three-dimensional run: a failed or interrupted run is returned marked
+    return SpatialSimulationResult(spacecraft=sc, t=t_out, y=z, status=status,
+                                   message=message, settings=settings, dynamics=dyn,
+                                   model="linear", body_torque=bt if bt_const else None,
+                                   hinge_torque=ht if ht_const else None)

@@ -23,9 +23,11 @@ class SpatialSimulationResult(SimulationResult):
 
     Attributes
     ----------
-    y : (nt, nq + nv) states (layout of :mod:`chainsat.dynamics.coordinates`).
+    y : (nt, size) states in the layout of ``dynamics``: that of
+        :mod:`chainsat.dynamics.coordinates`, or for the ``linear`` model the minimal
+        coordinates and speeds about the equilibrium (``spatial_states`` maps them).
     model : str
-        ``exact`` (gravity gradient, Eq. 4) or ``inverse-square``.
+        ``exact`` (gravity gradient, Eq. 4), ``inverse-square`` or ``linear``.
     body_torque, hinge_torque : arrays or None
         The constant applied torques, (n, 3) body components and one per hinge degree of
         freedom, N m (None: none, or callables, which are not recorded).
@@ -85,7 +87,8 @@ class SpatialSimulationResult(SimulationResult):
     @cached_property
     def mass_centres(self) -> np.ndarray:
         """(nt, n, 3) mass-centre positions in F_t about the composite mass centre, m."""
-        return np.array([smod.positions(self.spatial_model, y)[2] for y in self.y])
+        return np.array([smod.positions(self.spatial_model, y)[2]
+                         for y in self.spatial_states])
 
     def to_xarray(self, hinge_loads: bool | None = True):
         """An xarray Dataset (CF-style units and long names)."""
@@ -120,7 +123,10 @@ class SpatialSimulationResult(SimulationResult):
                                   "freedom (spherical: rotation vector)"}),
             "jacobi": ("time", self.jacobi(), {"units": "J", "long_name": "Jacobi integral"}),
             "state": (("time", "state_index"), self.y,
-                      {"long_name": "state vector (layout of chainsat.dynamics.coordinates)"}),
+                      {"long_name": "state vector (" + (
+                          "minimal coordinates and speeds about the equilibrium"
+                          if self.model == "linear" else
+                          "layout of chainsat.dynamics.coordinates") + ")"}),
         }
         if (hinge_loads is None or hinge_loads) and self.n > 1:  # O(N) a sample: default on
             F, T = self.hinge_loads()
