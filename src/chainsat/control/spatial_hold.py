@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from ..dynamics.spatial_model import SpatialModel
+from ..dynamics.system import dynamics_of
 from ..errors import ModelError
 from ..model import Spacecraft
 from .results import actuator_table, label_axes, new_figure, resolution_note
@@ -169,13 +170,13 @@ def hold_spatial(sc: Spacecraft, design, orbits: float = 1.0, *,
         Torque limit per actuator, N m.
     """
     from ..floquet import to_minimal
-    from ..simulation.spatial import OutputTimes, Solver, simulate_spatial
+    from ..simulation import Inputs, OutputTimes, Solver, simulate
     from .lqr import _per_actuator
 
     lin = design.lin
     if not lin.is_spatial:
         raise ModelError("design", "planar", "use chainsat.control.hold for a planar design")
-    model = SpatialModel.from_spacecraft(sc)
+    model = dynamics_of(sc, spatial=True).spatial_model
     y_ref = lin.state_eq
     sat = _per_actuator("saturation", saturation, len(design.actuators))
     dist = np.zeros((model.n, 3)) if disturbance is None else np.asarray(disturbance, float)
@@ -196,10 +197,11 @@ def hold_spatial(sc: Spacecraft, design, orbits: float = 1.0, *,
             cache["value"] = _expand(model, design.actuators, law(y))
         return cache["value"]
 
-    sim = simulate_spatial(sc, OutputTimes(orbits, samples_per_orbit),
-                           Solver(rtol=rtol, atol=atol), y0=y0,
-                           body_torque=lambda t, y: inputs(t, y)[0] + dist,
-                           hinge_torque=lambda t, y: inputs(t, y)[1])
+    sim = simulate(sc, OutputTimes(orbits, samples_per_orbit), "exact",
+                   initial=None if y0 is None else np.asarray(y0, dtype=float),
+                   inputs=Inputs(lambda t, y: inputs(t, y)[0] + dist,
+                                 lambda t, y: inputs(t, y)[1]),
+                   solver=Solver(rtol=rtol, atol=atol), spatial=True)
     u = np.array([law(y) for y in sim.y])
     lay = model.layout
     nv = lay.nv
