@@ -35,6 +35,7 @@ from numba import njit
 from . import rotations as rt
 from .dynamics import articulated as ab
 from .dynamics import spatial_linear as sl
+from .dynamics.spatial_linear import to_minimal
 from .dynamics.spatial_model import SpatialModel
 from .errors import ModelError, SimulationError
 from .model import Spacecraft
@@ -131,22 +132,6 @@ class FloquetResult:
                          for name, row in zip(self.spacecraft.body_names, self.peak_deg,
                                               strict=True)},
         }
-
-
-def to_minimal(model: SpatialModel, y_ref: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Minimal coordinates and speeds of ``y`` about ``y_ref`` (inverse of
-    :func:`chainsat.dynamics.spatial_linear.from_minimal`)."""
-    lay = model.layout
-    x = []
-    for k in range(lay.n):
-        qs, nd = lay.q_start[k], lay.v_count[k]
-        if lay.kinds[k] in ("base", "spherical"):
-            dq = rt.quat_mul(rt.quat_conj(y_ref[qs:qs + 4]), y[qs:qs + 4] /
-                             np.linalg.norm(y[qs:qs + 4]))
-            x.extend(rt.rotvec_from_quat(dq))
-        else:
-            x.extend(y[qs:qs + nd] - y_ref[qs:qs + nd])
-    return np.concatenate([x, y[lay.nq:]])
 
 
 def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -318,3 +318,24 @@ def _universal_angles(R: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray
                 best = sol
     angles = (best.x + np.pi) % (2 * np.pi) - np.pi
     return angles
+
+
+def initial_state(sc: Spacecraft, layout: StateLayout, y0: np.ndarray | None = None
+                  ) -> np.ndarray:
+    """The initial state in ``layout``: ``y0`` if given (checked, quaternions normalized),
+    else the spacecraft's [initial] (three-dimensional or planar), else rest at the vertical
+    attitude."""
+    from ..model import InitialState
+
+    if y0 is not None:
+        y = np.asarray(y0, dtype=float)
+        if y.shape != (layout.size,) or not np.all(np.isfinite(y)):
+            raise ModelError("y0", f"shape {y.shape}", f"must be {layout.size} finite numbers "
+                             "in the state layout of chainsat.dynamics.coordinates")
+        return layout.normalize(y)
+    if isinstance(sc.initial, SpatialInitialState):
+        return layout.from_initial(sc.initial)
+    if isinstance(sc.initial, InitialState):
+        phi, rate = sc.initial.relative()
+        return layout.from_planar(phi, rate * sc.orbit.rate)
+    return layout.from_planar(np.zeros(layout.n), np.zeros(layout.n))

@@ -45,6 +45,22 @@ def from_minimal(model: SpatialModel, y_eq: np.ndarray, x: np.ndarray,
     return y
 
 
+def to_minimal(model: SpatialModel, y_ref: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Minimal coordinates and speeds of ``y`` about ``y_ref`` (inverse of
+    :func:`from_minimal`)."""
+    lay = model.layout
+    x = []
+    for k in range(lay.n):
+        qs, nd = lay.q_start[k], lay.v_count[k]
+        if lay.kinds[k] in ("base", "spherical"):
+            dq = rt.quat_mul(rt.quat_conj(y_ref[qs:qs + 4]), y[qs:qs + 4] /
+                             np.linalg.norm(y[qs:qs + 4]))
+            x.extend(rt.rotvec_from_quat(dq))
+        else:
+            x.extend(y[qs:qs + nd] - y_ref[qs:qs + nd])
+    return np.concatenate([x, y[lay.nq:]])
+
+
 def _accel(model: SpatialModel, y: np.ndarray, bt=None, ht=None) -> np.ndarray:
     return rhs(model, y, bt, ht)[model.layout.nq:]
 

@@ -226,9 +226,9 @@ class SpatialDynamics(Dynamics):
         return lay.position_names() + lay.speed_names()
 
     def initial_state(self) -> np.ndarray:
-        from ..simulation.spatial import initial_state_spatial
+        from .coordinates import initial_state
 
-        return initial_state_spatial(self.spacecraft, self.spatial_model)
+        return initial_state(self.spacecraft, self.layout)
 
     def spatial_states(self, y: np.ndarray) -> np.ndarray:
         return np.asarray(y, dtype=float)
@@ -341,14 +341,13 @@ class SpatialLinearDynamics(Dynamics):
         return names + [f"d/dt {x}" for x in names]
 
     def initial_state(self) -> np.ndarray:
-        from ..simulation.spatial import initial_state_spatial
+        from .coordinates import initial_state
 
-        return self.from_spatial_state(initial_state_spatial(self.spacecraft,
-                                                             self.spatial_model))
+        return self.from_spatial_state(initial_state(self.spacecraft, self.layout))
 
     def from_spatial_state(self, y: np.ndarray) -> np.ndarray:
         """z = [x, v] of a full state ``y`` about the equilibrium (the logarithmic map)."""
-        from ..floquet import to_minimal
+        from .spatial_linear import to_minimal
 
         return to_minimal(self.spatial_model, self.lin.state_eq, np.asarray(y, dtype=float))
 
@@ -428,11 +427,11 @@ class PlanarDynamics(Dynamics):
 
     @cached_property
     def system(self):
-        """The model's accelerations and Jacobi integral in absolute angles (the planar
-        routes of :func:`chainsat.simulation.integrate.build_system`)."""
-        from ..simulation.integrate import build_system
+        """The model's accelerations and Jacobi integral in absolute angles
+        (:func:`chainsat.dynamics.planar_equations.planar_equations`)."""
+        from .planar_equations import planar_equations
 
-        return build_system(self.spacecraft, self.model, self.paper_route)
+        return planar_equations(self.spacecraft, self.model, self.paper_route)
 
     @property
     def n(self) -> int:
@@ -444,10 +443,11 @@ class PlanarDynamics(Dynamics):
         return [f"phi_0p[{b}]" for b in names] + [f"dphi_0p[{b}]" for b in names]
 
     def initial_state(self) -> np.ndarray:
-        from ..simulation.integrate import initial_state
-
-        phi, dphi = initial_state(self.spacecraft)
-        return np.concatenate([np.cumsum(phi), np.cumsum(dphi)])
+        sc = self.spacecraft
+        if sc.initial is None:
+            return np.zeros(2 * self.n)
+        phi, rate = sc.initial.relative()
+        return np.concatenate([np.cumsum(phi), np.cumsum(rate) * sc.orbit.rate])
 
     def spatial_states(self, y: np.ndarray) -> np.ndarray:
         """The three-dimensional states of planar ones: B0's quaternion about t3, the hinge

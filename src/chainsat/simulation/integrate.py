@@ -21,7 +21,7 @@ Models (the ``model`` argument):
     All rate terms kept, gravity-gradient field (:mod:`chainsat.dynamics.exact`).
 ``inverse-square``
     The exact point-mass field on every body at its true position
-    (:mod:`chainsat.simulation.inverse_square`); needs the orbit radius.
+    (:mod:`chainsat.dynamics.inverse_square`); needs the orbit radius.
 ``linear``
     Eq. (57) (with hinge springs, dampers and gyroscopic terms of :func:`chainsat.linearize`)
     about the equilibrium phi_eq, integrated, or (``linear_solution="modal"``) by modal
@@ -40,12 +40,11 @@ from typing import TYPE_CHECKING, Any, Literal, get_args
 import numpy as np
 from scipy import integrate as spi
 
-from ..dynamics import exact, paper
+from ..dynamics import exact
+from ..dynamics.planar_equations import PlanarEquations, planar_equations
 from ..dynamics.system import PlanarDynamics
 from ..errors import ModelError, SimulationError
-from ..linear import LinearModel, linearize
 from ..model import InitialState, Spacecraft, SpatialInitialState, finite_array
-from . import inverse_square
 from .base import SimulationResult
 from .inputs import TorqueInput, torque_input
 from .options import MAX_SAMPLES, Inputs, OutputTimes, Solver  # noqa: F401 (MAX_SAMPLES: re-export)
@@ -54,6 +53,10 @@ from .result import PlanarSimulationResult
 
 if TYPE_CHECKING:
     from .spatial_result import SpatialSimulationResult
+
+#: The planar equations of a model (:func:`chainsat.dynamics.planar_equations.planar_equations`).
+build_system = planar_equations
+_System = PlanarEquations
 
 ModelName = Literal["paper", "exact", "inverse-square", "linear"]
 Backend = Literal["auto", "scipy", "compiled"]
@@ -72,92 +75,6 @@ Accel = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 class _NonFinite(ArithmeticError):
     """The right-hand side produced a non-finite value."""
-
-
-@dataclass(frozen=True)
-class _System:
-    """One model's equations in absolute angles and its conserved Jacobi integral."""
-
-    name: str
-    accel: Accel  # (theta, dtheta, body_u, hinge_u) -> d2theta/dt2
-    jacobi: Callable[[np.ndarray, np.ndarray], float]
-    jacobi_reference: float
-    quadratic: bool
-    lin: LinearModel | None = None
-    batched: bool = False  # accel and jacobi also take (nt, n) arrays of states
-    route: str = "lagrange"  # paper_route (exact/paper); "literal" keeps Eq. (45) itself
-
-
-def _q_theta(arrays, theta, dtheta, body_u, hinge_u):
-    """Generalized forces on theta from inputs plus the hinge springs and dampers."""
-    phi = np.diff(theta, prepend=0.0)
-    dphi = np.diff(dtheta, prepend=0.0)
-    hinge = hinge_u + exact.spring_damper_torques(arrays, phi, dphi)
-    return exact.generalized_forces(body_u, hinge)
-
-
-def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _System:
-    """The equations of ``model`` for ``sc`` (see the module docstring)."""
-    arrays = sc.arrays
-    n = arrays.n
-    pm = exact.PlanarModel.from_arrays(arrays)
-    T = exact.relative_to_absolute(n)
-    lin = linearize(sc, warn=False)
-    theta_eq = T @ lin.phi_eq
-
-    if model in ("exact", "paper"):
-        quadratic = model == "exact"
-        if model == "paper" and paper_route == "literal":
-            def accel(theta, dtheta, body_u, hinge_u):
-                phi = np.diff(theta, prepend=0.0)
-                dphi = np.diff(dtheta, prepend=0.0)
-                M, G, f = paper.eq45_matrices(arrays, phi)
-                hinge = hinge_u + exact.spring_damper_torques(arrays, phi, dphi)
-                rhs = paper.total_external_torques(body_u)  # G_ET, G_ET^m (Eqs. 37, 39)
-                rhs[1:] += hinge[1:]                       # G_H^(m-1,m) (Eq. 56c)
-                return np.cumsum(np.linalg.solve(M, rhs - G @ dphi - f))
-        else:
-            def accel(theta, dtheta, body_u, hinge_u):
-                q = _q_theta(arrays, theta, dtheta, body_u, hinge_u)
-                return exact.accelerations(pm, theta, dtheta, q, quadratic=quadratic)
-
-        return _System(model, accel, lambda a, b: exact.jacobi_integral(pm, a, b),
-                       exact.jacobi_integral(pm, theta_eq, np.zeros(n)), quadratic,
-                       batched=paper_route != "literal" or model == "exact",
-                       route=paper_route if model == "paper" else "lagrange")
-
-    if model == "inverse-square":
-        field = inverse_square.InverseSquareField.build(arrays, sc.orbit.planet.mu,
-                                                        sc.orbit.radius)
-
-        def accel(theta, dtheta, body_u, hinge_u):
-            q = _q_theta(arrays, theta, dtheta, body_u, hinge_u)
-            t = exact.planar_terms(pm, theta, dtheta)
-            rhs = (q - t.gyro @ dtheta - t.quadratic
-                   - inverse_square.potential_gradient(field, theta))
-            return np.linalg.solve(t.M, rhs)
-
-        return _System(model, accel,
-                       lambda a, b: inverse_square.jacobi_integral(field, pm, a, b),
-                       inverse_square.jacobi_integral(field, pm, theta_eq, np.zeros(n)), True)
-
-    if model == "linear":
-        Minv = np.linalg.inv(lin.M)
-        MK, MD, MB = Minv @ lin.K, Minv @ (lin.C + lin.G), Minv @ lin.B
-
-        def accel(theta, dtheta, body_u, hinge_u):
-            x = np.diff(theta, prepend=0.0) - lin.phi_eq
-            dx = np.diff(dtheta, prepend=0.0)
-            u = np.concatenate([body_u, hinge_u[1:]])
-            return np.cumsum(MB @ u - MK @ x - MD @ dx)
-
-        def jac(theta, dtheta):
-            x = np.diff(theta, prepend=0.0) - lin.phi_eq
-            dx = np.diff(dtheta, prepend=0.0)
-            return float(0.5 * dx @ lin.M @ dx + 0.5 * x @ lin.K @ x)
-
-        return _System(model, accel, jac, 0.0, False, lin)
-    raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")
 
 
 def _given_state(sc: Spacecraft, phi0: object, dphi0: object, absolute: bool,

@@ -15,9 +15,10 @@ from collections.abc import Callable
 import numpy as np
 
 from ..dynamics import articulated as ab
+from ..dynamics.coordinates import initial_state
 from ..dynamics.spatial_model import SpatialData, SpatialModel
 from ..errors import ModelError
-from ..model import InitialState, Orbit, Spacecraft, SpatialInitialState
+from ..model import Orbit, Spacecraft
 from .options import OutputTimes, Solver
 from .spatial_result import SpatialSimulationResult
 
@@ -30,20 +31,8 @@ SpatialTorque = None | np.ndarray | Callable[[float, np.ndarray], np.ndarray]
 def initial_state_spatial(sc: Spacecraft, model: SpatialModel,
                           y0: np.ndarray | None = None) -> np.ndarray:
     """The initial state: ``y0`` if given, else the model file's [initial], else rest at the
-    vertical attitude."""
-    lay = model.layout
-    if y0 is not None:
-        y = np.asarray(y0, dtype=float)
-        if y.shape != (lay.size,) or not np.all(np.isfinite(y)):
-            raise ModelError("y0", f"shape {y.shape}", f"must be {lay.size} finite numbers "
-                             "in the state layout of chainsat.dynamics.coordinates")
-        return lay.normalize(y)
-    if isinstance(sc.initial, SpatialInitialState):
-        return lay.from_initial(sc.initial)
-    if isinstance(sc.initial, InitialState):
-        phi, rate = sc.initial.relative()
-        return lay.from_planar(phi, rate * sc.orbit.rate)
-    return lay.from_planar(np.zeros(lay.n), np.zeros(lay.n))
+    vertical attitude (:func:`chainsat.dynamics.coordinates.initial_state`)."""
+    return initial_state(sc, model.layout, y0)
 
 
 def _torque(spec: SpatialTorque, shape: tuple[int, ...], name: str):

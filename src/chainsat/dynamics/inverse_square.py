@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import exact
 from ..model import ChainArrays
+from . import exact
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
