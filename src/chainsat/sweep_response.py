@@ -3,7 +3,7 @@
 Planar chains run as one ensemble (:func:`chainsat.fast.ensemble.integrate_many`: the compiled
 DOP853 loop, in parallel over the samples, the same numbers as one
 :func:`chainsat.fast.integrate` per sample). Three-dimensional models and trees run one
-sample at a time through :func:`chainsat.simulation.spatial.simulate_spatial`.
+sample at a time through :func:`chainsat.simulate` (the three-dimensional dynamics).
 
 Building the samples is cheap: the base document is parsed once and, for the fields that map
 one-to-one onto the kernel's packed arrays (masses, principal moments, in-plane l and c, hinge
@@ -299,7 +299,7 @@ def response(doc: dict, names: list[str], values: np.ndarray, options: Any,
     from .errors import SimulationError
     from .fast import integrate
     from .fast.ensemble import Ensemble, integrate_many
-    from .simulation.spatial import OutputTimes, Solver, simulate_spatial
+    from .simulation import OutputTimes, Solver, simulate
 
     k = values.shape[0]
     n = len(doc["body"])
@@ -357,7 +357,7 @@ def response(doc: dict, names: list[str], values: np.ndarray, options: Any,
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ChainsatWarning)
-                r = simulate_spatial(sc, times, solver, progress=False)
+                r = simulate(sc, times, "exact", solver=solver, progress=False, spatial=True)
         except (ModelError, SimulationError, ArithmeticError, ValueError) as err:
             status[i] = f"invalid input: {err}"
             continue
