@@ -82,3 +82,16 @@ def test_linear_model_refuses_an_eccentric_orbit_and_callable_modal_inputs(boom)
     with pytest.raises(chainsat.ModelError, match="constant torques"):
         chainsat.simulate(boom, 0.1, "linear", linear_solution="modal",
                           inputs=chainsat.Inputs(lambda t, y: np.zeros((3, 3))))
+
+
+def test_linear_result_has_the_full_three_dimensional_view(boom, tmp_path):
+    """States in minimal coordinates, views in the full layout: unit quaternions, a file and
+    a report like any run."""
+    pytest.importorskip("plotly")
+    res = chainsat.simulate(boom, OutputTimes(0.2, 50), "linear")
+    ds = res.to_xarray()
+    np.testing.assert_allclose(np.linalg.norm(ds["quaternion"].values, axis=-1), 1.0,
+                               atol=1e-12)
+    assert "minimal coordinates" in ds["state"].attrs["long_name"]
+    html = res.to_html(tmp_path / "linear.html")
+    assert (tmp_path / "linear.html").stat().st_size > 0 and "boom_gimbal" in html

@@ -110,8 +110,8 @@ def report_html(sc: Spacecraft, *, modal: Any = None, modes: bool = True,
                  else sec.planar_mode_pose(sc, modal, phi_eq_abs))
         sections.append(sec.modes_section(sc, modal, poses))
     if simulation is not None:
-        motion = (simulation_motion(simulation) if hasattr(simulation, "phi_abs")
-                  else spatial_motion(simulation))
+        motion = (spatial_motion(simulation) if simulation.is_spatial
+                  else simulation_motion(simulation))
         sections.append(sec.motion_section(sc, motion, key="simulation"))
     for k, extra in enumerate(motions):
         sections.append(sec.motion_section(sc, extra, key=f"motion{k + 1}"))

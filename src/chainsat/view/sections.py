@@ -429,8 +429,8 @@ def spatial_motion(res: Any) -> Motion:
     panels.append(Panel("Jacobi integral h − h(0)", "J", {"h - h(0)": h - h[0]}))
     notes = (f"three-dimensional model; {res.orbits[-1]:.3g} orbits, {res.t.size} samples; "
              f"status {res.status}: {res.message}",)
-    return Motion(res.t, spatial_pose(sc, res.y), tuple(panels), res.omega, "Simulation",
-                  notes)
+    return Motion(res.t, spatial_pose(sc, res.spatial_states), tuple(panels), res.omega,
+                  "Simulation", notes)
 
 
 def simulation_motion(res: Any) -> Motion:
