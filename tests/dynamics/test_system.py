@@ -165,3 +165,30 @@ def test_symbolic_equations_vanish_on_the_numeric_right_hand_side(table1, spatia
     r = np.asarray(nlp.residual(q, v, a, u)).ravel()
     assert size > 0.0 and omega > 0.0
     assert np.max(np.abs(r)) <= 1e-9 * size
+
+
+def test_bad_states_and_torques_are_one_line_errors(table1):
+    gimbal = chainsat.load("examples/boom_gimbal.toml")
+    spatial, planar = dynamics_of(gimbal), dynamics_of(table1)
+    y3, y = spatial.initial_state(), planar.initial_state()
+    cases = [(lambda: spatial.rhs(0.0, y3[:3]), "y"),
+             (lambda: spatial.rhs(0.0, y3, np.zeros(3)), "body_torque"),
+             (lambda: spatial.rhs(0.0, y3, None, np.zeros(2)), "hinge_torque"),
+             (lambda: planar.rhs(0.0, y[:4]), "y"),
+             (lambda: planar.rhs(0.0, y, np.zeros(3)), "body_torque"),
+             (lambda: planar.rhs(0.0, y, None, np.zeros(2)), "hinge_torque")]
+    for call, name in cases:
+        with pytest.raises(chainsat.ModelError) as err:
+            call()
+        assert str(err.value).startswith(name + " = ") and "\n" not in str(err.value)
+
+
+def test_planar_rhs_compiled_equals_the_python_route(table1):
+    """The interface's compiled O(N) kernel against the Lagrange route in numpy."""
+    dyn = PlanarDynamics(table1)
+    y = _planar_state(table1, 5)
+    rng = np.random.default_rng(5)
+    bt, ht = rng.uniform(-1e-5, 1e-5, 5), rng.uniform(-1e-5, 1e-5, 4)
+    fast = dyn.rhs(0.0, y, bt, ht)
+    slow = np.concatenate([y[5:], dyn.system.accel(y[:5], y[5:], bt, np.r_[0.0, ht])])
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-12 * np.max(np.abs(slow)))

@@ -246,8 +246,11 @@ class SpatialDynamics(Dynamics):
         from . import articulated as ab
 
         model, data = self.spatial_model, self._data()
-        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
         y = np.ascontiguousarray(y, dtype=float)
+        if y.shape != (self.layout.size,):
+            raise ModelError("y", f"shape {y.shape}", f"must be {self.layout.size} numbers in "
+                             "the state layout of chainsat.dynamics.coordinates")
+        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
         orbit = self.spacecraft.orbit
         if orbit.is_circular and self.mu == 0.0:
             data.body_torque[:] = bt[0]
@@ -295,11 +298,9 @@ class SpatialDynamics(Dynamics):
 
     def _spatial_inputs(self, nt, body_torque, hinge_torque):
         n, nh = self.spacecraft.n_bodies, self.layout.nv - 3
-        bt = np.zeros((nt, n, 3)) if body_torque is None else np.broadcast_to(
-            np.asarray(body_torque, dtype=float), (nt, n, 3))
-        ht = np.zeros((nt, nh)) if hinge_torque is None else np.broadcast_to(
-            np.asarray(hinge_torque, dtype=float), (nt, nh))
-        return bt, ht
+        return (_broadcast("body_torque", body_torque, (nt, n, 3), "N m, body components"),
+                _broadcast("hinge_torque", hinge_torque, (nt, nh),
+                           "N m, one per hinge degree of freedom"))
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -468,14 +469,42 @@ class PlanarDynamics(Dynamics):
         ht = np.zeros(n) if hinge_torque is None else np.asarray(hinge_torque, dtype=float)
         if ht.shape[-1:] == (n - 1,):  # one per hinge O_1..O_N: add B0's unused column
             ht = np.concatenate([np.zeros((*ht.shape[:-1], 1)), ht], axis=-1)
+        if bt.shape[-1:] != (n,):
+            raise ModelError("body_torque", f"shape {bt.shape}",
+                             f"must end in {n}: one torque about t3 per body, N m")
+        if ht.shape[-1:] != (n,):
+            raise ModelError("hinge_torque", f"shape {ht.shape}",
+                             f"must end in {n - 1}: one torque per hinge O_1..O_N, N m")
         return bt, ht
+
+    @cached_property
+    def _compiled(self):
+        """The compiled O(N) kernel and its scratch for ``exact`` and ``paper`` (Lagrange
+        route), or None (other models, or numba missing)."""
+        if self.model not in ("exact", "paper") or self.paper_route != "lagrange":
+            return None
+        try:
+            from ..fast import FastModel, rhs
+        except ImportError:
+            return None
+        fm = FastModel.from_arrays(self.spacecraft.arrays, "recursive")
+        return fm, fm.create_data(), rhs
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
             hinge_torque: np.ndarray | None = None) -> np.ndarray:
         """[dtheta/dt, d2theta/dt2]; torques (n,) about t3 per body and (N,) per hinge."""
         n = self.n
         y = np.asarray(y, dtype=float)
+        if y.shape != (2 * n,):
+            raise ModelError("y", f"shape {y.shape}", f"must be {2 * n} numbers: the absolute "
+                             "angles phi_0p (rad) and their rates (rad/s)")
         bt, ht = self._torques(body_torque, hinge_torque)
+        if self._compiled is not None:  # the same equations, O(N) compiled
+            fm, data, kernel = self._compiled
+            data.body_torque[:] = bt
+            data.hinge_torque[:] = ht
+            return kernel(fm, data, np.ascontiguousarray(y), quadratic=self.model == "exact"
+                          ).copy()
         return np.concatenate([y[n:], self.system.accel(y[:n], y[n:], bt, ht)])
 
     def linearize(self, warn: bool = True, phi: np.ndarray | None = None) -> LinearModel:
@@ -516,6 +545,17 @@ class PlanarDynamics(Dynamics):
         b3 = np.zeros((nt, n, 3))
         b3[:, :, 2] = np.broadcast_to(bt, (nt, n))
         return b3, np.broadcast_to(ht, (nt, n))[:, 1:]
+
+
+def _broadcast(name: str, value, shape: tuple[int, ...], unit: str) -> np.ndarray:
+    """``value`` (None: zero) as an array of ``shape``, one per sample or one for all."""
+    if value is None:
+        return np.zeros(shape)
+    arr = np.asarray(value, dtype=float)
+    if arr.shape not in (shape, shape[1:]):  # no other broadcasting: it would hide mistakes
+        raise ModelError(name, f"shape {arr.shape}", f"must be {shape[1:]} ({unit}), or "
+                         f"{shape} per sample")
+    return np.broadcast_to(arr, shape)
 
 
 def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = None,
