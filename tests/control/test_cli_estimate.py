@@ -58,7 +58,7 @@ def test_maneuver_command_writes_histories_and_figure(tmp_path, capsys):
     text = capsys.readouterr().out
     assert rc == 0 and "within the tolerance" in text and "Solve_Succeeded" in text
     ds = xr.open_dataset(out)
-    assert math.degrees(float(ds["phi"].isel(t=-1, body=1))) == pytest.approx(-30.0, abs=1e-9)
+    assert math.degrees(float(ds["phi"].isel(time=-1, body=1))) == pytest.approx(-30.0, abs=1e-9)
     assert fig.stat().st_size > 10_000
     csv = tmp_path / "m.csv"
     assert main(["maneuver", str(TWO_BODY), "--to", "phi1=5deg", "--duration", "600s",
@@ -66,7 +66,7 @@ def test_maneuver_command_writes_histories_and_figure(tmp_path, capsys):
     import pandas as pd
 
     table = pd.read_csv(csv, comment="#")
-    assert list(table.columns[:3]) == ["t_s", "phi[B0]", "phi[B1]"]
+    assert list(table.columns[:3]) == ["time_s", "phi[B0]", "phi[B1]"]
     assert math.degrees(table["phi[B1]"].iloc[-1]) == pytest.approx(5.0, abs=1e-9)
     assert f"# phi_target[B1] = {math.radians(5.0):.17g} rad" in csv.read_text()
 

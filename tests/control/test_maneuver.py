@@ -118,7 +118,7 @@ def test_hinge_limit_is_respected_and_costs(table1, big_slew):
 
 def test_outputs(big_slew):
     ds = big_slew.to_xarray()
-    assert set(ds.data_vars) >= {"phi", "theta", "dphi", "torque", "power"}
+    assert set(ds.data_vars) >= {"phi", "phi_abs", "dphi", "torque", "power"}
     assert ds.sizes["actuator"] == 5
     df = big_slew.to_pandas()
     assert "torque[G_E[B0]]" in df.columns

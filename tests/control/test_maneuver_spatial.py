@@ -140,7 +140,8 @@ def test_actuator_work_is_the_change_of_the_jacobi_integral(slew):
 def test_result_file_records_the_problem(slew, tmp_path):
     res, _ = slew
     ds = res.to_xarray(per_interval=2)
-    assert np.allclose(ds["attitude_target"].values, [0.0, 30.0, 20.0], atol=1e-9)
+    assert np.allclose(ds["euler_deg_target"].sel(body="hub").values, [0.0, 30.0, 20.0],
+                       atol=1e-9)
     assert np.allclose(ds["q_target"].values, res.q_target)
     assert ds.attrs["objective"] == "torque2"
     assert "hub_gimbal" in ds.attrs["spacecraft_toml"]
@@ -177,7 +178,8 @@ def test_cli_three_dimensional_maneuver(tmp_path, capsys):
     assert doc["replay_actuator_work_J"] == pytest.approx(doc["replay_jacobi_change_J"],
                                                           rel=1e-2)
     ds = xr.open_dataset(out)
-    assert np.allclose(ds["attitude_target"].values, [0.0, 10.0, -5.0], atol=1e-9)
+    assert np.allclose(ds["euler_deg_target"].sel(body="hub").values, [0.0, 10.0, -5.0],
+                       atol=1e-9)
     ds.close()
     # a quaternion target and a bad name
     q = rt.euler321_to_quat(0.0, math.radians(10.0), 0.0)

@@ -1,8 +1,10 @@
 """``chainsat maneuver MODEL --to phi0=20deg,phi1=-30deg --duration 0.25orbit``: optimal slew.
 
-Designs the rest-to-rest maneuver on the exact nonlinear model with IPOPT, replays the torque
-history open loop on the exact simulator, prints the errors and per-actuator requirements, and
-writes the time histories (NetCDF or CSV) and a figure.
+Designs the rest-to-rest maneuver on the exact nonlinear model (planar, or three-dimensional for
+models and targets that need it) with IPOPT, replays the torque history open loop on the
+simulator of that model, prints the errors, the actuators' work beside the change of the Jacobi
+integral and the per-actuator requirements, and writes the time histories (NetCDF or CSV, with
+the replay's errors and energy balance), a figure and an interactive HTML report.
 """
 
 from __future__ import annotations
@@ -58,8 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", help="time histories: .nc (NetCDF) or .csv")
     p.add_argument("--plot", help="figure: angles, rates, torques, power (.png, .pdf, .svg)")
     p.add_argument("--html", metavar="REPORT.html",
-                   help="interactive report: the chain animated beside angles, torques with "
-                        "limits and power (needs the 'view' extra)")
+                   help="interactive report: the chain animated beside angles (3-D: B0's "
+                        "attitude and the hinge coordinates), torques with limits and power "
+                        "(needs the 'view' extra)")
     p.add_argument("--json", action="store_true", help="machine-readable summary")
     p.set_defaults(func=run)
 
@@ -78,14 +81,33 @@ def _best_iterate_path(path: str) -> Path:
 
 
 def _report(res, replay, tol_rad: float) -> dict:
+    """The ``--json`` document of either kind of maneuver (and its replay, if flown)."""
+    from ..control.maneuver import SpatialManeuverResult
+
     table = res.actuators_table()
     hold = res.hold_torque()
-    doc = {
-        "model": res.spacecraft.name, "objective": res.objective, "status": res.status,
-        "success": res.success, "iterations": res.iterations, "duration_s": res.duration,
-        "intervals": res.t.size - 1, "objective_value": res.objective_value,
-        "start_phi_deg": np.degrees(res.phi_start).tolist(),
-        "target_phi_deg": np.degrees(res.phi_target).tolist(),
+    doc: dict = {
+        "model": res.spacecraft.name,
+        "dynamics": "three-dimensional" if isinstance(res, SpatialManeuverResult) else "planar",
+        "objective": res.objective, "status": res.status,
+        "success": res.success, "iterations": res.iterations, "solve_time_s": res.solve_time,
+        "duration_s": res.duration, "intervals": res.t.size - 1,
+        "objective_value": res.objective_value,
+    }
+    if isinstance(res, SpatialManeuverResult):
+        def hinge_deg(q: np.ndarray) -> list[float]:
+            return np.degrees(res.hinge_coordinates(q[None])[0]).tolist()
+
+        doc.update({
+            "start_attitude_deg": res.attitude_deg(res.q_start).tolist(),
+            "target_attitude_deg": res.attitude_deg(res.q_target).tolist(),
+            "start_hinge_deg": hinge_deg(res.q_start),
+            "target_hinge_deg": hinge_deg(res.q_target),
+            "start_q": res.q_start.tolist(), "target_q": res.q_target.tolist()})
+    else:
+        doc.update({"start_phi_deg": np.degrees(res.phi_start).tolist(),
+                    "target_phi_deg": np.degrees(res.phi_target).tolist()})
+    doc.update({
         "design_max_defect_rad": res.max_violation,
         "end_torque_N_m": res.u[-1].tolist(),
         "hold_torque_at_target_N_m": None if hold is None else hold.tolist(),
@@ -94,40 +116,116 @@ def _report(res, replay, tol_rad: float) -> dict:
         "hinge_excursion_deg": np.degrees(res.hinge_excursion()).tolist(),
         "actuators": {name: {k: float(v) for k, v in row.items()}
                       for name, row in table.iterrows()},
-    }
-    if replay is not None:
-        err = replay.final_angle_error
-        doc["replay_final_angle_error_deg"] = np.degrees(err).tolist()
-        doc["replay_final_rate_error_deg_s"] = np.degrees(replay.final_rate_error).tolist()
-        # A rest-to-rest maneuver must also end at rest: a residual rate that would drift
-        # the angle by more than the tolerance within one maneuver time fails too.
-        drift = np.abs(replay.final_rate_error).max() * res.duration
-        doc["replay_rate_drift_deg"] = math.degrees(float(drift))
-        doc["replay_within_tolerance"] = bool(np.abs(err).max() <= tol_rad and drift <= tol_rad)
-        doc["tolerance_deg"] = math.degrees(tol_rad)
+    })
+    if replay is None:
+        return doc
+    if isinstance(res, SpatialManeuverResult):
+        doc["replay_final_attitude_error_deg"] = replay.final_attitude_error_deg.tolist()
+        doc["replay_final_hinge_error_deg"] = np.degrees(replay.final_hinge_error).tolist()
+    else:
+        doc["replay_final_angle_error_deg"] = np.degrees(replay.final_angle_error).tolist()
         doc["replay_hinge_excursion_deg"] = np.degrees(replay.hinge_excursion()).tolist()
+    doc.update({
+        "replay_final_rate_error_deg_s": np.degrees(replay.final_rate_error).tolist(),
+        # A rest-to-rest maneuver must also end at rest: a residual rate that would drift
+        # a coordinate by more than the tolerance within one maneuver time fails too.
+        "replay_rate_drift_deg": math.degrees(replay.rate_drift),
+        "replay_within_tolerance": replay.within(tol_rad),
+        "tolerance_deg": math.degrees(tol_rad),
+        "replay_actuator_work_J": replay.work(),
+        "replay_jacobi_change_J": replay.jacobi_change,
+    })
     return doc
+
+
+def _print_report(res, replay, tol_rad: float) -> None:
+    """The text report of either kind: the design, then the replay against the tolerance."""
+    print(res.summary())
+    if replay is not None:
+        print("\n" + replay.summary(tol_rad))
 
 
 def run(args: argparse.Namespace) -> int:
     """Parse, optimize, replay, print, write."""
     # Control pulls in CasADi and python-control: import on use, not at CLI start-up.
-    from ..control.maneuver import ManeuverError, maneuver
-    from ..control.parsing import parse_angle, parse_angle_map, parse_duration, parse_torque_limits
+    from ..control.maneuver import ManeuverError
+    from ..control.parsing import is_spatial_target, parse_angle, parse_duration
     from ..control.results import write_dataset, write_figure
-    from ..control.statespace import aliases, input_names, resolve_actuators
 
     sc = load(args.model)
     if not sc.orbit.is_circular:
         raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
                          "optimal maneuvers need a circular orbit")
-    names = sc.body_names
-    period = sc.orbit.period
-    duration = parse_duration("--duration", args.duration, period)
-    from ..control.parsing import is_spatial_target
+    duration = parse_duration("--duration", args.duration, sc.orbit.period)
+    spatial = sc.needs_3d or is_spatial_target(args.to) or is_spatial_target(args.start)
+    design = (_spatial_design if spatial else _planar_design)(args, sc, duration)
+    tol = parse_angle("--tolerance", args.tolerance)
+    for path, kinds in ((args.out, (".nc", ".csv")), (args.plot, (".png", ".pdf", ".svg"))):
+        if path and Path(path).suffix.lower() not in kinds:
+            raise ModelError("--out" if kinds[0] == ".nc" else "--plot", path,
+                             f"must end in {' or '.join(kinds)}")
+    check_outputs([("--out", args.out, "netcdf"), ("--plot", args.plot, "figure"),
+                   ("--html", args.html, "text")])
+    if args.html:
+        from ..view import check_output_path, require_plotly
 
-    if sc.needs_3d or is_spatial_target(args.to) or is_spatial_target(args.start):
-        return _run_spatial(args, sc, duration)
+        require_plotly()
+        check_output_path(args.html)
+    try:
+        res = design()
+    except ManeuverError as err:
+        if args.out and err.partial is not None:
+            best = _best_iterate_path(args.out)
+            write_dataset(err.partial.to_xarray(), best)
+            wrote(best, _format(best) + ", best iterate, NOT a solution")
+        raise
+    replay = None if args.no_replay else res.replay()
+    doc = _report(res, replay, tol)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        _print_report(res, replay, tol)
+
+    def dataset(path: str) -> str:
+        write_dataset(res.to_xarray(replay=replay), path)
+        return _format(path)
+
+    def figure(path: str) -> str:
+        write_figure(res.plot(replay), path)
+        return figure_format(path)
+
+    def page(path: str) -> str:
+        res.to_html(path)
+        return "HTML"
+
+    outputs = [Output(flag, path, kind, write) for flag, path, kind, write in (
+        ("--out", args.out, "netcdf", dataset), ("--plot", args.plot, "figure", figure),
+        ("--html", args.html, "text", page)) if path]
+    if outputs:
+        done, failure = write_outputs(outputs,
+                                      lambda p: write_dataset(res.to_xarray(replay=replay), p))
+        if args.out and not failure:
+            _best_iterate_path(args.out).unlink(missing_ok=True)  # from an earlier failed run
+        for path, fmt in done:
+            wrote(path, fmt)
+        if failure:
+            print(f"chainsat: error: {failure}", file=sys.stderr)
+            return EXIT_OUTPUT
+    if replay is not None and not doc["replay_within_tolerance"]:
+        print(f"chainsat: the open-loop replay ends outside the tolerance: {args.intervals} "
+              "collocation intervals do not resolve this motion (light or fast bodies); raise "
+              "--intervals, or bound the hinges with --hinge-limit", file=sys.stderr)
+        return 4
+    return 0
+
+
+def _planar_design(args: argparse.Namespace, sc, duration: float):
+    """Parse the planar problem (relative angles phi_p); returns the call that solves it."""
+    from ..control.maneuver import maneuver
+    from ..control.parsing import parse_angle, parse_angle_map, parse_torque_limits
+    from ..control.statespace import aliases, input_names, resolve_actuators
+
+    names = sc.body_names
     target = parse_angle_map("--to", args.to, names)
     lin = linearize(sc, warn=False)
     start = lin.phi_eq.copy()
@@ -144,83 +242,11 @@ def run(args: argparse.Namespace) -> int:
         short = {a: idx.index(k) for a, k in aliases(names).items() if k in idx}
         limits = parse_torque_limits("--torque-limit", args.torque_limit, act_names, short)
     hinge = parse_angle("--hinge-limit", args.hinge_limit) if args.hinge_limit else None
-    tol = parse_angle("--tolerance", args.tolerance)
-    for path, kinds in ((args.out, (".nc", ".csv")), (args.plot, (".png", ".pdf", ".svg"))):
-        if path and Path(path).suffix.lower() not in kinds:
-            raise ModelError("--out" if kinds[0] == ".nc" else "--plot", path,
-                             f"must end in {' or '.join(kinds)}")
-    check_outputs([("--out", args.out, "netcdf"), ("--plot", args.plot, "figure"),
-                   ("--html", args.html, "text")])
-    if args.html:
-        from ..view import check_output_path, require_plotly
-
-        require_plotly()
-        check_output_path(args.html)
-    try:
-        res = maneuver(sc, full_target, duration, start=start, actuators=idx,
-                       objective=args.objective, torque_limits=limits, hinge_limits=hinge,
-                       intervals=args.intervals, quadratic=not args.paper_model,
-                       loss_coefficient=args.loss_coefficient)
-    except ManeuverError as err:
-        if args.out and err.partial is not None:
-            best = _best_iterate_path(args.out)
-            write_dataset(err.partial.to_xarray(), best)
-            wrote(best, _format(best) + ", best iterate, NOT a solution")
-        raise
-    replay = None if args.no_replay else res.replay()
-    doc = _report(res, replay, tol)
-    if args.json:
-        print(json.dumps(doc, indent=2))
-    else:
-        print(res.summary())
-        if replay is not None:
-            err = np.degrees(replay.final_angle_error)
-            verdict = "within" if doc["replay_within_tolerance"] else "OUTSIDE"
-            print("\nopen-loop replay on the exact simulator (chainsat.simulation, DOP853, "
-                  "rtol 1e-10):")
-            print("  final angle error deg = " + np.array2string(err, precision=3)
-                  + f"  ({verdict} the tolerance {math.degrees(tol):g} deg)")
-            print("  final rate error deg/s = "
-                  + np.array2string(np.degrees(replay.final_rate_error), precision=3)
-                  + f"  (x duration: {doc['replay_rate_drift_deg']:.3g} deg)")
-            if res.n > 1:
-                print("  largest |hinge angle| deg = "
-                      + np.array2string(np.asarray(doc["replay_hinge_excursion_deg"]),
-                                        precision=4))
-    def dataset(path: str) -> str:
-        write_dataset(res.to_xarray(), path)
-        return _format(path)
-
-    def figure(path: str) -> str:
-        write_figure(res.plot(replay), path)
-        return figure_format(path)
-
-    outputs = []
-    if args.out:
-        outputs.append(Output("--out", args.out, "netcdf", dataset))
-    if args.plot:
-        outputs.append(Output("--plot", args.plot, "figure", figure))
-    if args.html:
-        def page(path: str) -> str:
-            res.to_html(path)
-            return "HTML"
-
-        outputs.append(Output("--html", args.html, "text", page))
-    if outputs:
-        done, failure = write_outputs(outputs, lambda p: write_dataset(res.to_xarray(), p))
-        if args.out and not failure:
-            _best_iterate_path(args.out).unlink(missing_ok=True)  # from an earlier failed run
-        for path, fmt in done:
-            wrote(path, fmt)
-        if failure:
-            print(f"chainsat: error: {failure}", file=sys.stderr)
-            return EXIT_OUTPUT
-    if replay is not None and not doc["replay_within_tolerance"]:
-        print(f"chainsat: the open-loop replay ends outside the tolerance: {args.intervals} "
-              "collocation intervals do not resolve this motion (light or fast bodies); raise "
-              "--intervals, or bound the hinges with --hinge-limit", file=sys.stderr)
-        return 4
-    return 0
+    return lambda: maneuver(sc, full_target, duration, start=start, actuators=idx,
+                            objective=args.objective, torque_limits=limits,
+                            hinge_limits=hinge, intervals=args.intervals,
+                            quadratic=not args.paper_model,
+                            loss_coefficient=args.loss_coefficient)
 
 
 def _spatial_torque_limits(text: str, lin, idx: list[int]) -> list[float]:
@@ -252,44 +278,6 @@ def _spatial_torque_limits(text: str, lin, idx: list[int]) -> list[float]:
     return out
 
 
-def _report_spatial(res, replay, tol_rad: float) -> dict:
-    table = res.actuators_table()
-    hold = res.hold_torque()
-    doc = {
-        "model": res.spacecraft.name, "dynamics": "three-dimensional", "objective": res.objective,
-        "status": res.status, "success": res.success, "iterations": res.iterations,
-        "solve_time_s": res.solve_time, "duration_s": res.duration,
-        "intervals": res.t.size - 1, "objective_value": res.objective_value,
-        "start_attitude_deg": res.attitude_deg(res.q_start).tolist(),
-        "target_attitude_deg": res.attitude_deg(res.q_target).tolist(),
-        "start_hinge_deg": np.degrees(res.hinge_coordinates(res.q_start[None])[0]).tolist(),
-        "target_hinge_deg": np.degrees(res.hinge_coordinates(res.q_target[None])[0]).tolist(),
-        "start_q": res.q_start.tolist(), "target_q": res.q_target.tolist(),
-        "design_max_defect_rad": res.max_violation,
-        "end_torque_N_m": res.u[-1].tolist(),
-        "hold_torque_at_target_N_m": None if hold is None else hold.tolist(),
-        "hinge_excursion_deg": np.degrees(res.hinge_excursion()).tolist(),
-        "actuators": {name: {k: float(v) for k, v in row.items()}
-                      for name, row in table.iterrows()},
-    }
-    if replay is not None:
-        att = replay.final_attitude_error_deg
-        hinge = np.degrees(replay.final_hinge_error)
-        drift = float(np.abs(replay.final_rate_error).max()) * res.duration
-        jac = replay.sim.jacobi()
-        doc["replay_final_attitude_error_deg"] = att.tolist()
-        doc["replay_final_hinge_error_deg"] = hinge.tolist()
-        doc["replay_final_rate_error_deg_s"] = np.degrees(replay.final_rate_error).tolist()
-        doc["replay_rate_drift_deg"] = math.degrees(drift)
-        doc["replay_within_tolerance"] = bool(
-            max(float(att.max()), float(np.abs(hinge).max(initial=0.0))) <= math.degrees(tol_rad)
-            and drift <= tol_rad)
-        doc["tolerance_deg"] = math.degrees(tol_rad)
-        doc["replay_actuator_work_J"] = replay.work()
-        doc["replay_jacobi_change_J"] = float(jac[-1] - jac[0])
-    return doc
-
-
 def _as_typed(err: ModelError, args: argparse.Namespace) -> ModelError:
     """A target or start error as the user typed it: ``--to.hub.rol = '30deg'`` rather than
     the library's ``target.hub.rol = 0.5236`` (radians)."""
@@ -305,91 +293,30 @@ def _as_typed(err: ModelError, args: argparse.Namespace) -> ModelError:
     return err
 
 
-def _run_spatial(args: argparse.Namespace, sc, duration: float) -> int:
-    """The three-dimensional maneuver: targets by B0's 3-2-1 angles or quaternion and hinge
-    coordinates; replayed on the three-dimensional simulator."""
-    from ..control.maneuver import ManeuverError, maneuver_spatial
+def _spatial_design(args: argparse.Namespace, sc, duration: float):
+    """Parse the three-dimensional problem (B0's 3-2-1 angles or quaternion, hinge
+    coordinates); returns the call that solves it."""
+    from ..control.maneuver import maneuver_spatial
     from ..control.parsing import parse_angle, parse_spatial_target
-    from ..control.results import write_dataset, write_figure
     from ..control.statespace import resolve_actuators
 
     if args.paper_model:
         raise ModelError("--paper-model", True, "Eq. (45) is planar; the three-dimensional "
                          "model is always exact")
-    if args.html:
-        raise ModelError("--html", args.html, "the interactive report covers planar "
-                         "maneuvers; use --plot or --out")
     target = parse_spatial_target("--to", args.to)
     start = parse_spatial_target("--from", args.start) if args.start else None
     lin = linearize(sc, warn=False, spatial=True)
     idx = resolve_actuators(lin, args.actuators)
     limits = _spatial_torque_limits(args.torque_limit, lin, idx) if args.torque_limit else None
     hinge = parse_angle("--hinge-limit", args.hinge_limit) if args.hinge_limit else None
-    tol = parse_angle("--tolerance", args.tolerance)
-    for path, kinds in ((args.out, (".nc", ".csv")), (args.plot, (".png", ".pdf", ".svg"))):
-        if path and Path(path).suffix.lower() not in kinds:
-            raise ModelError("--out" if kinds[0] == ".nc" else "--plot", path,
-                             f"must end in {' or '.join(kinds)}")
-    check_outputs([("--out", args.out, "netcdf"), ("--plot", args.plot, "figure")])
-    try:
+
+    def solve():
         try:
-            res = maneuver_spatial(sc, target, duration, start=start, actuators=idx,
-                                   objective=args.objective, torque_limits=limits,
-                                   hinge_limits=hinge, intervals=args.intervals,
-                                   loss_coefficient=args.loss_coefficient)
+            return maneuver_spatial(sc, target, duration, start=start, actuators=idx,
+                                    objective=args.objective, torque_limits=limits,
+                                    hinge_limits=hinge, intervals=args.intervals,
+                                    loss_coefficient=args.loss_coefficient)
         except ModelError as err:
             raise _as_typed(err, args) from None
-    except ManeuverError as err:
-        if args.out and err.partial is not None:
-            best = _best_iterate_path(args.out)
-            write_dataset(err.partial.to_xarray(), best)
-            wrote(best, _format(best) + ", best iterate, NOT a solution")
-        raise
-    replay = None if args.no_replay else res.replay()
-    doc = _report_spatial(res, replay, tol)
-    if args.json:
-        print(json.dumps(doc, indent=2))
-    else:
-        print(res.summary())
-        if replay is not None:
-            verdict = "within" if doc["replay_within_tolerance"] else "OUTSIDE"
-            print("\nopen-loop replay on the three-dimensional simulator (simulate_spatial, "
-                  "DOP853, rtol 1e-10):")
-            print("  final attitude error per body deg = "
-                  + np.array2string(replay.final_attitude_error_deg, precision=3)
-                  + f"  ({verdict} the tolerance {math.degrees(tol):g} deg)")
-            if res.layout.nv > 3:
-                print("  final hinge coordinate error deg = "
-                      + np.array2string(np.degrees(replay.final_hinge_error), precision=3))
-            print(f"  final speeds x duration: {doc['replay_rate_drift_deg']:.3g} deg")
-            print(f"  actuator work {doc['replay_actuator_work_J']:.6g} J, change of the "
-                  f"Jacobi integral {doc['replay_jacobi_change_J']:.6g} J")
 
-    outputs = []
-    if args.out:
-        def dataset(path: str) -> str:
-            write_dataset(res.to_xarray(), path)
-            return _format(path)
-
-        outputs.append(Output("--out", args.out, "netcdf", dataset))
-    if args.plot:
-        def figure(path: str) -> str:
-            write_figure(res.plot(replay), path)
-            return figure_format(path)
-
-        outputs.append(Output("--plot", args.plot, "figure", figure))
-    if outputs:
-        done, failure = write_outputs(outputs, lambda p: write_dataset(res.to_xarray(), p))
-        if args.out and not failure:
-            _best_iterate_path(args.out).unlink(missing_ok=True)
-        for path, fmt in done:
-            wrote(path, fmt)
-        if failure:
-            print(f"chainsat: error: {failure}", file=sys.stderr)
-            return EXIT_OUTPUT
-    if replay is not None and not doc["replay_within_tolerance"]:
-        print(f"chainsat: the open-loop replay ends outside the tolerance: {args.intervals} "
-              "collocation intervals do not resolve this motion (light or fast bodies); raise "
-              "--intervals, or bound the hinges with --hinge-limit", file=sys.stderr)
-        return 4
-    return 0
+    return solve

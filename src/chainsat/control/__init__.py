@@ -13,13 +13,14 @@ from .gramian import LinearSlew, gramian, min_energy_slew
 from .lqr import HoldResult, LQRDesign, hold, lqr, static_hold_torque
 from .maneuver import (
     ManeuverError,
-    ManeuverResult,
+    PlanarManeuverResult,
     Replay,
     SpatialManeuverResult,
     SpatialReplay,
     maneuver,
     maneuver_spatial,
 )
+from .maneuver_result import ManeuverReplay, ManeuverResult
 from .statespace import (
     Controllability,
     controllability,
@@ -36,7 +37,9 @@ __all__ = [
     "LQRDesign",
     "LinearSlew",
     "ManeuverError",
+    "ManeuverReplay",
     "ManeuverResult",
+    "PlanarManeuverResult",
     "Replay",
     "SpatialManeuverResult",
     "SpatialReplay",

@@ -33,14 +33,12 @@ in W/(N m)^2 (``loss_coefficient``; 0 by default, leaving mechanical energy only
 from __future__ import annotations
 
 import math
-import os
 import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
-import pandas as pd
 from scipy.interpolate import CubicHermiteSpline
 
 from ..errors import ModelError, OptionalModule, SimulationError
@@ -48,7 +46,8 @@ from ..linear import linearize
 from ..model import Spacecraft
 from .casadi_model import NLPDynamics, planar_dynamics
 from .gramian import LinearSlew, min_duration_within_limits, min_energy_slew
-from .results import actuator_table, driven_rates, expand_inputs, label_axes, new_figure
+from .maneuver_result import ManeuverReplay, ManeuverResult
+from .results import driven_rates, expand_inputs
 from .statespace import input_names, resolve_actuators
 
 ca = OptionalModule("casadi", "control", "optimal maneuvers (chainsat maneuver)")
@@ -101,82 +100,97 @@ def _limits(name: str, value: float | Sequence[float] | None, m: int) -> np.ndar
     return arr
 
 
-@dataclass
-class Replay:
-    """The designed torques flown open loop on the exact model (chainsat.simulation)."""
+@dataclass(eq=False)
+class Replay(ManeuverReplay):
+    """The designed torques flown open loop on the exact planar model: ``sim`` is the
+    :class:`~chainsat.simulation.SimulationResult`, ``result`` the
+    :class:`PlanarManeuverResult` (see :class:`~chainsat.control.ManeuverReplay`)."""
 
-    sim: object
-    target: np.ndarray
-    omega: float
-    names: list[str]
-    actuators: list[int]
-    u: np.ndarray
+    SIMULATOR: ClassVar[str] = "exact simulator (chainsat.simulation, DOP853, rtol 1e-10)"
+
+    @property
+    def target(self) -> np.ndarray:
+        """phi_target, rad."""
+        return self.result.phi_target
 
     @property
     def final_angle_error(self) -> np.ndarray:
-        """phi(T) - phi_target per body, rad."""
+        """phi(T) - phi_target per body (relative angles), rad."""
         return np.asarray(self.sim.phi)[-1] - self.target
+
+    @property
+    def final_attitude_error(self) -> np.ndarray:
+        """|phi_0p(T) - phi_0p target| per body (absolute angles), rad."""
+        return np.abs(np.cumsum(self.final_angle_error))
+
+    @property
+    def final_hinge_error(self) -> np.ndarray:
+        """phi_n(T) - phi_n target per hinge n = 1..N, rad."""
+        return self.final_angle_error[1:]
 
     @property
     def final_rate_error(self) -> np.ndarray:
         """dphi/dt(T) per body (target: rest), rad/s."""
         return np.asarray(self.sim.dphi)[-1]
 
+    def rates(self) -> np.ndarray:
+        """(nt, m) rates the actuators drive along the replay, rad/s."""
+        return driven_rates(self.result.n, self.result.actuators, self.sim.dphi)
+
+    def jacobi(self) -> np.ndarray:
+        """(nt,) the Jacobi integral along the replay, J (``SimulationResult.jacobi``)."""
+        return np.asarray(self.sim.jacobi())
+
     def hinge_excursion(self) -> np.ndarray:
         """Largest |phi_n| (rad) of each hinge n = 1..N along the replay's output samples."""
         return np.abs(np.asarray(self.sim.phi)[:, 1:]).max(axis=0)
 
-    def actuators_table(self) -> pd.DataFrame:
-        """Per-actuator metrics of the replay (see actuator_table)."""
-        rates = driven_rates(len(self.target), self.actuators, self.sim.dphi)
-        return actuator_table(self.sim.t, self.u, rates, self.names)
+    def _error_lines(self, tolerance: float) -> list[str]:
+        lines = ["  final angle error deg = "
+                 + np.array2string(np.degrees(self.final_angle_error), precision=3)
+                 + self._verdict(tolerance),
+                 "  final rate error deg/s = "
+                 + np.array2string(np.degrees(self.final_rate_error), precision=3)
+                 + f"  (x duration: {math.degrees(self.rate_drift):.3g} deg)"]
+        if self.result.n > 1:
+            lines.append("  largest |hinge angle| deg = "
+                         + np.array2string(np.degrees(self.hinge_excursion()), precision=4))
+        return lines
 
 
-@dataclass
-class ManeuverResult:
-    """An optimal maneuver: node values of the Hermite-Simpson solution and its diagnostics.
+@dataclass(eq=False, repr=False, kw_only=True)
+class PlanarManeuverResult(ManeuverResult):
+    """An optimal planar maneuver: node values of the Hermite-Simpson solution.
 
     Attributes
     ----------
-    spacecraft : Spacecraft
-    t : (N+1,) node times, s.
     phi, dphi, ddphi : (N+1, n) relative angles (rad), rates (rad/s), accelerations (rad/s^2).
-    u : (N+1, m) actuator torques at the nodes, N m (linear in between).
-    actuators : list of int; names : list of str.
     phi_start, phi_target : (n,) rad.
-    objective : str; objective_value : float (SI: N^2 m^2 s or J).
-    success : bool; status : str (IPOPT return_status); iterations : int; solve_time : float s.
-    max_violation : float
-        Largest constraint violation of the returned point (scaled units: rad).
     guess : LinearSlew or None
         The linear closed-form optimum used as initial guess.
+    quadratic : bool
+        Exact equations (True) or the paper's Eq. (45) without centripetal terms.
+
+    The rest (times, torques, objective, IPOPT's verdict, limits, settings) as
+    :class:`~chainsat.control.maneuver_result.ManeuverResult`.
     """
 
-    spacecraft: Spacecraft
-    t: np.ndarray
     phi: np.ndarray
     dphi: np.ndarray
     ddphi: np.ndarray
-    u: np.ndarray
-    actuators: list[int]
-    names: list[str]
     phi_start: np.ndarray
     phi_target: np.ndarray
-    objective: str
-    objective_value: float
-    success: bool
-    status: str
-    iterations: int
-    solve_time: float
-    max_violation: float
-    torque_limits: np.ndarray | None = None
-    hinge_limits: np.ndarray | None = None
     guess: LinearSlew | None = field(default=None, repr=False)
-    loss_coefficient: float = 0.0
-    rho: float = 0.0
     quadratic: bool = True
-    R: np.ndarray | None = field(default=None, repr=False)
-    tol: float = 1e-9
+
+    _TABLE_VARIABLES: ClassVar[tuple[str, ...]] = ("phi", "dphi", "torque", "power")
+    _ANGLE_LABEL: ClassVar[str] = r"$\phi_p$ (deg)"
+    _SPEED_LABEL: ClassVar[str] = r"$\dot\phi_p$ (deg/s)"
+
+    @property
+    def n(self) -> int:
+        """Number of bodies."""
+        return self.phi.shape[1]
 
     def hold_torque(self) -> np.ndarray | None:
         """Torques (N m) of the chosen actuators that hold the target at rest, or None.
@@ -204,22 +218,6 @@ class ManeuverResult:
         _, phi, _, _ = self.sample(per_interval)
         return np.abs(phi[:, 1:]).max(axis=0)
 
-    @property
-    def duration(self) -> float:
-        """T, s."""
-        return float(self.t[-1] - self.t[0])
-
-    @property
-    def n(self) -> int:
-        """Number of bodies."""
-        return self.phi.shape[1]
-
-    def control(self, t: np.ndarray | float) -> np.ndarray:
-        """Actuator torques (..., m) at times t (s): linear between nodes, as designed."""
-        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.t[0], self.t[-1])
-        return np.stack([np.interp(t, self.t, self.u[:, j]) for j in range(self.u.shape[1])],
-                        axis=-1)
-
     def torque_functions(self):
         """(body_torque, hinge_torque) callables f(t, phi, dphi) -> (n,) for the simulator."""
         n = self.n
@@ -232,38 +230,16 @@ class ManeuverResult:
 
         return body, hinge
 
-    def to_html(self, path: str | os.PathLike | None = None) -> str:
-        """Interactive report of the maneuver (the chain animated beside its angles, torques
-        with limits and power) as one self-contained HTML page, also written to ``path`` if
-        given. Needs ``chainsat[view]``."""
-        from ..view import report_html, write_page
-        from ..view.sections import maneuver_motion
-
-        page = report_html(self.spacecraft, modes=False, motions=[maneuver_motion(self)],
-                           title=f"chainsat maneuver: {self.spacecraft.name}")
-        if path is not None:
-            write_page(path, page)
-        return page
-
-    def view(self, path: str | os.PathLike | None = None):
-        """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file)."""
-        from ..view import open_report
-
-        return open_report(self.to_html(), path)
-
     def sample(self, per_interval: int = 10) -> tuple[np.ndarray, ...]:
         """Dense (t, phi, dphi, u) from the collocation interpolants (cubic Hermite states)."""
-        k = np.arange(self.t.size - 1)[:, None] + np.linspace(0, 1, per_interval,
-                                                              endpoint=False)[None, :]
-        t = np.interp(np.append(k.ravel(), self.t.size - 1), np.arange(self.t.size), self.t)
+        t = self._sample_times(per_interval)
         phi = CubicHermiteSpline(self.t, self.phi, self.dphi, axis=0)(t)
         dphi = CubicHermiteSpline(self.t, self.dphi, self.ddphi, axis=0)(t)
         return t, phi, dphi, self.control(t)
 
-    def actuators_table(self, per_interval: int = 20) -> pd.DataFrame:
-        """Peak torque, RMS torque, peak power, energies per actuator (design, dense samples)."""
-        t, _, dphi, u = self.sample(per_interval)
-        return actuator_table(t, u, driven_rates(self.n, self.actuators, dphi), self.names)
+    def actuator_rates(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """(nt, m) rates of the driven coordinates (:func:`driven_rates`), rad/s."""
+        return driven_rates(self.n, self.actuators, v)
 
     def replay(self, rtol: float = 1e-10, atol: float = 1e-12,
                per_interval: int = 10) -> Replay:
@@ -279,210 +255,53 @@ class ManeuverResult:
                              tuple(np.ravel(self.dphi[0] / sc.orbit.rate)))
         sim = simulate(sc, OutputTimes(t=t_eval), "exact", initial=start,
                        inputs=Inputs(body, hinge), solver=Solver(rtol=rtol, atol=atol))
-        return Replay(sim, self.phi_target, sc.orbit.rate, self.names, self.actuators,
-                      self.control(np.asarray(sim.t)))
+        return Replay(sim, self, self.control(np.asarray(sim.t)))
 
-    def __repr__(self) -> str:
-        peaks = np.max(np.abs(self.u), axis=0) if self.u.size else np.zeros(0)
-        torques = ", ".join(f"{nm} {p:.3g}" for nm, p in zip(self.names, peaks, strict=True))
-        return (f"ManeuverResult({self.spacecraft.name!r}, {self.objective}, "
-                f"T = {self.duration:.4g} s ({self.duration / self.spacecraft.orbit.period:.3g}"
-                f" orbit), {self.status} after {self.iterations} iterations; "
-                f"peak torque N m: {torques})")
+    def angle_series(self, x: np.ndarray) -> list[tuple[str, np.ndarray, float]]:
+        """Relative angles phi_p with their targets, deg."""
+        from ..plotting import angle_symbol
 
-    def _repr_html_(self) -> str:
-        from .. import display as d
-        from ..plotting import TIME_MIN_LABEL
+        return [(f"{angle_symbol(j, absolute=False)} {b}", np.degrees(x[:, j]),
+                 math.degrees(self.phi_target[j]))
+                for j, b in enumerate(self.spacecraft.body_names)]
 
-        table = self.actuators_table()
-        rows = [(name, *(d.number(v, ".4g") for v in row)) for name, row in table.iterrows()]
+    def _replay_angles(self, replay: ManeuverReplay) -> np.ndarray:
+        return np.degrees(np.asarray(replay.sim.phi))
 
-        def draw(ax) -> None:
-            t, phi, _, _ = self.sample(10)
-            for j, b in enumerate(self.spacecraft.body_names):
-                line, = ax.plot(t / 60.0, np.degrees(phi[:, j]), lw=0.9, label=b)
-                ax.axhline(np.degrees(self.phi_target[j]), color=line.get_color(), ls="--",
-                           lw=0.6)
-            ax.set_xlabel(TIME_MIN_LABEL)
-            ax.set_ylabel(r"$\phi_p$ (deg)")
-            ax.legend(fontsize=6, ncol=4)
+    def _speed_series(self, x: np.ndarray, v: np.ndarray) -> list[tuple[str, np.ndarray]]:
+        return [(b, v[:, j]) for j, b in enumerate(self.spacecraft.body_names)]
 
-        verdict = (f"IPOPT {self.status} ({'success' if self.success else 'FAILED'}) after "
-                   f"{self.iterations} iterations; max constraint violation "
-                   f"{self.max_violation:.2e}; objective {self.objective_value:.6g}")
-        return d.block(
-            f"ManeuverResult: {self.spacecraft.name}, {self.objective}-optimal, "
-            f"T = {self.duration:.4g} s",
-            d.text(verdict), d.table(["actuator", *table.columns], rows), d.figure(draw))
-
-    def summary(self) -> str:
-        """Human-readable report of the design."""
+    def _endpoint_lines(self) -> list[str]:
         deg = np.degrees
-        lines = [
-            f"optimal maneuver of {self.spacecraft.name}: {self.objective} objective, "
-            f"T = {self.duration:.6g} s ({self.duration / self.spacecraft.orbit.period:.4g} "
-            f"orbits), {self.t.size - 1} Hermite-Simpson intervals",
-            f"IPOPT: {self.status} ({'success' if self.success else 'FAILED'}) after "
-            f"{self.iterations} iterations, {self.solve_time:.2f} s; max constraint violation "
-            f"{self.max_violation:.2e}",
-            "start  phi_deg = " + np.array2string(deg(self.phi_start), precision=4),
-            "target phi_deg = " + np.array2string(deg(self.phi_target), precision=4),
-            "design end state: at rest at the target by construction (boundary conditions); "
-            "see the replay for the achieved error",
-            f"objective value {self.objective_value:.6g} "
-            + ("N^2 m^2 s" if self.objective == "torque2" else "(J + rho term)"),
-            "", "actuators (design; power = torque x rate of the driven coordinate, orbiting "
-            "frame):",
-            self.actuators_table().to_string(float_format=lambda x: f"{x:.5g}"),
-        ]
-        lines += self._end_lines()
-        return "\n".join(lines)
+        return ["start  phi_deg = " + np.array2string(deg(self.phi_start), precision=4),
+                "target phi_deg = " + np.array2string(deg(self.phi_target), precision=4),
+                "design end state: at rest at the target by construction (boundary "
+                "conditions); see the replay for the achieved error"]
 
-    def _end_lines(self) -> list[str]:
-        """End torques beside the hold torque; hinge excursions against the limits."""
-        fmt = lambda v: "[" + ", ".join(f"{x:+.4g}" for x in v) + "]"  # noqa: E731
-        hold = self.hold_torque()
-        out = ["", "torques at t = T (N m): " + fmt(self.u[-1])
-               + "  (the optimum's last value; the chain is at rest but not in balance)"]
-        if hold is None:
-            out.append("hold torque at the target: these actuators cannot hold it statically")
-        else:
-            verdict = ""
-            if self.torque_limits is not None:
-                ok = bool(np.all(np.abs(hold) <= self.torque_limits))
-                verdict = "; within the torque limits" if ok else "; EXCEEDS the torque limits"
-            out.append("hold torque at the target (N m): " + fmt(hold) + verdict)
-        if self.n > 1:
-            exc = np.degrees(self.hinge_excursion())
-            text = "largest |hinge angle| between nodes (interpolating cubic), deg: " + fmt(exc)
-            if self.hinge_limits is not None:
-                over = exc - np.degrees(self.hinge_limits)
-                text += f"; worst excursion past the limit {max(float(over.max()), 0.0):.3g} deg"
-            out.append(text)
-        return out
-
-
-    def to_xarray(self, per_interval: int = 10):
-        """Dense time histories (Hermite interpolants of the solution) with metadata."""
-        import xarray as xr
-
-        t, phi, dphi, u = self.sample(per_interval)
-        names = self.spacecraft.body_names
-        rates = driven_rates(self.n, self.actuators, dphi)
-        from ..io.model_file import dumps
-
-        m = len(self.names)
-        tl = self.torque_limits if self.torque_limits is not None else np.full(m, np.nan)
-        hl = self.hinge_limits if self.hinge_limits is not None else np.full(self.n - 1, np.nan)
-        hinges = [f"{names[k - 1]}-{names[k]}" for k in range(1, self.n)]
+    def _coordinate_data(self, t: np.ndarray, x: np.ndarray, v: np.ndarray):
+        tb = ("time", "body")
+        phi_abs = np.cumsum(x, axis=1)  # Eq. (47)
         data = {
-            "phi": (("t", "body"), phi, {"units": "rad", "long_name": "relative angle phi_p"}),
-            "theta": (("t", "body"), np.cumsum(phi, axis=1),
-                      {"units": "rad", "long_name": "absolute angle phi_0p (Eq. 47)"}),
-            "dphi": (("t", "body"), dphi,
-                     {"units": "rad/s", "long_name": "relative rate dphi_p/dt"}),
-            "torque": (("t", "actuator"), u, {"units": "N m", "long_name": "actuator torque"}),
-            "power": (("t", "actuator"), u * rates,
-                      {"units": "W", "long_name": "torque x driven rate (orbiting frame)"}),
+            "phi": (tb, x, {"units": "rad", "long_name": "relative angle phi_p (Eq. 47)"}),
+            "phi_abs": (tb, phi_abs,
+                        {"units": "rad", "long_name": "angle from the local vertical phi_0p"}),
+            "phi_abs_deg": (tb, np.degrees(phi_abs),
+                            {"units": "degree", "long_name": "angle from the local vertical "
+                             "phi_0p, in degrees"}),
+            "dphi": (tb, v, {"units": "rad/s", "long_name": "relative rate dphi_p/dt"}),
             "phi_start": ("body", self.phi_start,
                           {"units": "rad", "long_name": "start relative angle (at rest)"}),
             "phi_target": ("body", self.phi_target,
                            {"units": "rad", "long_name": "target relative angle (at rest)"}),
-            "torque_limit": ("actuator", np.asarray(tl, float),
-                             {"units": "N m", "long_name": "|torque| limit (NaN: none)"}),
-            "hinge_limit": ("hinge", np.asarray(hl, float),
-                            {"units": "rad", "long_name": "|phi_n| limit (NaN: none)"}),
-            "hinge_excursion": ("hinge", self.hinge_excursion(),
-                                {"units": "rad", "long_name": "largest |phi_n| along the "
-                                 "interpolating cubic (50 samples per interval)"}),
         }
-        if self.R is not None:
-            data["torque_weight"] = (("actuator", "actuator_2"), self.R,
-                                     {"units": "1", "long_name": "R of the torque2 objective"})
-        objective_text = {
-            "torque2": "minimize integral of u^T R u dt (N^2 m^2 s)",
-            "energy": "minimize integral of sum_a (|u_a w_a| + c u_a^2) dt (J), "
-                      "w_a the driven rate, c = loss_coefficient, plus rho relative u^2",
-        }[self.objective]
         attrs = {
-            "title": f"chainsat optimal maneuver of {self.spacecraft.name}",
-            "model": self.spacecraft.name,
             "dynamics": "exact planar equations" if self.quadratic
                         else "paper Eq. (45) (no centripetal terms)",
-            "objective": self.objective, "objective_definition": objective_text,
-            "objective_value": self.objective_value,
-            "loss_coefficient_W_per_N2m2": self.loss_coefficient, "rho": self.rho,
             "boundary_conditions": "rest to rest: dphi = 0 at t = 0 and t = T",
-            "actuators": ", ".join(self.names),
-            "status": self.status, "success": int(self.success),
-            "iterations": self.iterations, "max_violation": self.max_violation,
-            "ipopt_tol": self.tol,
-            "intervals": self.t.size - 1, "duration_s": self.duration,
             "transcription": "Hermite-Simpson collocation, torques linear per interval, "
                              "implicit dynamics; hinge limits at nodes and midpoints",
-            "orbit_period_s": self.spacecraft.orbit.period,
-            "spacecraft_toml": dumps(self.spacecraft),
         }
-        return xr.Dataset(
-            data,
-            coords={"t": ("t", t, {"units": "s", "long_name": "time t since the start"}),
-                    "orbits": ("t", t / self.spacecraft.orbit.period,
-                               {"units": "1", "long_name": "orbital angle theta, in orbits"}),
-                    "body": ("body", list(names), {"long_name": "body B_p"}),
-                    "actuator": ("actuator", list(self.names),
-                                 {"long_name": "actuator: body torque G_E or hinge torque G_H"}),
-                    "actuator_2": ("actuator_2", list(self.names),
-                                   {"long_name": "actuator (second index of R)"}),
-                    "hinge": ("hinge", hinges, {"long_name": "hinge O_n"})},
-            attrs=attrs)
-
-    def to_pandas(self, per_interval: int = 10) -> pd.DataFrame:
-        """Wide table of the dense time histories indexed by t (s)."""
-        ds = self.to_xarray(per_interval)
-        parts = [ds[v].to_pandas().add_prefix(f"{v}[").add_suffix("]")
-                 for v in ("phi", "dphi", "torque", "power")]
-        return pd.concat(parts, axis=1)
-
-    def plot(self, replay: Replay | None = None):
-        """Angles, rates, torques and power against time (replay dashed if given).
-
-        The target angles (dashed), the hinge-angle limits and the torque limits (dotted) are
-        drawn as lines; the title gives the duration.
-        """
-        from ..plotting import TIME_MIN_LABEL, angle_symbol
-
-        T = self.duration
-        fig, ax = new_figure(4, f"{self.spacecraft.name}: {self.objective}-optimal maneuver, "
-                                f"T = {T:.4g} s ({T / self.spacecraft.orbit.period:.3g} orbit), "
-                                f"{self.status}")
-        t, phi, dphi, u = self.sample(10)
-        rates = driven_rates(self.n, self.actuators, dphi)
-        tm = t / 60.0
-        for j, b in enumerate(self.spacecraft.body_names):
-            line, = ax[0].plot(tm, np.degrees(phi[:, j]),
-                               label=f"{angle_symbol(j, absolute=False)} {b}")
-            ax[0].axhline(np.degrees(self.phi_target[j]), color=line.get_color(), ls="--",
-                          lw=0.7)
-            ax[1].plot(tm, np.degrees(dphi[:, j]), color=line.get_color(), label=b)
-            if replay is not None:
-                ts = np.asarray(replay.sim.t) / 60.0
-                ax[0].plot(ts, np.degrees(np.asarray(replay.sim.phi)[:, j]), "--",
-                           color=line.get_color(), lw=0.8)
-        if self.hinge_limits is not None:
-            for lim in np.unique(np.asarray(self.hinge_limits, dtype=float)):
-                if np.isfinite(lim):
-                    for sign in (1.0, -1.0):
-                        ax[0].axhline(sign * np.degrees(lim), color="k", ls=":", lw=0.9)
-        for j, nm in enumerate(self.names):
-            line, = ax[2].plot(tm, u[:, j], label=nm)
-            if self.torque_limits is not None and np.isfinite(self.torque_limits[j]):
-                for sign in (1.0, -1.0):
-                    ax[2].axhline(sign * self.torque_limits[j], color=line.get_color(),
-                                  ls=":", lw=0.9)
-            ax[3].plot(tm, u[:, j] * rates[:, j], label=nm)
-        label_axes(ax, [r"$\phi_p$ (deg)", r"$\dot\phi_p$ (deg/s)", "torque $G$ (N m)",
-                        "power $P$ (W)"], TIME_MIN_LABEL)
-        return fig
+        return data, {}, attrs
 
 
 # Without CasADi this class is never instantiated: maneuver() stops first, naming the extra.
@@ -550,7 +369,7 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
              rho: float = 1e-3, tol: float = 1e-9, max_iter: int = 1000,
              raise_on_failure: bool = True, warm_start: bool = True,
              loss_coefficient: float = 0.0, spatial: bool | None = None,
-             _hint: bool = True) -> ManeuverResult | SpatialManeuverResult:
+             _hint: bool = True) -> PlanarManeuverResult | SpatialManeuverResult:
     """Design an optimal rest-to-rest maneuver on the exact nonlinear model with IPOPT.
 
     A spacecraft that needs the three-dimensional model (:attr:`Spacecraft.needs_3d`), or
@@ -602,7 +421,7 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
 
     Returns
     -------
-    ManeuverResult or SpatialManeuverResult
+    PlanarManeuverResult or SpatialManeuverResult (both ManeuverResult)
     """
     if spatial is None:
         spatial = sc.needs_3d or _names_3d(target) or _names_3d(start)
@@ -664,7 +483,7 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
 
 def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, quadratic,
            rho, tol, max_iter, raise_on_failure, warm, loss=0.0,
-           hint: bool = True) -> ManeuverResult:
+           hint: bool = True) -> PlanarManeuverResult:
     n, m = sc.n_bodies, len(idx)
     t_nodes = np.linspace(0.0, T, N + 1)
 
@@ -700,7 +519,7 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
     run = _run_ipopt(z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol, max_iter)
     success, status, zsol, viol, elapsed, iters, jsi = run
     Xs, Vs, As = unpack(zsol)
-    res = ManeuverResult(
+    res = PlanarManeuverResult(
         spacecraft=sc, t=t_nodes, phi=Xs[:n].T.copy(), dphi=(Xs[n:] / T).T.copy(),
         ddphi=(As[:, : N + 1] / T**2).T.copy(), u=(Vs * uscale[:, None]).T.copy(),
         actuators=list(idx),
@@ -938,7 +757,7 @@ def _scaled_u(u: np.ndarray, uscale: np.ndarray) -> np.ndarray:
     return (np.asarray(u) / uscale).T
 
 
-def _failure_message(res: ManeuverResult, lin, umax: np.ndarray | None) -> str:
+def _failure_message(res: PlanarManeuverResult, lin, umax: np.ndarray | None) -> str:
     """One paragraph: status, best iterate, and a checked hint at the duration when limited."""
     msg = (f"maneuver optimization failed: IPOPT status '{res.status}' after {res.iterations} "
            f"iterations; best iterate kept (largest dynamics defect {res.max_violation:.3g} "
@@ -1100,29 +919,29 @@ def _affine_inputs(dyn: NLPDynamics) -> ca.Function:
     return ca.Function("affine", [q, v], [f0, ca.jacobian(f, u)])
 
 
-@dataclass
-class SpatialReplay:
-    """The designed torques flown open loop on the three-dimensional simulator.
+@dataclass(eq=False)
+class SpatialReplay(ManeuverReplay):
+    """The designed torques flown open loop on the three-dimensional simulator: ``sim`` is
+    the ``SpatialSimulationResult``, ``result`` the :class:`SpatialManeuverResult` (see
+    :class:`~chainsat.control.ManeuverReplay`)."""
 
-    Attributes
-    ----------
-    sim : SpatialSimulationResult
-    result : SpatialManeuverResult
-    u : (nt, m) torques applied at the output samples, N m.
-    """
-
-    sim: object
-    result: SpatialManeuverResult
-    u: np.ndarray
+    SIMULATOR: ClassVar[str] = ("three-dimensional simulator (simulate_spatial, DOP853, "
+                                "rtol 1e-10)")
+    _HINGE_DIM: ClassVar[str] = "hinge_dof"
 
     @property
-    def final_attitude_error_deg(self) -> np.ndarray:
-        """(n,) each body's rotation angle from its target attitude at t = T, deg."""
+    def final_attitude_error(self) -> np.ndarray:
+        """(n,) each body's rotation angle from its target attitude at t = T, rad."""
         lay = self.result.layout
         q_end = lay.quaternions(np.asarray(self.sim.y)[-1])
         q_tgt = lay.quaternions(self.result.target_state)
         dots = np.abs(np.einsum("ka,ka->k", q_end, q_tgt))
-        return np.degrees(2.0 * np.arccos(np.clip(dots, 0.0, 1.0)))
+        return 2.0 * np.arccos(np.clip(dots, 0.0, 1.0))
+
+    @property
+    def final_attitude_error_deg(self) -> np.ndarray:
+        """(n,) :attr:`final_attitude_error` in deg."""
+        return np.degrees(self.final_attitude_error)
 
     @property
     def final_hinge_error(self) -> np.ndarray:
@@ -1143,66 +962,53 @@ class SpatialReplay:
         full = np.hstack([w, np.asarray(self.sim.y)[:, lay.nq + 3:]])
         return full[:, self.result.actuators]
 
-    def work(self) -> float:
-        """Work of the actuators along the replay, J (trapezoid on the output samples): equal
-        to the change of the Jacobi integral when the hinges have no dampers."""
-        return float(np.trapezoid(np.sum(self.u * self.rates(), axis=1), self.sim.t))
+    def jacobi(self) -> np.ndarray:
+        """(nt,) the Jacobi integral along the replay, J (``SpatialSimulationResult.jacobi``)."""
+        return np.asarray(self.sim.jacobi)
 
-    def actuators_table(self) -> pd.DataFrame:
-        """Per-actuator metrics of the replay (see actuator_table)."""
-        return actuator_table(np.asarray(self.sim.t), self.u, self.rates(), self.result.names)
+    def _error_lines(self, tolerance: float) -> list[str]:
+        lines = ["  final attitude error per body deg = "
+                 + np.array2string(self.final_attitude_error_deg, precision=3)
+                 + self._verdict(tolerance)]
+        if self.result.layout.nv > 3:
+            lines.append("  final hinge coordinate error deg = "
+                         + np.array2string(np.degrees(self.final_hinge_error), precision=3))
+        lines.append(f"  final speeds x duration: {math.degrees(self.rate_drift):.3g} deg")
+        return lines
 
 
-@dataclass
-class SpatialManeuverResult:
+@dataclass(eq=False, repr=False, kw_only=True)
+class SpatialManeuverResult(ManeuverResult):
     """An optimal three-dimensional maneuver: node values of the Hermite-Simpson solution.
 
     Attributes
     ----------
-    spacecraft : Spacecraft
     layout : StateLayout
-    t : (N+1,) node times, s.
     q, v, a : (N+1, nq), (N+1, nv), (N+1, nv) coordinates, speeds (rad/s) and their rates
         (rad/s^2) in the layout of :mod:`chainsat.dynamics.coordinates`.
-    u : (N+1, m) actuator torques at the nodes, N m (linear in between).
-    actuators : indices into u = [body torques (3 per body), hinge torques]; names : str.
     q_start, q_target : (nq,) start and target coordinates (at rest).
-    objective, objective_value, success, status, iterations, solve_time, max_violation :
-        as :class:`ManeuverResult`.
-    torque_limits : (m,) N m or None; hinge_limits : (n-1,) rad or None (per hinge: the
-        angle of each revolute or universal degree of freedom, a ball joint's rotation).
+    dynamics : NLPDynamics
+        The model as the transcription saw it (kinematics and driven rates for sampling).
+
+    ``actuators`` index u = [body torques (3 per body), hinge torques]; ``hinge_limits`` are
+    per hinge: the angle of each revolute or universal degree of freedom, a ball joint's
+    rotation. The rest as :class:`~chainsat.control.maneuver_result.ManeuverResult`.
     """
 
-    spacecraft: Spacecraft
     layout: object
-    t: np.ndarray
     q: np.ndarray
     v: np.ndarray
     a: np.ndarray
-    u: np.ndarray
-    actuators: list[int]
-    names: list[str]
     q_start: np.ndarray
     q_target: np.ndarray
-    objective: str
-    objective_value: float
-    success: bool
-    status: str
-    iterations: int
-    solve_time: float
-    max_violation: float
-    torque_limits: np.ndarray | None = None
-    hinge_limits: np.ndarray | None = None
-    loss_coefficient: float = 0.0
-    rho: float = 0.0
-    R: np.ndarray | None = field(default=None, repr=False)
-    tol: float = 1e-9
     dynamics: NLPDynamics | None = field(default=None, repr=False)
 
-    @property
-    def duration(self) -> float:
-        """T, s."""
-        return float(self.t[-1] - self.t[0])
+    _KIND: ClassVar[str] = "three-dimensional "
+    _HINGE_WORD: ClassVar[str] = "hinge rotation"
+    _TABLE_VARIABLES: ClassVar[tuple[str, ...]] = ("euler_deg", "hinge_coordinate",
+                                                   "speed_value", "torque", "power")
+    _ANGLE_LABEL: ClassVar[str] = "attitude, hinge coordinates (deg)"
+    _SPEED_LABEL: ClassVar[str] = "speeds (deg/s)"
 
     @property
     def n(self) -> int:
@@ -1228,12 +1034,6 @@ class SpatialManeuverResult:
         return float(max(np.abs(np.linalg.norm(self.q[:, s:s + 4], axis=1) - 1.0).max()
                          for s in rows))
 
-    def control(self, t: np.ndarray | float) -> np.ndarray:
-        """Actuator torques (..., m) at times t (s): linear between nodes, as designed."""
-        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.t[0], self.t[-1])
-        return np.stack([np.interp(t, self.t, self.u[:, j]) for j in range(self.u.shape[1])],
-                        axis=-1)
-
     def inputs(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(body_torque (n, 3), hinge_torque (nv - 3,)) at time t, N m."""
         full = np.zeros(3 * self.n + self.layout.nv - 3)
@@ -1244,9 +1044,7 @@ class SpatialManeuverResult:
                                                       np.ndarray]:
         """Dense (t, q, v, u) from the collocation interpolants (cubic Hermite in q and v;
         quaternions renormalized)."""
-        k = np.arange(self.t.size - 1)[:, None] + np.linspace(0, 1, per_interval,
-                                                              endpoint=False)[None, :]
-        t = np.interp(np.append(k.ravel(), self.t.size - 1), np.arange(self.t.size), self.t)
+        t = self._sample_times(per_interval)
         qdot = np.array(self.dynamics.qdot.map(self.t.size)(self.q.T, self.v.T)).T
         q = CubicHermiteSpline(self.t, self.q, qdot, axis=0)(t)
         v = CubicHermiteSpline(self.t, self.v, self.a, axis=0)(t)
@@ -1255,8 +1053,9 @@ class SpatialManeuverResult:
         q = np.array([lay.normalize(row)[:lay.nq] for row in y])
         return t, q, v, self.control(t)
 
-    def _rates(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        w = np.array(self.dynamics.rates.map(q.shape[0])(q.T, v.T)).T
+    def actuator_rates(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """(nt, m) rates the actuators drive (the model's ``rates``), rad/s."""
+        w = np.array(self.dynamics.rates.map(x.shape[0])(x.T, v.T)).T
         return w[:, self.actuators]
 
     def attitude_deg(self, q: np.ndarray | None = None) -> np.ndarray:
@@ -1265,6 +1064,23 @@ class SpatialManeuverResult:
 
         q = self.q if q is None else q
         return np.degrees(rt.quat_to_euler321(q[..., 0:4]))
+
+    def quaternions(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(.., n, 4) each body's quaternion (body -> F_t, w >= 0) at the nodes (or of
+        ``q``), as :attr:`SpatialSimulationResult.quaternion`."""
+        q = self.q if q is None else np.asarray(q, float)
+        lay, z = self.layout, np.zeros(self.layout.nv)
+        out = np.array([lay.quaternions(np.concatenate([row, z]))
+                        for row in np.atleast_2d(q)])
+        out = np.where(out[..., :1] < 0, -out, out)
+        return out if q.ndim > 1 else out[0]
+
+    def euler_deg(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(.., n, 3) each body's pitch, roll, yaw (3-2-1 from F_t), deg, as
+        :attr:`SpatialSimulationResult.euler_deg`."""
+        from .. import rotations as rt
+
+        return np.degrees(rt.quat_to_euler321(self.quaternions(q)))
 
     def hinge_coordinates(self, q: np.ndarray | None = None) -> np.ndarray:
         """(.., nv - 3) hinge angles per degree of freedom (ball joints: rotation vector), rad."""
@@ -1278,11 +1094,6 @@ class SpatialManeuverResult:
         largest |angle| of its degrees of freedom (a ball joint: its rotation angle)."""
         _, q, _, _ = self.sample(per_interval)
         return _hinge_angles(self.layout, q).max(axis=0)
-
-    def actuators_table(self, per_interval: int = 20) -> pd.DataFrame:
-        """Peak torque, RMS torque, peak power, energies per actuator (design, dense samples)."""
-        t, q, v, u = self.sample(per_interval)
-        return actuator_table(t, u, self._rates(q, v), self.names)
 
     def hold_torque(self) -> np.ndarray | None:
         """Torques (N m) of the chosen actuators that hold the target at rest (least squares
@@ -1315,26 +1126,35 @@ class SpatialManeuverResult:
                                hinge_torque=lambda t, y: inputs(t)[1])
         return SpatialReplay(sim, self, self.control(np.asarray(sim.t)))
 
-    def __repr__(self) -> str:
-        peaks = np.max(np.abs(self.u), axis=0) if self.u.size else np.zeros(0)
-        top = np.argsort(peaks)[::-1][:3]
-        torques = ", ".join(f"{self.names[j]} {peaks[j]:.3g}" for j in top)
-        return (f"SpatialManeuverResult({self.spacecraft.name!r}, {self.objective}, "
-                f"T = {self.duration:.4g} s ({self.duration / self.spacecraft.orbit.period:.3g}"
-                f" orbit), {self.status} after {self.iterations} iterations; "
-                f"largest peak torques N m: {torques})")
+    def _hinge_names(self) -> list[str]:
+        return [self.layout.hinge_name(k) for k in range(1, self.layout.n)]
 
-    def _repr_html_(self) -> str:
-        from .. import display as d
+    def _hinge_labels(self) -> list[str]:
+        return [nm.replace("dq[", "").replace("w[", "rot ").replace("]", "")
+                for nm in self.layout.speed_names()[3:]]
 
-        table = self.actuators_table()
-        rows = [(name, *(d.number(v, ".4g") for v in row)) for name, row in table.iterrows()]
-        verdict = (f"IPOPT {self.status} ({'success' if self.success else 'FAILED'}) after "
-                   f"{self.iterations} iterations; max constraint violation "
-                   f"{self.max_violation:.2e}; objective {self.objective_value:.6g}")
-        return d.block(f"SpatialManeuverResult: {self.spacecraft.name}, "
-                       f"{self.objective}-optimal, T = {self.duration:.4g} s",
-                       d.text(verdict), d.table(["actuator", *table.columns], rows))
+    def angle_series(self, x: np.ndarray) -> list[tuple[str, np.ndarray, float]]:
+        """B0's pitch, roll, yaw and the hinge coordinates with their targets, deg."""
+        att, target = self.attitude_deg(x), self.attitude_deg(self.q_target)
+        b0 = self.layout.body_names[0]
+        series = [(f"{b0} {nm}", att[:, j], float(target[j]))
+                  for j, nm in enumerate(EULER_NAMES)]
+        if self.layout.nv > 3:
+            h = np.degrees(self.hinge_coordinates(x))
+            ht = np.degrees(self.hinge_coordinates(self.q_target[None, :])[0])
+            series += [(label, h[:, j], float(ht[j]))
+                       for j, label in enumerate(self._hinge_labels())]
+        return series
+
+    def _replay_angles(self, replay: ManeuverReplay) -> np.ndarray:
+        att = np.asarray(replay.sim.euler_deg)[:, 0]
+        return np.hstack([att, np.degrees(np.asarray(replay.sim.hinge_coordinates))])
+
+    def _speed_series(self, x: np.ndarray, v: np.ndarray) -> list[tuple[str, np.ndarray]]:
+        return [(nm, v[:, j]) for j, nm in enumerate(self.layout.speed_names())]
+
+    def _solver_note(self) -> str:
+        return f"; largest quaternion norm error {self.max_norm_error:.1e}"
 
     def _coordinates_text(self, q: np.ndarray) -> str:
         lay = self.layout
@@ -1345,173 +1165,56 @@ class SpatialManeuverResult:
             parts.append(f"hinge coordinates {np.array2string(h, precision=4)} deg")
         return "; ".join(parts)
 
-    def summary(self) -> str:
-        """Human-readable report of the design."""
-        fmt = lambda v: "[" + ", ".join(f"{x:+.4g}" for x in v) + "]"  # noqa: E731
-        lines = [
-            f"optimal three-dimensional maneuver of {self.spacecraft.name}: {self.objective} "
-            f"objective, T = {self.duration:.6g} s "
-            f"({self.duration / self.spacecraft.orbit.period:.4g} orbits), "
-            f"{self.t.size - 1} Hermite-Simpson intervals, unit quaternions",
-            f"IPOPT: {self.status} ({'success' if self.success else 'FAILED'}) after "
-            f"{self.iterations} iterations, {self.solve_time:.2f} s; max constraint violation "
-            f"{self.max_violation:.2e}; largest quaternion norm error {self.max_norm_error:.1e}",
-            "start:  " + self._coordinates_text(self.q_start),
-            "target: " + self._coordinates_text(self.q_target),
-            f"objective value {self.objective_value:.6g} "
-            + ("N^2 m^2 s" if self.objective == "torque2" else "(J + rho term)"),
-            "", "actuators (design; power = torque x driven rate relative to the orbiting "
-            "frame):", self.actuators_table().to_string(float_format=lambda x: f"{x:.5g}"),
-            "", "torques at t = T (N m): " + fmt(self.u[-1])]
-        hold = self.hold_torque()
-        lines.append("hold torque at the target (N m): " + (fmt(hold) if hold is not None else
-                     "these actuators cannot hold it statically"))
-        if self.n > 1:
-            exc = np.degrees(self.hinge_excursion())
-            text = "largest hinge rotation between nodes (interpolating cubic), deg: " + fmt(exc)
-            if self.hinge_limits is not None:
-                over = exc - np.degrees(self.hinge_limits)
-                text += f"; worst excursion past the limit {max(float(over.max()), 0.0):.3g} deg"
-            lines.append(text)
-        return "\n".join(lines)
+    def _endpoint_lines(self) -> list[str]:
+        return ["start:  " + self._coordinates_text(self.q_start),
+                "target: " + self._coordinates_text(self.q_target)]
 
-    def to_xarray(self, per_interval: int = 10):
-        """Dense time histories with the start, target, limits, objective and model text."""
-        import xarray as xr
-
-        from ..io.model_file import dumps
-
+    def _coordinate_data(self, t: np.ndarray, x: np.ndarray, v: np.ndarray):
         lay = self.layout
-        t, q, v, u = self.sample(per_interval)
-        m = len(self.names)
-        tl = self.torque_limits if self.torque_limits is not None else np.full(m, np.nan)
-        hl = (self.hinge_limits if self.hinge_limits is not None
-              else np.full(lay.n - 1, np.nan))
-        coords_names = [f"q{j}" for j in range(lay.nq)]
-        hinge_dofs = lay.minimal_names()[3:]
+        euler_attrs = {"units": "degree", "long_name": "3-2-1 angles from F_t: pitch about "
+                       "t3, then roll about axis 2, then yaw about axis 1"}
         data = {
-            "coordinate": (("t", "q_index"), q, {"long_name": "coordinates q (quaternions w "
-                                                 "first, hinge angles in rad)"}),
-            "speed_value": (("t", "speed"), v, {"units": "rad/s", "long_name": "speeds v"}),
-            "attitude": (("t", "euler"), self.attitude_deg(q),
-                         {"units": "deg", "long_name": "B0 3-2-1 angles from F_t"}),
-            "torque": (("t", "actuator"), u, {"units": "N m", "long_name": "actuator torque"}),
-            "power": (("t", "actuator"), u * self._rates(q, v),
-                      {"units": "W", "long_name": "torque x driven rate (orbiting frame)"}),
+            "coordinate": (("time", "q_index"), x,
+                           {"long_name": "coordinates q (quaternions w first, hinge angles "
+                            "in rad)"}),
+            "speed_value": (("time", "speed"), v, {"units": "rad/s", "long_name": "speeds v"}),
+            "quaternion": (("time", "body", "component"), self.quaternions(x),
+                           {"units": "1", "long_name": "body to orbital frame F_t quaternion, "
+                            "scalar first"}),
+            "euler_deg": (("time", "body", "angle"), self.euler_deg(x), euler_attrs),
             "q_start": ("q_index", self.q_start, {"long_name": "start coordinates (at rest)"}),
             "q_target": ("q_index", self.q_target,
                          {"long_name": "target coordinates (at rest)"}),
-            "attitude_start": ("euler", self.attitude_deg(self.q_start),
-                               {"units": "deg", "long_name": "start B0 3-2-1 angles"}),
-            "attitude_target": ("euler", self.attitude_deg(self.q_target),
-                                {"units": "deg", "long_name": "target B0 3-2-1 angles"}),
-            "torque_limit": ("actuator", np.asarray(tl, float),
-                             {"units": "N m", "long_name": "|torque| limit (NaN: none)"}),
-            "hinge_limit": ("hinge", np.asarray(hl, float),
-                            {"units": "rad", "long_name": "hinge rotation limit (NaN: none)"}),
+            "euler_deg_start": (("body", "angle"), self.euler_deg(self.q_start),
+                                {**euler_attrs, "long_name": "start " + euler_attrs[
+                                    "long_name"]}),
+            "euler_deg_target": (("body", "angle"), self.euler_deg(self.q_target),
+                                 {**euler_attrs, "long_name": "target " + euler_attrs[
+                                     "long_name"]}),
         }
         if lay.nv > 3:
-            data["hinge_coordinate"] = (("t", "hinge_dof"), self.hinge_coordinates(q),
-                                        {"units": "rad", "long_name": "hinge angles (ball "
-                                         "joints: rotation vector)"})
-        if self.R is not None:
-            data["torque_weight"] = (("actuator", "actuator_2"), self.R,
-                                     {"units": "1", "long_name": "R of the torque2 objective"})
-        objective_text = {
-            "torque2": "minimize integral of u^T R u dt (N^2 m^2 s)",
-            "energy": "minimize integral of sum_a (|u_a w_a| + c u_a^2) dt (J), "
-                      "w_a the driven rate, c = loss_coefficient, plus rho relative u^2",
-        }[self.objective]
+            data["hinge_coordinate"] = (("time", "hinge_dof"), self.hinge_coordinates(x),
+                                        {"units": "rad", "long_name": "hinge angle per degree "
+                                         "of freedom (spherical: rotation vector)"})
+        coords = {
+            "q_index": ("q_index", [f"q{j}" for j in range(lay.nq)]),
+            "speed": ("speed", lay.speed_names()),
+            "component": ("component", ["w", "x", "y", "z"],
+                          {"long_name": "quaternion component"}),
+            "angle": ("angle", list(EULER_NAMES), {"long_name": "3-2-1 angle"}),
+            "hinge_dof": ("hinge_dof", lay.minimal_names()[3:],
+                          {"long_name": "hinge degree of freedom (rot: rotation-vector "
+                           "component of a spherical hinge; q: a hinge angle)"}),
+        }
         attrs = {
-            "title": f"chainsat optimal three-dimensional maneuver of {self.spacecraft.name}",
-            "model": self.spacecraft.name,
             "dynamics": "exact three-dimensional articulated-body model (CasADi evaluation "
                         "of chainsat.dynamics.articulated)",
-            "objective": self.objective, "objective_definition": objective_text,
-            "objective_value": self.objective_value,
-            "loss_coefficient_W_per_N2m2": self.loss_coefficient, "rho": self.rho,
             "boundary_conditions": "rest to rest: every speed zero at t = 0 and t = T",
-            "actuators": ", ".join(self.names),
-            "status": self.status, "success": int(self.success),
-            "iterations": self.iterations, "max_violation": self.max_violation,
-            "ipopt_tol": self.tol, "intervals": self.t.size - 1, "duration_s": self.duration,
             "transcription": "Hermite-Simpson collocation, torques linear per interval, "
                              "implicit dynamics, unit quaternions at the nodes; hinge limits "
                              "at nodes and midpoints",
-            "orbit_period_s": self.spacecraft.orbit.period,
-            "spacecraft_toml": dumps(self.spacecraft),
         }
-        hinges = [lay.hinge_name(k) for k in range(1, lay.n)]
-        coords = {"t": ("t", t, {"units": "s", "long_name": "time t since the start"}),
-                  "orbits": ("t", t / self.spacecraft.orbit.period,
-                             {"units": "1", "long_name": "orbital angle, in orbits"}),
-                  "q_index": ("q_index", coords_names),
-                  "speed": ("speed", lay.speed_names()),
-                  "euler": ("euler", list(EULER_NAMES)),
-                  "actuator": ("actuator", list(self.names)),
-                  "actuator_2": ("actuator_2", list(self.names)),
-                  "hinge": ("hinge", hinges)}
-        if lay.nv > 3:
-            coords["hinge_dof"] = ("hinge_dof", hinge_dofs)
-        return xr.Dataset(data, coords=coords, attrs=attrs)
-
-    def to_pandas(self, per_interval: int = 10) -> pd.DataFrame:
-        """Wide table of the dense time histories indexed by t (s)."""
-        ds = self.to_xarray(per_interval)
-        names = [v for v in ("attitude", "hinge_coordinate", "speed_value", "torque", "power")
-                 if v in ds]
-        parts = [ds[v].to_pandas().add_prefix(f"{v}[").add_suffix("]") for v in names]
-        return pd.concat(parts, axis=1)
-
-    def plot(self, replay: SpatialReplay | None = None):
-        """B0's attitude and the hinge coordinates, speeds, torques and power against time
-        (the replay dashed if given); targets dashed, limits dotted."""
-        from ..plotting import TIME_MIN_LABEL
-
-        T = self.duration
-        fig, ax = new_figure(4, f"{self.spacecraft.name}: {self.objective}-optimal "
-                                f"3-D maneuver, T = {T:.4g} s "
-                                f"({T / self.spacecraft.orbit.period:.3g} orbit), {self.status}")
-        t, q, v, u = self.sample(10)
-        tm = t / 60.0
-        att = self.attitude_deg(q)
-        series = [(f"{self.layout.body_names[0]} {nm}", att[:, j],
-                   self.attitude_deg(self.q_target)[j]) for j, nm in enumerate(EULER_NAMES)]
-        if self.layout.nv > 3:
-            h = np.degrees(self.hinge_coordinates(q))
-            ht = np.degrees(self.hinge_coordinates(self.q_target[None, :])[0])
-            names = [nm.replace("dq[", "").replace("w[", "rot ").replace("]", "")
-                     for nm in self.layout.speed_names()[3:]]
-            series += [(names[j], h[:, j], ht[j]) for j in range(h.shape[1])]
-        rep_att = rep_h = None
-        if replay is not None:
-            ts = np.asarray(replay.sim.t) / 60.0
-            rep_att = np.asarray(replay.sim.euler_deg)[:, 0]
-            rep_h = np.degrees(np.asarray(replay.sim.hinge_coordinates))
-        for j, (label, x, target) in enumerate(series):
-            line, = ax[0].plot(tm, x, label=label)
-            ax[0].axhline(target, color=line.get_color(), ls="--", lw=0.7)
-            if replay is not None:
-                rep = rep_att[:, j] if j < 3 else rep_h[:, j - 3]
-                ax[0].plot(ts, rep, ":", color=line.get_color(), lw=1.0)
-        if self.hinge_limits is not None:
-            for lim in np.unique(np.asarray(self.hinge_limits, dtype=float)):
-                if np.isfinite(lim):
-                    for sign in (1.0, -1.0):
-                        ax[0].axhline(sign * np.degrees(lim), color="k", ls=":", lw=0.9)
-        for j, nm in enumerate(self.layout.speed_names()):
-            ax[1].plot(tm, np.degrees(v[:, j]), label=nm)
-        rates = self._rates(q, v)
-        for j, nm in enumerate(self.names):
-            line, = ax[2].plot(tm, u[:, j], label=nm)
-            if self.torque_limits is not None and np.isfinite(self.torque_limits[j]):
-                for sign in (1.0, -1.0):
-                    ax[2].axhline(sign * self.torque_limits[j], color=line.get_color(),
-                                  ls=":", lw=0.9)
-            ax[3].plot(tm, u[:, j] * rates[:, j], label=nm)
-        label_axes(ax, ["attitude, hinge coordinates (deg)", "speeds (deg/s)",
-                        "torque (N m)", "power (W)"], TIME_MIN_LABEL)
-        return fig
+        return data, coords, attrs
 
 
 def _hinge_angles(layout, q: np.ndarray) -> np.ndarray:

@@ -118,30 +118,30 @@ def write_dataset(ds, path: str | os.PathLike) -> None:
     write_netcdf(ds, path)
 
 
-def csv_text(ds) -> str:
-    """A wide CSV of the time histories, with the rest of the dataset in ``#`` header lines.
+def _time_dim(ds) -> str:
+    return "t" if "t" in ds.dims else "time"
 
-    One column per time variable and label (``phi[B0]``); attributes and the variables without
-    a time axis (start, target, limits) go in comment lines, so that
-    ``pandas.read_csv(path, comment="#")`` reads the table and the file still says what it is.
+
+def wide_table(ds, names: Sequence[str] | None = None) -> pd.DataFrame:
+    """The time variables of ``ds`` as one wide table indexed by ``time_s``.
+
+    One column per variable and label, ``phi[B0]`` or ``euler_deg[hub,roll]`` (the labels of
+    the variable's other dimensions, comma-separated).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    names : sequence of str, optional
+        The variables, in this order (default: every one with a time dimension).
     """
-    tdim = "t" if "t" in ds.dims else "time"
-    head: list[str] = []
-    for key, value in ds.attrs.items():
-        text = str(value)
-        if "\n" in text:
-            head.append(f"# {key}:")
-            head += [f"#   {line}" for line in text.splitlines()]
-        else:
-            head.append(f"# {key}: {text}")
+    tdim = _time_dim(ds)
+    if names is None:
+        names = [name for name, var in ds.data_vars.items() if tdim in var.dims]
     cols = {}
-    for name, var in ds.data_vars.items():
-        units = var.attrs.get("units", "")
-        if tdim not in var.dims:
-            for idx in np.ndindex(var.shape):
-                label = ",".join(str(ds[d].values[i]) for d, i in zip(var.dims, idx, strict=True))
-                head.append(f"# {name}[{label}] = {float(var.values[idx]):.17g} {units}".rstrip())
+    for name in names:
+        if name not in ds:
             continue
+        var = ds[name]
         other = [d for d in var.dims if d != tdim]
         v = var.transpose(tdim, *other).values.reshape(ds.sizes[tdim], -1)
         if not other:
@@ -150,8 +150,34 @@ def csv_text(ds) -> str:
         grids = [[str(x) for x in ds[d].values] for d in other]
         for j, lab in enumerate(np.ndindex(*[len(g) for g in grids])):
             cols[f"{name}[{','.join(g[i] for g, i in zip(grids, lab, strict=True))}]"] = v[:, j]
-    df = pd.DataFrame(cols, index=pd.Index(ds[tdim].values, name=f"{tdim}_s"))
-    return "\n".join(head) + "\n" + df.to_csv()
+    return pd.DataFrame(cols, index=pd.Index(ds[tdim].values, name=f"{tdim}_s"))
+
+
+def csv_text(ds) -> str:
+    """A wide CSV of the time histories, with the rest of the dataset in ``#`` header lines.
+
+    One column per time variable and label (``phi[B0]``, :func:`wide_table`); attributes and
+    the variables without a time axis (start, target, limits) go in comment lines, so that
+    ``pandas.read_csv(path, comment="#")`` reads the table and the file still says what it is.
+    """
+    tdim = _time_dim(ds)
+    head: list[str] = []
+    for key, value in ds.attrs.items():
+        text = str(value)
+        if "\n" in text:
+            head.append(f"# {key}:")
+            head += [f"#   {line}" for line in text.splitlines()]
+        else:
+            head.append(f"# {key}: {text}")
+    for name, var in ds.data_vars.items():
+        if tdim in var.dims:
+            continue
+        units = var.attrs.get("units", "")
+        for idx in np.ndindex(var.shape):
+            label = ",".join(str(ds[d].values[i]) for d, i in zip(var.dims, idx, strict=True))
+            key = f"{name}[{label}]" if var.dims else name
+            head.append(f"# {key} = {float(var.values[idx]):.17g} {units}".rstrip())
+    return "\n".join(head) + "\n" + wide_table(ds).to_csv()
 
 
 def write_figure(fig, path: str | os.PathLike, dpi: int = 120) -> None:

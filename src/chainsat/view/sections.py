@@ -464,30 +464,52 @@ def simulation_motion(res: Any) -> Motion:
 def maneuver_motion(res: Any, per_interval: int = 10) -> Motion:
     """A :class:`Motion` of an optimal maneuver (:class:`~chainsat.control.ManeuverResult`).
 
-    Panels: angles phi_0p (deg) with each body's target as a dotted constant series, the
-    actuator torques (N m) with their limits, and the mechanical power u x driven rate (W).
+    Planar: angles phi_0p (deg) with each body's target as a dotted constant series.
+    Three-dimensional: B0's pitch, roll and yaw from F_t and the hinge coordinates (deg), each
+    with its target. Both: the actuator torques (N m) with their limits, and the mechanical
+    power u x driven rate (W).
     """
-    from ..control.results import driven_rates
-
-    sc = res.spacecraft
-    t, phi, dphi, u = res.sample(per_interval)
-    phi_abs = np.cumsum(phi, axis=1)
-    target = np.cumsum(res.phi_target)
-    names = sc.body_names
-    angles = {b: np.degrees(phi_abs[:, j]) for j, b in enumerate(names)}
-    angles.update({f"{b} target": np.full(t.shape, np.degrees(target[j]))
-                   for j, b in enumerate(names)})
+    t, x, v, u = res.sample(per_interval)
+    if hasattr(res, "layout"):
+        pose, angles = _spatial_maneuver_pose(res, x, v)
+        title = "B0 attitude (3-2-1 from F_t) and hinge coordinates (targets dotted)"
+    else:
+        pose, angles = _planar_maneuver_pose(res, x)
+        title = "angle from the local vertical φ0p (targets dotted)"
     torques = {a: u[:, j] for j, a in enumerate(res.names)}
     if res.torque_limits is not None:
         for j, a in enumerate(res.names):
             if np.isfinite(res.torque_limits[j]):
                 torques[f"{a} limit"] = np.full(t.shape, float(res.torque_limits[j]))
-    rates = driven_rates(res.n, res.actuators, dphi)
+    rates = res.actuator_rates(x, v)
     power = {a: u[:, j] * rates[:, j] for j, a in enumerate(res.names)}
-    panels = (Panel("angle from the local vertical φ0p (targets dotted)", "deg", angles),
+    panels = (Panel(title, "deg", angles),
               Panel("actuator torque G (limits as constants)", "N m", torques),
               Panel("mechanical power P = G × driven rate", "W", power))
     notes = (f"objective {res.objective}, {res.t.size - 1} intervals, duration "
              f"{res.duration:.6g} s; IPOPT status {res.status}",
              f"{per_interval} samples per interval from the collocation interpolants")
-    return Motion(t, planar_pose(sc, phi_abs), panels, sc.orbit.rate, "Maneuver", notes)
+    return Motion(t, pose, panels, res.spacecraft.orbit.rate, "Maneuver", notes)
+
+
+def _planar_maneuver_pose(res: Any, phi: np.ndarray) -> tuple[ChainPose, dict]:
+    """The planar chain along the maneuver and its absolute angles with their targets."""
+    names = res.spacecraft.body_names
+    phi_abs = np.cumsum(phi, axis=1)
+    target = np.cumsum(res.phi_target)
+    angles = {b: np.degrees(phi_abs[:, j]) for j, b in enumerate(names)}
+    angles.update({f"{b} target": np.full(phi.shape[:1], np.degrees(target[j]))
+                   for j, b in enumerate(names)})
+    return planar_pose(res.spacecraft, phi_abs), angles
+
+
+def _spatial_maneuver_pose(res: Any, q: np.ndarray, v: np.ndarray) -> tuple[ChainPose, dict]:
+    """The three-dimensional chain along the maneuver (its own kinematics) and the angles the
+    result draws (:meth:`SpatialManeuverResult.plot`'s first panel) with their targets."""
+    from .geometry import spatial_pose
+
+    angles: dict[str, np.ndarray] = {}
+    for label, values, target in res.angle_series(q):
+        angles[label] = values
+        angles[f"{label} target"] = np.full(q.shape[:1], target)
+    return spatial_pose(res.spacecraft, np.hstack([q, v])), angles
