@@ -97,7 +97,8 @@ def test_reported_balance_is_the_replayed_jacobi_change(kind, request):
     res, rep = request.getfixturevalue(kind)
     d = res.to_xarray(replay=rep)
     # the simulation result's Jacobi integral along the replayed trajectory
-    h = np.asarray(rep.sim.jacobi() if kind == "planar" else rep.sim.jacobi)
+    h = rep.sim.jacobi
+    h = np.asarray(h() if callable(h) else h)  # a method of planar results
     dh = float(h[-1] - h[0])
     assert float(d["replay_jacobi_change"]) == pytest.approx(dh, rel=1e-12)
     assert float(d["replay_actuator_work"]) == pytest.approx(rep.work(), rel=1e-12)

@@ -100,7 +100,7 @@ def _limits(name: str, value: float | Sequence[float] | None, m: int) -> np.ndar
     return arr
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, repr=False)
 class Replay(ManeuverReplay):
     """The designed torques flown open loop on the exact planar model: ``sim`` is the
     :class:`~chainsat.simulation.SimulationResult`, ``result`` the
@@ -136,10 +136,6 @@ class Replay(ManeuverReplay):
     def rates(self) -> np.ndarray:
         """(nt, m) rates the actuators drive along the replay, rad/s."""
         return driven_rates(self.result.n, self.result.actuators, self.sim.dphi)
-
-    def jacobi(self) -> np.ndarray:
-        """(nt,) the Jacobi integral along the replay, J (``SimulationResult.jacobi``)."""
-        return np.asarray(self.sim.jacobi())
 
     def hinge_excursion(self) -> np.ndarray:
         """Largest |phi_n| (rad) of each hinge n = 1..N along the replay's output samples."""
@@ -919,7 +915,7 @@ def _affine_inputs(dyn: NLPDynamics) -> ca.Function:
     return ca.Function("affine", [q, v], [f0, ca.jacobian(f, u)])
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, repr=False)
 class SpatialReplay(ManeuverReplay):
     """The designed torques flown open loop on the three-dimensional simulator: ``sim`` is
     the ``SpatialSimulationResult``, ``result`` the :class:`SpatialManeuverResult` (see
@@ -961,10 +957,6 @@ class SpatialReplay(ManeuverReplay):
         w = np.asarray(self.sim.omega_body).reshape(len(self.sim.t), -1)
         full = np.hstack([w, np.asarray(self.sim.y)[:, lay.nq + 3:]])
         return full[:, self.result.actuators]
-
-    def jacobi(self) -> np.ndarray:
-        """(nt,) the Jacobi integral along the replay, J (``SpatialSimulationResult.jacobi``)."""
-        return np.asarray(self.sim.jacobi)
 
     def _error_lines(self, tolerance: float) -> list[str]:
         lines = ["  final attitude error per body deg = "

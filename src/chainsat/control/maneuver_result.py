@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -44,7 +45,7 @@ def _signed(v: np.ndarray) -> str:
 
 
 @dataclass(eq=False, kw_only=True)
-class ManeuverResult:
+class ManeuverResult(ABC):
     """An optimal rest-to-rest maneuver: what planar and three-dimensional designs share.
 
     Attributes
@@ -88,36 +89,45 @@ class ManeuverResult:
     _KIND: ClassVar[str] = ""  # "three-dimensional " for the 3-D model
     _HINGE_WORD: ClassVar[str] = "|hinge angle|"
     _TABLE_VARIABLES: ClassVar[tuple[str, ...]] = ("torque", "power")
+    _ANGLE_LABEL: ClassVar[str] = "angle (deg)"
+    _SPEED_LABEL: ClassVar[str] = "speed (deg/s)"
 
     # ---- hooks of the kinds ---------------------------------------------------------------
     @property
+    @abstractmethod
     def n(self) -> int:
         """Number of bodies."""
         raise NotImplementedError
 
+    @abstractmethod
     def sample(self, per_interval: int = 10) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                       np.ndarray]:
         """Dense (t, coordinates, speeds, u) from the collocation interpolants."""
         raise NotImplementedError
 
+    @abstractmethod
     def actuator_rates(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         """(nt, m) rates (rad/s) of the coordinates the actuators drive, at samples (x, v)
         of :meth:`sample`; the power of actuator a is u_a times its rate."""
         raise NotImplementedError
 
+    @abstractmethod
     def hinge_excursion(self, per_interval: int = 50) -> np.ndarray:
         """Largest rotation (rad) of each hinge along the interpolating cubic."""
         raise NotImplementedError
 
+    @abstractmethod
     def hold_torque(self) -> np.ndarray | None:
         """Torques (N m) of the chosen actuators that hold the target at rest, or None."""
         raise NotImplementedError
 
+    @abstractmethod
     def replay(self, rtol: float = 1e-10, atol: float = 1e-12,
                per_interval: int = 10) -> ManeuverReplay:
         """Fly the torque history open loop on the simulator of the model."""
         raise NotImplementedError
 
+    @abstractmethod
     def angle_series(self, x: np.ndarray) -> list[tuple[str, np.ndarray, float]]:
         """The angles drawn by :meth:`plot` and the HTML report.
 
@@ -131,19 +141,23 @@ class ManeuverResult:
         """
         raise NotImplementedError
 
+    @abstractmethod
     def _replay_angles(self, replay: ManeuverReplay) -> np.ndarray:
         """(nt, k) the drawn angles along a replay, deg (columns as :meth:`angle_series`)."""
         raise NotImplementedError
 
+    @abstractmethod
     def _speed_series(self, x: np.ndarray, v: np.ndarray) -> list[tuple[str, np.ndarray]]:
         """(label, rad/s at the samples) per drawn speed."""
         raise NotImplementedError
 
+    @abstractmethod
     def _coordinate_data(self, t: np.ndarray, x: np.ndarray, v: np.ndarray
                          ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
         """(data variables, coordinates, attributes) of the kind's coordinates."""
         raise NotImplementedError
 
+    @abstractmethod
     def _endpoint_lines(self) -> list[str]:
         """Summary lines naming the start and the target."""
         raise NotImplementedError
@@ -404,9 +418,6 @@ class ManeuverResult:
                         "power $P$ (W)"], TIME_MIN_LABEL)
         return fig
 
-    _ANGLE_LABEL: ClassVar[str] = "angle (deg)"
-    _SPEED_LABEL: ClassVar[str] = "speed (deg/s)"
-
     def to_html(self, path: str | os.PathLike | None = None) -> str:
         """Interactive report of the maneuver (the chain animated beside its angles, torques
         with limits and power) as one self-contained HTML page, also written to ``path`` if
@@ -429,8 +440,8 @@ class ManeuverResult:
         return open_report(self.to_html(), path)
 
 
-@dataclass(eq=False)
-class ManeuverReplay:
+@dataclass(eq=False, repr=False)
+class ManeuverReplay(ABC):
     """The designed torques of a maneuver flown open loop on a simulator.
 
     Attributes
@@ -445,42 +456,55 @@ class ManeuverReplay:
     u: np.ndarray
 
     SIMULATOR: ClassVar[str] = ""
+    _HINGE_DIM: ClassVar[str] = "hinge"
 
     # ---- hooks of the kinds ---------------------------------------------------------------
+    @abstractmethod
     def rates(self) -> np.ndarray:
         """(nt, m) rates the actuators drive along the replay, rad/s."""
         raise NotImplementedError
 
-    def jacobi(self) -> np.ndarray:
-        """(nt,) the Jacobi integral along the replay, J (the simulation result's)."""
-        raise NotImplementedError
 
     @property
+    @abstractmethod
     def final_attitude_error(self) -> np.ndarray:
         """(n,) each body's rotation from its target attitude at t = T, rad."""
         raise NotImplementedError
 
     @property
+    @abstractmethod
     def final_hinge_error(self) -> np.ndarray:
         """Hinge coordinates at t = T minus the target's, rad (per degree of freedom)."""
         raise NotImplementedError
 
     @property
+    @abstractmethod
     def final_rate_error(self) -> np.ndarray:
         """Speeds at t = T (target: rest), rad/s."""
         raise NotImplementedError
 
-    _HINGE_DIM: ClassVar[str] = "hinge"
-
+    @abstractmethod
     def _error_lines(self, tolerance: float) -> list[str]:
         """The kind's lines of :meth:`summary`."""
         raise NotImplementedError
 
     # ---- shared ---------------------------------------------------------------------------
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}({self.result.spacecraft.name!r}, final error "
+                f"{math.degrees(self.final_error):.3g} deg, speeds x duration "
+                f"{math.degrees(self.rate_drift):.3g} deg; actuator work {self.work():.6g} J, "
+                f"Jacobi change {self.jacobi_change:.6g} J)")
+
     def work(self) -> float:
         """Work of the actuators along the replay, J (trapezoid on the output samples): equal
         to the change of the Jacobi integral when the hinges have no dampers."""
         return float(np.trapezoid(np.sum(self.u * self.rates(), axis=1), self.sim.t))
+
+    def jacobi(self) -> np.ndarray:
+        """(nt,) the Jacobi integral along the replay, J: the simulation result's own
+        (``SimulationResult.jacobi()``; the three-dimensional result's ``jacobi``)."""
+        h = self.sim.jacobi
+        return np.asarray(h() if callable(h) else h, dtype=float)
 
     @property
     def jacobi_change(self) -> float:
