@@ -97,8 +97,7 @@ def test_reported_balance_is_the_replayed_jacobi_change(kind, request):
     res, rep = request.getfixturevalue(kind)
     d = res.to_xarray(replay=rep)
     # the simulation result's Jacobi integral along the replayed trajectory
-    h = rep.sim.jacobi
-    h = np.asarray(h() if callable(h) else h)  # a method of planar results
+    h = rep.sim.jacobi()
     dh = float(h[-1] - h[0])
     assert float(d["replay_jacobi_change"]) == pytest.approx(dh, rel=1e-12)
     assert float(d["replay_actuator_work"]) == pytest.approx(rep.work(), rel=1e-12)

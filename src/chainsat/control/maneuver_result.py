@@ -502,9 +502,8 @@ class ManeuverReplay(ABC):
 
     def jacobi(self) -> np.ndarray:
         """(nt,) the Jacobi integral along the replay, J: the simulation result's own
-        (``SimulationResult.jacobi()``; the three-dimensional result's ``jacobi``)."""
-        h = self.sim.jacobi
-        return np.asarray(h() if callable(h) else h, dtype=float)
+        (``SimulationResult.jacobi()``)."""
+        return np.asarray(self.sim.jacobi(), dtype=float)
 
     @property
     def jacobi_change(self) -> float:
