@@ -148,7 +148,10 @@ def test_cli_report_prints_the_balance_for_both_kinds(tmp_path, capsys):
 
 def test_cli_html_report_of_a_three_dimensional_maneuver(tmp_path):
     pytest.importorskip("plotly")
+    import json
+
     from chainsat.cli import main
+    from chainsat.view.page import unpacked
     from chainsat.view.sections import maneuver_motion
 
     page = tmp_path / "m3d.html"
@@ -156,6 +159,8 @@ def test_cli_html_report_of_a_three_dimensional_maneuver(tmp_path):
                  "hub.roll=10deg,hub.yaw_deg=-5,instrument.q2=10deg", "--duration", "0.1orbit",
                  "--intervals", "6", "--no-replay", "--html", str(page)])
     assert code == 0 and page.stat().st_size > 100_000
+    data = json.loads(unpacked(page.read_text(encoding="utf-8"), "chainsat-data"))
+    assert [d["kind"] for d in data.values()] == ["model", "motion"]
     sc = chainsat.load(HUB_GIMBAL)
     res = maneuver(sc, {"hub.roll": ROLL, "hub.yaw": YAW, "instrument.q2": NOD},
                    0.1 * sc.orbit.period, intervals=6)

@@ -464,7 +464,6 @@ class ManeuverReplay(ABC):
         """(nt, m) rates the actuators drive along the replay, rad/s."""
         raise NotImplementedError
 
-
     @property
     @abstractmethod
     def final_attitude_error(self) -> np.ndarray:
