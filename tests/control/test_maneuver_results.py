@@ -93,9 +93,13 @@ def test_spatial_file_has_every_bodys_euler_angles(spatial):
 
 
 @pytest.mark.parametrize("kind", ["planar", "spatial"])
-def test_reported_balance_is_the_replayed_jacobi_change(kind, request):
+def test_reported_balance_is_the_replayed_jacobi_change(kind, request, tmp_path):
+    import xarray as xr
+
     res, rep = request.getfixturevalue(kind)
-    d = res.to_xarray(replay=rep)
+    res.to_netcdf(tmp_path / "m.nc", replay=rep)
+    with xr.open_dataset(tmp_path / "m.nc") as d:
+        d.load()
     # the simulation result's Jacobi integral along the replayed trajectory
     h = rep.sim.jacobi()
     dh = float(h[-1] - h[0])
