@@ -69,7 +69,11 @@ def test_modes_invariants(sc):
         w2 = lam * lin.omega**2
         r = (lin.K - w2 * lin.M) @ X[:, k]
         assert np.linalg.norm(r) <= 1e-9 * np.linalg.norm(lin.K) * np.linalg.norm(X[:, k])
-    assert res.stable == bool(np.linalg.eigvalsh(lin.K)[0] > 0)
+    ev = np.linalg.eigvalsh(lin.K)
+    if abs(ev[0]) > 1e-9 * np.max(np.abs(ev)):  # a neutral direction (zero to round-off,
+        assert res.stable == bool(ev[0] > 0)   # e.g. bodies with I11 = I22) has no sign
+    else:
+        assert not res.stable
 
 
 def test_damped_modes_match_python_control():
