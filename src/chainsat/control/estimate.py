@@ -210,13 +210,13 @@ def _estimate_spatial(sc: Spacecraft, lin, slew, duration: float, hold_torque, h
                       samples: int) -> Estimate:
     """:func:`estimate` on the three-dimensional model (minimal coordinates x about the
     equilibrium; inputs per body axis and per hinge degree of freedom)."""
-    from ..dynamics.spatial_model import SpatialModel
-    from ..floquet import to_minimal
-    from .casadi_spatial import spatial_dynamics
+    from ..dynamics.spatial_linear import to_minimal
+    from ..dynamics.system import dynamics_of
     from .maneuver import _affine_inputs, maneuver_spatial, spatial_coordinates
     from .spatial_hold import hold_spatial
 
-    model = SpatialModel.from_spacecraft(sc)
+    dynamics = dynamics_of(sc, spatial=True)
+    model = dynamics.spatial_model
     lay = model.layout
     nq, nv = lay.nq, lay.nv
     idx = resolve_actuators(lin, actuators)
@@ -277,7 +277,7 @@ def _estimate_spatial(sc: Spacecraft, lin, slew, duration: float, hold_torque, h
         need = lin.K @ to_minimal(model, y_eq, y_h)[:nv] - lin.B @ d_full
         u_lin = _balance(B, need, names, "linear")
         # exact statics: zero accelerations at rest at the hold attitude
-        f0, Bf = _affine_inputs(spatial_dynamics(model))(q_h, np.zeros(nv))
+        f0, Bf = _affine_inputs(dynamics.symbolic())(q_h, np.zeros(nv))
         f0, Bf = np.array(f0).ravel(), np.array(Bf)
         u_ex = _balance(Bf[:, idx], -(f0 + Bf @ np.concatenate([d_full[:3 * lay.n],
                                                                  np.zeros(n_u - 3 * lay.n)])),

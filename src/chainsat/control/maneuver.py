@@ -41,10 +41,11 @@ from typing import ClassVar, Literal
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
+from ..dynamics.system import dynamics_of
 from ..errors import ModelError, OptionalModule, SimulationError
 from ..linear import linearize
 from ..model import Spacecraft
-from .casadi_model import NLPDynamics, planar_dynamics
+from .casadi_model import NLPDynamics
 from .gramian import LinearSlew, min_duration_within_limits, min_energy_slew
 from .maneuver_result import ManeuverReplay, ManeuverResult
 from .results import driven_rates, expand_inputs
@@ -506,7 +507,7 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
         g_phi = g_phi.copy()
         g_phi[:, 1:] = np.clip(g_phi[:, 1:], -hmax, hmax)
 
-    dyn = planar_dynamics(sc.arrays, quadratic)
+    dyn = dynamics_of(sc, "exact" if quadratic else "paper", spatial=False).symbolic()
     sel = np.zeros((dyn.n_u, m))
     sel[idx, np.arange(m)] = 1.0
     nlp_parts = _collocation(dyn, T, N, sel, uscale, R, objective, rho, loss,
@@ -1262,8 +1263,7 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
     -------
     SpatialManeuverResult
     """
-    from ..dynamics.spatial_model import SpatialModel
-    from .casadi_spatial import quaternion_rows, spatial_dynamics
+    from .casadi_spatial import quaternion_rows
 
     if objective not in OBJECTIVES:
         raise ModelError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
@@ -1274,10 +1274,11 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
     if not sc.orbit.is_circular:
         raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
                          "optimal maneuvers need a circular orbit")
-    model = SpatialModel.from_spacecraft(sc)
+    dynamics = dynamics_of(sc, spatial=True)
+    model = dynamics.spatial_model
     lay = model.layout
     nq, n = lay.nq, lay.n
-    lin = linearize(sc, warn=False, spatial=True)
+    lin = dynamics.linearize(warn=False)
     q0 = spatial_coordinates(lay, "start", start, lin.state_eq[:nq])
     qT = spatial_coordinates(lay, "target", target, q0)
     for s in quaternion_rows(model):  # the shorter way round
@@ -1295,7 +1296,7 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
     R = np.eye(m) if R is None else np.asarray(R, dtype=float)
     if R.shape != (m, m) or not np.all(np.linalg.eigvalsh(0.5 * (R + R.T)) > 0):
         raise ModelError("R", R.tolist(), f"must be a {m} x {m} positive definite weight")
-    dyn = spatial_dynamics(model)
+    dyn = dynamics.symbolic()
     hrows, hmax, path = _spatial_limits(lay, hmax_h, q0, qT)
     first = None
     if objective == "energy" and warm_start:
