@@ -33,7 +33,8 @@ class BatchArrays:
 
     Attributes
     ----------
-    m, I33, k : (B, n); Ip : (B, n, 2, 2); l, c : (B, n, 2); omega : (B,) rad/s.
+    m, I33, k : (B, n); Ip : (B, n, 2, 2); l, c : (B, n, 2); omega : (B,) rad/s;
+    d : (B, n) hinge dampers, N m s/rad (index 0 unused; default zero).
     """
 
     m: np.ndarray
@@ -43,6 +44,11 @@ class BatchArrays:
     c: np.ndarray
     k: np.ndarray
     omega: np.ndarray
+    d: np.ndarray = None  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        if self.d is None:
+            object.__setattr__(self, "d", np.zeros_like(np.asarray(self.k, dtype=float)))
 
     @classmethod
     def stack(cls, chains: list[ChainArrays]) -> BatchArrays:
@@ -54,14 +60,16 @@ class BatchArrays:
             raise ModelError("chains", sorted(sizes), "all chains need the same number of bodies")
         return cls(*(np.stack([getattr(a, f) for a in chains])
                      for f in ("m", "I33", "Ip", "l", "c", "k")),
-                   omega=np.array([a.omega for a in chains], dtype=float))
+                   omega=np.array([a.omega for a in chains], dtype=float),
+                   d=np.stack([a.d for a in chains]))
 
     @classmethod
     def repeat(cls, arrays: ChainArrays, size: int) -> BatchArrays:
         """``size`` writable copies of one chain, to be varied in place."""
         return cls(*(np.repeat(np.asarray(getattr(arrays, f))[None], size, axis=0)
                      for f in ("m", "I33", "Ip", "l", "c", "k")),
-                   omega=np.full(size, float(arrays.omega)))
+                   omega=np.full(size, float(arrays.omega)),
+                   d=np.repeat(np.asarray(arrays.d)[None], size, axis=0))
 
     @property
     def size(self) -> int:
@@ -76,7 +84,7 @@ class BatchArrays:
     def take(self, index: slice | np.ndarray) -> BatchArrays:
         """A sub-batch."""
         return BatchArrays(self.m[index], self.I33[index], self.Ip[index], self.l[index],
-                           self.c[index], self.k[index], self.omega[index])
+                           self.c[index], self.k[index], self.omega[index], self.d[index])
 
 
 def _mass_sums(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -91,11 +99,15 @@ def _mass_sums(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return s_ll, s_lc, s_cc
 
 
-def _gram(s_ll, s_lc, s_cc, L: np.ndarray, C: np.ndarray) -> np.ndarray:
-    """G_kj = sum_p m_p (v_pk)(v_pj) for one component of the rotated vectors."""
-    return (s_ll * L[..., :, None] * L[..., None, :] + s_lc * L[..., :, None] * C[..., None, :]
-            + np.swapaxes(s_lc, -1, -2) * C[..., :, None] * L[..., None, :]
-            + s_cc * C[..., :, None] * C[..., None, :])
+def _gram(s_ll, s_lc, s_cc, L: np.ndarray, C: np.ndarray, L2: np.ndarray | None = None,
+          C2: np.ndarray | None = None) -> np.ndarray:
+    """G_kj = sum_p m_p a_pk b_pj of one component a (from L, C) of the rotated vectors of
+    body k and one component b (from L2, C2; default the same) of those of body j."""
+    L2 = L if L2 is None else L2
+    C2 = C if C2 is None else C2
+    return (s_ll * L[..., :, None] * L2[..., None, :] + s_lc * L[..., :, None] * C2[..., None, :]
+            + np.swapaxes(s_lc, -1, -2) * C[..., :, None] * L2[..., None, :]
+            + s_cc * C[..., :, None] * C2[..., None, :])
 
 
 def _tt_x_t(A: np.ndarray) -> np.ndarray:
@@ -104,19 +116,30 @@ def _tt_x_t(A: np.ndarray) -> np.ndarray:
     return np.cumsum(A[..., ::-1, :], axis=-2)[..., ::-1, :]
 
 
-def matrices(batch: BatchArrays, phi: np.ndarray | None = None
-             ) -> tuple[np.ndarray, np.ndarray]:
-    """Relative-angle mass and stiffness matrices of every chain, (B, n, n) each.
+def linear_matrices(batch: BatchArrays, phi: np.ndarray | None = None, gyroscopic: bool = True
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+    """Relative-angle M, C, G and K of every chain, (B, n, n) each: the linear model
+    ``M x'' + (C + G) x' + K x = 0`` of :func:`chainsat.linearize` about ``phi``.
 
     Parameters
     ----------
     batch : BatchArrays
     phi : (B, n) or (n,) array, optional
         Relative angles to linearize about (rad); default zero (the local vertical).
+    gyroscopic : bool
+        Compute G (else None: the undamped symmetric problem needs only M and K).
 
     Returns
     -------
-    M : kg m^2 (Eq. 46); K : N m/rad (3 Omega^2 K of Eq. 55, plus hinge springs).
+    M : kg m^2 (Eq. 46); C : N m s/rad, the hinge dampers; G : N m s/rad, the gyroscopic
+    matrix T^T (2 Omega P') T (antisymmetric; zero on the vertical, Eq. 44, but not at an
+    equilibrium off it); K : N m/rad (3 Omega^2 K of Eq. 55, plus hinge springs).
+
+    Notes
+    -----
+    With e_pk = R(theta_k) v_pk the rotated mass-centre vectors, P_kj = sum_p m_p e_pk . e_pj
+    and its derivative P'_kj = dP_kj / dtheta_j = sum_p m_p e_pk . (J e_pj), J the rotation
+    by +90 degrees: P' = G(yx) - G(xy) with G(xy)_kj = sum_p m_p (e_pk)_x (e_pj)_y.
     """
     B, n = batch.size, batch.n
     theta = np.zeros((B, n)) if phi is None else np.cumsum(
@@ -139,7 +162,31 @@ def matrices(batch: BatchArrays, phi: np.ndarray | None = None
     H *= (3.0 * batch.omega**2)[:, None, None]
     K = _tt_x_t(H)
     K[..., idx, idx] += batch.k
-    return _tt_x_t(M), K
+    gyro = None
+    if gyroscopic:
+        Gxy = _gram(*sums, Lx, Cx, Ly, Cy)
+        gyro = _tt_x_t((2.0 * batch.omega)[:, None, None] * (np.swapaxes(Gxy, -1, -2) - Gxy))
+    C = np.zeros((B, n, n))
+    C[..., idx, idx] = batch.d
+    return _tt_x_t(M), C, gyro, K
+
+
+def matrices(batch: BatchArrays, phi: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Relative-angle mass and stiffness matrices of every chain, (B, n, n) each.
+
+    Parameters
+    ----------
+    batch : BatchArrays
+    phi : (B, n) or (n,) array, optional
+        Relative angles to linearize about (rad); default zero (the local vertical).
+
+    Returns
+    -------
+    M : kg m^2 (Eq. 46); K : N m/rad (3 Omega^2 K of Eq. 55, plus hinge springs).
+    """
+    M, _, _, K = linear_matrices(batch, phi, gyroscopic=False)
+    return M, K
 
 
 @dataclass(frozen=True)
@@ -197,3 +244,177 @@ def modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: int = 20000,
         if stiffness:
             kmin[sl] = np.linalg.eigvalsh(K)[:, 0]
     return BatchModes(evals, kmin)
+
+
+#: Modal verdicts, as :func:`chainsat.sweep` names them from a ModalResult.
+VERDICTS = ("stable", "gyroscopically stable", "divergence", "flutter")
+
+
+@dataclass(frozen=True)
+class BatchModalResult:
+    """Modes of the full linear model ``M x'' + (C + G) x' + K x = 0`` of a batch: per chain,
+    the fields of :class:`chainsat.modal.ModalResult` that describe frequencies and stability.
+
+    Attributes
+    ----------
+    eigenvalues : (B, n) omega_k^2 / Omega^2 of K x = w^2 M x, ascending (negative: divergent).
+    stiffness_min : (B,) lowest eigenvalue of K itself, N m/rad.
+    damped_cycles_per_orbit, damping_ratio : (B, n) from the state matrix with C and G (NaN
+        where ModalResult has NaN: a divergent mode, or one its root assignment leaves out).
+    growth : (B, n) real part of the mode's leading root per radian of orbit, as
+        ``ModalResult.growth``.
+    kinds : (B, n) "oscillatory", "overdamped" or "divergent" per mode.
+    verdict : (B,) "stable", "gyroscopically stable", "divergence" or "flutter".
+    """
+
+    eigenvalues: np.ndarray
+    stiffness_min: np.ndarray
+    damped_cycles_per_orbit: np.ndarray
+    damping_ratio: np.ndarray
+    growth: np.ndarray
+    kinds: np.ndarray
+    verdict: np.ndarray
+
+    @property
+    def cycles_per_orbit(self) -> np.ndarray:
+        """sqrt(eigenvalues), NaN where divergent."""
+        with np.errstate(invalid="ignore"):
+            return np.where(self.eigenvalues >= 0, np.sqrt(np.abs(self.eigenvalues)), np.nan)
+
+    @property
+    def stable(self) -> np.ndarray:
+        """K positive definite (with dampers >= 0 no mode then grows)."""
+        return self.verdict == "stable"
+
+    def __repr__(self) -> str:
+        names, number = np.unique(self.verdict, return_counts=True)
+        counts = ", ".join(f"{c} {v}" for v, c in zip(names, number, strict=True))
+        return (f"BatchModalResult({self.eigenvalues.shape[0]} chains of "
+                f"{self.eigenvalues.shape[1]} modes: {counts})")
+
+
+def _state_roots(M: np.ndarray, D: np.ndarray, K: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and eigenvectors of the state matrices [[0, I], [-M^-1 K, -M^-1 D]]
+    (LinearModel.state_matrices), batched."""
+    F, n = M.shape[0], M.shape[-1]
+    Minv = np.linalg.inv(M)
+    A = np.zeros((F, 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n] = -Minv @ K
+    A[:, n:, n:] = -Minv @ D
+    return np.linalg.eig(A)
+
+
+def _pair_roots(lam: np.ndarray, V: np.ndarray, M: np.ndarray, shapes: np.ndarray,
+                omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Damped frequency (cycles per orbit) and damping ratio of each undamped mode, batched:
+    every root goes to the undamped mode its eigenvector resembles most (M-weighted modal
+    assurance criterion); a mode owning exactly two roots l1, l2 has w_n^2 = l1 l2 (NaN
+    unless > 0), zeta = -(l1 + l2) / (2 w_n) and the damped frequency max |Im l|. The rule of
+    :func:`chainsat.modal.modes` for the planar chain, so the numbers are its numbers."""
+    F, n = M.shape[0], M.shape[-1]
+    X = V[:, :n]
+    cross = np.abs(np.swapaxes(X.conj(), -1, -2) @ M @ shapes) ** 2
+    norm_x = np.real(np.einsum("fir,fij,fjr->fr", X.conj(), M, X))
+    norm_s = np.einsum("fik,fij,fjk->fk", shapes, M, shapes)
+    owner = np.argmax(cross / (norm_x[:, :, None] * norm_s[:, None, :]), axis=2)
+    damped = np.full((F, n), np.nan)
+    zeta = np.full((F, n), np.nan)
+    rows = np.arange(F)
+    for k in range(n):
+        mine = owner == k
+        two = mine.sum(axis=1) == 2
+        first = np.argsort(~mine, axis=1, kind="stable")[:, :2]  # its roots, in eig order
+        r0, r1 = lam[rows, first[:, 0]], lam[rows, first[:, 1]]
+        wn2 = np.real(r0 * r1)
+        ok = two & (wn2 > 0.0)
+        wn = np.sqrt(np.where(ok, wn2, 1.0))
+        zeta[ok, k] = (-np.real(r0 + r1) / (2.0 * wn))[ok]
+        damped[ok, k] = (np.maximum(np.abs(r0.imag), np.abs(r1.imag)) / omega)[ok]
+    return damped, zeta
+
+
+def quadratic_modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: int = 20000
+                    ) -> BatchModalResult:
+    """Modes of ``M x'' + (C + G) x' + K x = 0`` for every chain: dampers and gyroscopic
+    coupling included, the numbers and verdict of ``chainsat.linearize(sc, phi).modes()``.
+
+    The undamped modes come from batched Cholesky and ``eigh`` of (K, M); the damped ones
+    from batched eigenvalues of the state matrices, paired with the undamped modes by the
+    rule of :func:`chainsat.modal.modes`. A chain with C = 0 and G = 0 exactly (on the
+    vertical, no dampers) whose K is positive definite skips the state matrix: its roots are
+    +-i w_k, so every mode oscillates undamped at its natural frequency.
+
+    Parameters
+    ----------
+    batch : BatchArrays
+    phi : (B, n) or (n,) array, optional
+        Relative angles to linearize about (rad), default zero: the chain's equilibrium,
+        which the gyroscopic matrix G depends on.
+    chunk : int
+        Chains per block (bounds the temporary memory, ~10 kB per chain at n = 5).
+
+    Returns
+    -------
+    BatchModalResult
+    """
+    B, n = batch.size, batch.n
+    ev = np.empty((B, n))
+    kmin = np.empty(B)
+    damped = np.empty((B, n))
+    zeta = np.empty((B, n))
+    growth = np.empty((B, n))
+    kinds = np.empty((B, n), dtype="<U11")
+    verdict = np.empty(B, dtype="<U21")
+    phi_b = None if phi is None else np.broadcast_to(np.asarray(phi, dtype=float), (B, n))
+    for start in range(0, B, chunk):
+        sl = slice(start, min(B, start + chunk))
+        part = batch.take(sl)
+        M, C, G, K = linear_matrices(part, None if phi_b is None else phi_b[sl])
+        # symmetrized as chainsat.linearize does
+        M = 0.5 * (M + np.swapaxes(M, -1, -2))
+        K = 0.5 * (K + np.swapaxes(K, -1, -2))
+        G = 0.5 * (G - np.swapaxes(G, -1, -2))
+        omega = part.omega
+        # K x = w^2 M x by the Cholesky reduction of chainsat.linear.eigh_pair
+        L = np.linalg.cholesky(M)
+        Linv = np.linalg.solve(L, np.broadcast_to(np.eye(n), M.shape))
+        A = Linv @ K @ np.swapaxes(Linv, -1, -2)
+        w2, y = np.linalg.eigh(0.5 * (A + np.swapaxes(A, -1, -2)))
+        vecs = np.swapaxes(Linv, -1, -2) @ y
+        shapes = vecs / np.take_along_axis(
+            vecs, np.argmax(np.abs(vecs), axis=1)[:, None, :], axis=1)
+        k_ev = np.linalg.eigvalsh(K)
+        static = k_ev[:, 0] > 1e-12 * np.maximum(np.abs(k_ev).max(axis=1),
+                                                 np.finfo(float).tiny)
+        stable = (w2[:, 0] > 0) & static
+        # the undamped symmetric answers (exact when C and G vanish)
+        with np.errstate(invalid="ignore"):
+            d_part = np.where(w2 >= 0, np.sqrt(np.abs(w2)), np.nan) / omega[:, None]
+        z_part = np.where(w2 >= 0, 0.0, np.nan)
+        on_axis = np.zeros(len(omega), dtype=bool)
+        plain = (~C.any(axis=(1, 2))) & (~G.any(axis=(1, 2))) & stable
+        full = np.flatnonzero(~plain)
+        if full.size:
+            lam, V = _state_roots(M[full], C[full] + G[full], K[full])
+            dmp, zt = _pair_roots(lam, V, M[full], shapes[full], omega[full])
+            # modes() keeps the symmetric answers where C and G are zero to within 1e-8
+            tiny = ((np.abs(C[full]) <= 1e-8).all(axis=(1, 2))
+                    & (np.abs(G[full]) <= 1e-8).all(axis=(1, 2)))
+            d_part[full] = np.where(tiny[:, None], d_part[full], dmp)
+            z_part[full] = np.where(tiny[:, None], z_part[full], zt)
+            on_axis[full] = np.all(np.real(lam) <= 1e-9 * np.abs(lam).max(axis=1)[:, None],
+                                   axis=1)
+        e = w2 / (omega**2)[:, None]
+        zn = np.nan_to_num(z_part)
+        kd = np.where(e < 0, "divergent", np.where(zn >= 1.0, "overdamped", "oscillatory"))
+        kd[on_axis & ~stable] = "oscillatory"  # gyroscopic coupling holds every root
+        divergent = kd == "divergent"
+        wn = np.sqrt(np.abs(e))
+        g = np.where(divergent, wn, np.where(e > 0, -zn * wn, 0.0))
+        ev[sl], kmin[sl], damped[sl], zeta[sl], growth[sl], kinds[sl] = (
+            e, k_ev[:, 0], d_part, z_part, g, kd)
+        verdict[sl] = np.where(stable, "stable", np.where(
+            ~divergent.any(axis=1), "gyroscopically stable", "divergence"))
+    return BatchModalResult(ev, kmin, damped, zeta, growth, kinds, verdict)

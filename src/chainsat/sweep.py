@@ -245,6 +245,8 @@ def _spatial_modes(crafts: list[Spacecraft | None], status: list[str], n_modes: 
     k = len(crafts)
     ev = np.full((k, n_modes), np.nan)
     growth = np.full((k, n_modes), np.nan)
+    damped = np.full((k, n_modes), np.nan)
+    zeta = np.full((k, n_modes), np.nan)
     kmin = np.full(k, np.nan)
     verdict = np.array([""] * k, dtype=object)
     for i, sc in enumerate(crafts):
@@ -264,12 +266,57 @@ def _spatial_modes(crafts: list[Spacecraft | None], status: list[str], n_modes: 
                          f"model has {n_modes}")
             continue
         ev[i], growth[i] = res.eigenvalues, res.growth
+        damped[i], zeta[i] = res.damped_cycles_per_orbit, res.damping_ratio
         kmin[i] = float(np.linalg.eigvalsh(0.5 * (lin.K + lin.K.T))[0])
         kinds = {res.kinds[j] for j in res.unstable_modes}
         verdict[i] = ("stable" if res.stable else "gyroscopically stable" if not kinds
                       else "flutter" if "flutter" in kinds else "divergence")
-    return {"eigenvalue": ev, "growth_per_rad": growth, "stiffness_min": kmin,
-            "stability": verdict}
+    return {"eigenvalue": ev, "growth_per_rad": growth, "damped_cycles_per_orbit": damped,
+            "damping_ratio": zeta, "stiffness_min": kmin, "stability": verdict}
+
+
+def _planar_modes(crafts: list[Spacecraft | None], status: list[str], n: int
+                  ) -> dict[str, np.ndarray]:
+    """Modes of each planar sample about its equilibrium, batched (:func:`chainsat.batch.
+    quadratic_modes`): the full linear model with the hinge dampers C and the gyroscopic
+    matrix G (nonzero at an equilibrium off the vertical), the numbers and verdict of
+    ``chainsat.linearize(sample).modes()``."""
+    from . import batch as batch_mod
+
+    k = len(crafts)
+    keys = ("eigenvalue", "damped_cycles_per_orbit", "damping_ratio", "growth_per_rad")
+    out: dict[str, np.ndarray] = {key: np.full((k, n), np.nan) for key in keys}
+    out["stiffness_min"] = np.full(k, np.nan)
+    out["stability"] = np.array([""] * k, dtype=object)
+    good, phis = [], []
+    for i, sc in enumerate(crafts):
+        if sc is None:
+            continue
+        try:
+            phis.append(_equilibrium(sc))
+            good.append(i)
+        except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+            status[i] = f"no equilibrium: {err}"
+
+    def store(rows: list[int], res: batch_mod.BatchModalResult) -> None:
+        for key, values in zip(keys, (res.eigenvalues, res.damped_cycles_per_orbit,
+                                      res.damping_ratio, res.growth), strict=True):
+            out[key][rows] = values
+        out["stiffness_min"][rows] = res.stiffness_min
+        out["stability"][rows] = res.verdict
+
+    if good:
+        b = batch_mod.BatchArrays.stack([crafts[i].arrays for i in good])
+        try:
+            store(good, batch_mod.quadratic_modes(b, np.array(phis)))
+        except np.linalg.LinAlgError:
+            for j, i in enumerate(good):  # isolate the bad sample(s)
+                try:
+                    store([i], batch_mod.quadratic_modes(b.take(slice(j, j + 1)),
+                                                         phis[j][None]))
+                except np.linalg.LinAlgError as err:
+                    status[i] = f"modal analysis failed: {err}"
+    return out
 
 
 def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
@@ -279,8 +326,6 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
     Returns per-sample arrays: ``status`` (``"ok"`` or the failure reason) and the analysis
     variables (NaN where the sample failed). Pure function of its arguments.
     """
-    from . import batch as batch_mod
-
     k = values.shape[0]
     n = len(doc["body"])
     status = ["ok"] * k
@@ -301,35 +346,7 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
     if "modes" in options.analysis and _modes_in_3d(doc):
         out.update(_spatial_modes(crafts, status, _mode_count(doc)))
     elif "modes" in options.analysis:
-        ev = np.full((k, n), np.nan)
-        kmin = np.full(k, np.nan)
-        good, phis = [], []
-        for i, sc in enumerate(crafts):
-            if sc is None:
-                continue
-            try:
-                phis.append(_equilibrium(sc))
-                good.append(i)
-            except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
-                status[i] = f"no equilibrium: {err}"
-        if good:
-            b = batch_mod.BatchArrays.stack([crafts[i].arrays for i in good])
-            try:
-                res = batch_mod.modes(b, np.array(phis), stiffness=True)
-                ev[good], kmin[good] = res.eigenvalues, res.stiffness_min
-            except np.linalg.LinAlgError:
-                for j, i in enumerate(good):  # isolate the bad sample(s)
-                    try:
-                        r = batch_mod.modes(b.take(slice(j, j + 1)), phis[j][None],
-                                            stiffness=True)
-                        ev[i], kmin[i] = r.eigenvalues[0], r.stiffness_min[0]
-                    except np.linalg.LinAlgError as err:
-                        status[i] = f"modal analysis failed: {err}"
-        out["eigenvalue"] = ev
-        out["stiffness_min"] = kmin
-        # on the vertical G = 0, so K positive definite is the modal verdict itself
-        out["stability"] = np.array(["" if np.isnan(x) else "stable" if x > 0 else "divergence"
-                                     for x in kmin], dtype=object)
+        out.update(_planar_modes(crafts, status, n))
     if "response" in options.analysis:
         from .sweep_response import response
 
@@ -642,13 +659,18 @@ def sweep(
         data_vars["stability"] = (dims, verdict,
                                   {"long_name": "modal verdict: stable, gyroscopically "
                                    "stable, divergence or flutter (empty: failed)"})
-        if "growth_per_rad" in merged:
-            data_vars["growth_per_rad"] = ((*dims, "mode"),
-                                           merged["growth_per_rad"].reshape((*shape, n_modes)),
-                                           {"units": "1", "long_name": "real part of the "
-                                            "mode's leading root per radian of orbit "
-                                            "(> 0: grows)"})
-        attrs_modes = "three-dimensional" if "growth_per_rad" in merged else "planar"
+        per_mode = {
+            "damped_cycles_per_orbit": "damped frequency |Im lambda| / Omega of the full "
+                                       "model with dampers and gyroscopic coupling, cycles "
+                                       "per orbit (NaN: divergent)",
+            "damping_ratio": "damping ratio zeta_k of the full model",
+            "growth_per_rad": "growth per radian of orbit (> 0: grows): the real part of the "
+                              "mode's leading root (planar divergent modes: sqrt(-eigenvalue))",
+        }
+        for key, what in per_mode.items():
+            data_vars[key] = ((*dims, "mode"), merged[key].reshape((*shape, n_modes)),
+                              {"units": "1", "long_name": what})
+        attrs_modes = "three-dimensional" if _modes_in_3d(doc) else "planar"
     if "response" in kinds:
         spatial = merged["peak_euler_deg"].reshape((*shape, n, 3))
         if sc.is_chain and not sc.needs_3d:
