@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import assume, event, given
+from hypothesis import strategies as st
 
 import chainsat
 from chainsat import batch
+from chainsat.errors import ChainsatWarning
 from chainsat.model import Body, Hinge, Orbit, Spacecraft
+from tests.strategies import chains
 
 TABLE1 = Path(__file__).resolve().parents[1] / "examples" / "table1.toml"
 
@@ -67,3 +73,124 @@ def test_stack_rejects_mixed_sizes() -> None:
     small = Spacecraft(sc.bodies[:2], sc.hinges[:1], sc.orbit)
     with pytest.raises(chainsat.ModelError, match="same number of bodies"):
         batch.BatchArrays.stack([sc.arrays, small.arrays])
+
+
+def _modal_fields(res):
+    """The per-mode numbers of a ModalResult, as quadratic_modes reports them."""
+    bad = res.unstable_modes
+    verdict = ("stable" if res.stable else "gyroscopically stable" if not bad
+               else "flutter" if any(res.kinds[k] == "flutter" for k in bad) else "divergence")
+    return (res.eigenvalues, res.damped_cycles_per_orbit, res.damping_ratio, res.growth,
+            list(res.kinds), verdict)
+
+
+def assert_same_modes(got: batch.BatchModalResult, i: int, ref) -> None:
+    """Chain i of a batched result against ``chainsat.linearize(chain).modes()``: equal
+    verdicts and kinds, equal NaN patterns, numbers to round-off (the damped frequency near
+    critical damping, where |Im l| goes as the square root of a perturbation, to 1e-6)."""
+    ev, damped, zeta, growth, kinds, verdict = _modal_fields(ref)
+    assert got.verdict[i] == verdict
+    assert list(got.kinds[i]) == kinds
+    scale = max(1.0, float(np.abs(ev).max()))
+    np.testing.assert_allclose(got.eigenvalues[i], ev, rtol=1e-8, atol=1e-10 * scale)
+    wn = np.sqrt(scale)
+    np.testing.assert_allclose(got.damped_cycles_per_orbit[i], damped, rtol=1e-6,
+                               atol=1e-6 * wn)
+    np.testing.assert_allclose(got.damping_ratio[i], zeta, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(got.growth[i], growth, rtol=1e-7, atol=1e-9 * wn)
+
+
+@st.composite
+def _damped_chains(draw):
+    """Three chains of one random geometry (off the vertical or on it) with random springs
+    and dampers: from none to heavily overdamped (zeta ~ d / (2 I w) reaches ~10)."""
+    aligned = draw(st.booleans())
+    base = draw(chains(min_bodies=1 if aligned else 2, max_bodies=4, aligned=aligned))
+    n = base.n_bodies
+    out = []
+    for _ in range(3):
+        springs = [draw(st.sampled_from([0.0, 1e-4, 3e-3])) for _ in range(n - 1)]
+        dampers = [draw(st.one_of(st.just(0.0), st.floats(1e-4, 20.0))) for _ in range(n - 1)]
+        hinges = tuple(Hinge(k, d) for k, d in zip(springs, dampers, strict=True))
+        out.append(dataclasses.replace(base, hinges=hinges))
+    return out
+
+
+@given(_damped_chains())
+def test_quadratic_modes_equal_linearize_modes_with_dampers_and_gyroscopic_coupling(crafts):
+    """The full linear model M x'' + (C + G) x' + K x = 0 chain by chain: C from the dampers,
+    G nonzero at an equilibrium off the vertical; every verdict, kind, undamped and damped
+    frequency, damping ratio and growth equals chainsat.linearize(chain).modes()'s."""
+    refs = []
+    for sc in crafts:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ChainsatWarning)
+                refs.append(chainsat.linearize(sc, warn=False))
+        except (RuntimeError, np.linalg.LinAlgError):  # no equilibrium found from phi = 0
+            assume(False)
+    b = batch.BatchArrays.stack([sc.arrays for sc in crafts])
+    phi = np.array([lin.phi_eq for lin in refs])
+    _, C, G, _ = batch.linear_matrices(b, phi)
+    got = batch.quadratic_modes(b, phi)
+    for i, lin in enumerate(refs):
+        np.testing.assert_allclose(C[i], lin.C, rtol=0, atol=0)
+        np.testing.assert_allclose(G[i], lin.G, rtol=1e-9, atol=1e-12 * np.abs(lin.M).max()
+                                   * lin.omega)
+        event(f"G {'nonzero' if np.any(lin.G) else 'zero'}, {got.verdict[i]}")
+        event(" ".join(sorted(set(got.kinds[i]))))
+        assert_same_modes(got, i, lin.modes())
+
+
+def test_gyroscopic_matrix_vanishes_on_the_vertical_only() -> None:
+    """G = 2 Omega T^T P' T is exactly zero for a chain on the local vertical (Eq. 44) and
+    nonzero at the equilibrium of one with mass centres off it."""
+    rng = np.random.default_rng(8)
+    on = _random_spacecraft(rng, 4, vertical=True)
+    off = _random_spacecraft(rng, 4, vertical=False)
+    for sc, zero in ((on, True), (off, False)):
+        lin = chainsat.linearize(sc, warn=False)
+        _, _, G, _ = batch.linear_matrices(batch.BatchArrays.stack([sc.arrays]),
+                                           lin.phi_eq[None])
+        assert bool(np.any(G[0])) is not zero
+        assert bool(np.any(lin.G)) is not zero
+        np.testing.assert_allclose(G[0], -np.swapaxes(G[0], 0, 1), atol=1e-18)
+
+
+def _coincident_pair(I0, I1, k: float, d: float, omega: float) -> Spacecraft:
+    """Two bodies whose mass centres coincide with the hinge (l_0 = c_1 = 0): no
+    translation, each body its own gravity-gradient pendulum, joined by a spring-damper."""
+    return Spacecraft((Body("B0", 200.0, I0), Body("B1", 50.0, I1)), (Hinge(k, d),),
+                      Orbit.from_rate(omega))
+
+
+def test_one_damped_hinge_on_two_bodies_against_the_characteristic_polynomial() -> None:
+    """Hand derivation. With l_0 = c_1 = 0 the absolute angles obey
+    I_p theta_p'' + 3 Omega^2 (I22_p - I11_p) theta_p = +-(k q + d q'), q = theta_1 - theta_0.
+    With equal ratios (I22 - I11) / I33 = r for both bodies (w_p^2 = 3 Omega^2 r):
+    theta_0 = theta_1 is a mode at w_p, undamped; and q'' + d mu q' + (w_p^2 + k mu) q = 0,
+    mu = 1/I33_0 + 1/I33_1: roots -d mu / 2 +- sqrt((d mu / 2)^2 - w_p^2 - k mu)."""
+    omega, r = 1.1e-3, 0.6
+    I0, I1 = (1000.0, 1600.0, 1000.0), (100.0, 340.0, 400.0)
+    mu = 1 / I0[2] + 1 / I1[2]
+    k = 2e-4  # stiff: w^2 = w_p^2 + k mu is 2.7 w_p^2
+    wn = np.sqrt(3 * r * omega**2 + k * mu)
+    crafts = [_coincident_pair(I0, I1, k, d, omega) for d in (0.0, 0.1, 0.9 * 2 * wn / mu,
+                                                            3.0 * 2 * wn / mu)]
+    b = batch.BatchArrays.stack([sc.arrays for sc in crafts])
+    got = batch.quadratic_modes(b)
+    for i, sc in enumerate(crafts):
+        d = sc.hinges[0].damping
+        roots = np.roots([1.0, d * mu, wn**2])
+        zeta = d * mu / (2 * wn)
+        np.testing.assert_allclose(got.eigenvalues[i], [3 * r, (wn / omega) ** 2], rtol=1e-12)
+        np.testing.assert_allclose(got.damping_ratio[i], [0.0, zeta], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(got.damped_cycles_per_orbit[i],
+                                   [np.sqrt(3 * r), np.max(np.abs(roots.imag)) / omega],
+                                   rtol=1e-9, atol=1e-12)
+        # an underdamped mode decays at -d mu / 2; ModalResult's growth is -zeta w_n
+        np.testing.assert_allclose(got.growth[i], [0.0, -zeta * wn / omega], atol=1e-12)
+        assert got.verdict[i] == "stable"
+        assert list(got.kinds[i]) == ["oscillatory", "overdamped" if zeta >= 1 else
+                                      "oscillatory"]
+    assert got.kinds[3, 1] == "overdamped" and got.damped_cycles_per_orbit[3, 1] == 0.0
