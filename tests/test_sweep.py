@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+from hypothesis import event, given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import chainsat
 from chainsat.cli import main
 from chainsat.dynamics import exact
-from chainsat.errors import ModelError
+from chainsat.errors import ChainsatWarning, ModelError
 from chainsat.sweep import _probe, sweep, write_netcdf
+from tests.strategies import chains
 
 TABLE1 = Path(__file__).resolve().parents[1] / "examples" / "table1.toml"
 
@@ -218,3 +222,144 @@ def test_a_refused_scheduler_port_is_a_one_line_model_error(table1):
         sweep(table1, grid={"B1.mass_kg": [1.0, 2.0]}, scheduler=f"tcp://127.0.0.1:{port}",
               progress=False)
     assert "scheduler" in str(err.value) and "cannot connect" in str(err.value)
+
+
+def _verdict(res) -> str:
+    """The sweep's name for a ModalResult's verdict."""
+    bad = [res.kinds[k] for k in res.unstable_modes]
+    return ("stable" if res.stable else "gyroscopically stable" if not bad
+            else "flutter" if "flutter" in bad else "divergence")
+
+
+def _assert_sample_equals(got, res) -> None:
+    """One sweep sample against chainsat.linearize(sample).modes(): the verdict, NaN patterns
+    and numbers (damped frequency near critical damping, sqrt-sensitive, to 1e-6)."""
+    assert str(got["stability"].values) == _verdict(res)
+    assert bool(got["stable"]) is res.stable
+    scale = max(1.0, float(np.abs(res.eigenvalues).max()))
+    for key, ref, rtol, atol in (
+            ("eigenvalue", res.eigenvalues, 1e-8, 1e-10 * scale),
+            ("cycles_per_orbit", res.cycles_per_orbit, 1e-8, 1e-8),
+            ("damped_cycles_per_orbit", res.damped_cycles_per_orbit, 1e-6, 1e-6 * scale**0.5),
+            ("damping_ratio", res.damping_ratio, 1e-7, 1e-9),
+            ("growth_per_rad", res.growth, 1e-7, 1e-9 * scale**0.5)):
+        np.testing.assert_allclose(got[key].values, ref, rtol=rtol, atol=atol, err_msg=key)
+
+
+@settings(max_examples=20)
+@given(chains(min_bodies=2, max_bodies=3), st.floats(1e-3, 20.0), st.floats(-0.5, 0.5))
+def test_planar_modal_sweep_with_dampers_off_the_vertical_equals_linearize(base, d, dy):
+    """A 2 x 2 grid over the first hinge's damper and B1's mass-centre offset off the
+    vertical, on random chains: every sample's verdict, undamped and damped frequencies,
+    damping ratios and growth equal chainsat.linearize(sample).modes() (which solves
+    M x'' + (C + G) x' + K x = 0 with the dampers and the gyroscopic G of the off-vertical
+    equilibrium), and a sample without equilibrium fails in both."""
+    grid = {"hinge[0].damping_N_m_s_per_rad": [0.0, d],
+            "B1.c_m[1]": [base.bodies[1].c[1], base.bodies[1].c[1] + dy]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ChainsatWarning)
+        ds = sweep(base, grid=grid, workers=1)
+    assert ds.attrs["modes"] == "planar"
+    for i, damping in enumerate(grid["hinge[0].damping_N_m_s_per_rad"]):
+        for j, cy in enumerate(grid["B1.c_m[1]"]):
+            at = {"hinge[0].damping_N_m_s_per_rad": i, "B1.c_m[1]": j}
+            b1 = base.bodies[1]
+            sample = dataclasses.replace(
+                _with_body(base, 1, c=(b1.c[0], cy, b1.c[2])),
+                hinges=(dataclasses.replace(base.hinges[0], damping=damping),
+                        *base.hinges[1:]))
+            got = ds.isel(at)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ChainsatWarning)
+                    lin = chainsat.linearize(sample, warn=False)
+            except (RuntimeError, np.linalg.LinAlgError):
+                assert str(got["status"].values).startswith("no equilibrium")
+                continue
+            assert str(got["status"].values) == "ok"
+            event("G nonzero" if np.any(lin.G) else "G zero")
+            _assert_sample_equals(got, lin.modes())
+
+
+def _pair_toml(path: Path, k: float) -> Path:
+    """Two bodies whose mass centres coincide with their hinge (l_0 = c_1 = 0), with equal
+    (I22 - I11) / I33 = 0.6, on an orbit of 1.1e-3 rad/s."""
+    path.write_text(f"""name = "pair"
+[orbit]
+rate_rad_s = 0.0011
+[[body]]
+name = "B0"
+mass_kg = 200.0
+inertia_kg_m2 = [1000.0, 1600.0, 1000.0]
+l_m = [0.0, 0.0, 0.0]
+[[body]]
+name = "B1"
+mass_kg = 50.0
+inertia_kg_m2 = [100.0, 340.0, 400.0]
+c_m = [0.0, 0.0, 0.0]
+[[hinge]]
+stiffness_N_m_per_rad = {k!r}
+""")
+    return path
+
+
+def test_cli_modal_sweep_of_a_damped_hinge_against_the_characteristic_polynomial(tmp_path,
+                                                                                 capsys):
+    """``chainsat sweep --analysis modes`` over the damper of one hinge. By hand: with
+    l_0 = c_1 = 0 nothing translates, so I33_p theta_p'' + 3 Omega^2 (I22_p - I11_p) theta_p
+    = -+(k q + d q'), q = theta_1 - theta_0; with (I22 - I11) / I33 = r for both bodies the
+    rigid mode theta_0 = theta_1 swings at sqrt(3 r) cycles per orbit undamped, and
+    q'' + d mu q' + (3 r Omega^2 + k mu) q = 0 (mu = 1/I33_0 + 1/I33_1) gives the other:
+    w_n^2 = 3 r Omega^2 + k mu, zeta = d mu / (2 w_n), roots -d mu / 2 +- i w_n sqrt(1 -
+    zeta^2), overdamped beyond zeta = 1."""
+    omega, r, k, mu = 1.1e-3, 0.6, 2e-4, 1 / 1000 + 1 / 400
+    wn = np.sqrt(3 * r * omega**2 + k * mu)
+    dampers = [0.0, 0.1, 0.95 * 2 * wn / mu, 4.0 * 2 * wn / mu]
+    out = tmp_path / "pair.nc"
+    code = main(["sweep", str(_pair_toml(tmp_path / "pair.toml", k)), "--grid",
+                 "hinge[0].damping_N_m_s_per_rad=" + ",".join(repr(float(x)) for x in dampers),
+                 "--out", str(out), "--workers", "1", "--no-progress"])
+    assert code == 0
+    assert "4 samples, 0 failed, 4 stable" in capsys.readouterr().out
+    ds = xr.load_dataset(out)
+    for i, d in enumerate(dampers):
+        got = ds.isel({"hinge[0].damping_N_m_s_per_rad": i})
+        zeta = d * mu / (2 * wn)
+        s = np.roots([1.0, d * mu, wn**2]) / omega  # roots per radian of orbit
+        np.testing.assert_allclose(got["eigenvalue"], [3 * r, (wn / omega) ** 2], rtol=1e-12)
+        np.testing.assert_allclose(got["cycles_per_orbit"], [np.sqrt(3 * r), wn / omega],
+                                   rtol=1e-12)
+        np.testing.assert_allclose(got["damped_cycles_per_orbit"],
+                                   [np.sqrt(3 * r), np.abs(s.imag).max()], rtol=1e-9,
+                                   atol=1e-12)
+        np.testing.assert_allclose(got["damping_ratio"], [0.0, zeta], rtol=1e-9, atol=1e-12)
+        # ModalResult.growth of a decaying mode: -zeta w_n, the real part when underdamped
+        np.testing.assert_allclose(got["growth_per_rad"], [0.0, -zeta * wn / omega],
+                                   rtol=1e-9, atol=1e-12)
+        if zeta < 1:
+            np.testing.assert_allclose(got["growth_per_rad"][1], s.real.max(), rtol=1e-9)
+        assert str(got["stability"].values) == "stable"
+    assert ds["damped_cycles_per_orbit"].values[3, 1] == 0.0  # overdamped: no oscillation
+
+
+def test_single_body_pitch_sweep_against_the_closed_form() -> None:
+    """One body, no damper: pitch at sqrt(3 (I22 - I11) / I33) cycles per orbit while
+    I22 > I11, divergence growing at sqrt(3 (I11 - I22) / I33) per radian beyond."""
+    body = chainsat.Body("B0", 50.0, (1.0, 2.0, 2.5))
+    sc = chainsat.Spacecraft((body,), (), chainsat.Orbit("altitude_km", 500.0))
+    grid = {"B0.inertia_kg_m2[0]": [0.5, 1.0, 1.5, 2.2, 2.4]}
+    ds = sweep(sc, grid=grid, workers=1)
+    assert ds.attrs["modes"] == "planar"
+    for i11 in grid["B0.inertia_kg_m2[0]"]:
+        got = ds.sel({"B0.inertia_kg_m2[0]": i11})
+        lam = 3 * (2.0 - i11) / 2.5
+        np.testing.assert_allclose(got["eigenvalue"], [lam], rtol=1e-12)
+        if lam > 0:
+            assert str(got["stability"].values) == "stable"
+            np.testing.assert_allclose(got["damped_cycles_per_orbit"], [np.sqrt(lam)],
+                                       rtol=1e-12)
+            np.testing.assert_allclose(got["growth_per_rad"], [0.0], atol=0)
+        else:
+            assert str(got["stability"].values) == "divergence"
+            assert np.isnan(got["damped_cycles_per_orbit"].values).all()
+            np.testing.assert_allclose(got["growth_per_rad"], [np.sqrt(-lam)], rtol=1e-12)
