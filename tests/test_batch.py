@@ -194,3 +194,22 @@ def test_one_damped_hinge_on_two_bodies_against_the_characteristic_polynomial() 
         assert list(got.kinds[i]) == ["oscillatory", "overdamped" if zeta >= 1 else
                                       "oscillatory"]
     assert got.kinds[3, 1] == "overdamped" and got.damped_cycles_per_orbit[3, 1] == 0.0
+
+
+@pytest.mark.parametrize("vertical", [True, False])
+def test_gravity_gradient_equals_the_exact_model(vertical: bool) -> None:
+    """The batched dV/dtheta against chainsat.dynamics.exact at random angles, and exactly
+    zero on the vertical for chains whose vectors lie along t1."""
+    from chainsat.dynamics import exact
+
+    rng = np.random.default_rng(11 if vertical else 12)
+    craft = [_random_spacecraft(rng, 4, vertical) for _ in range(5)]
+    b = batch.BatchArrays.stack([sc.arrays for sc in craft])
+    phi = rng.normal(scale=0.3, size=(5, 4))
+    got = batch.gravity_gradient(b, phi)
+    for i, sc in enumerate(craft):
+        model = exact.PlanarModel.from_arrays(sc.arrays)
+        ref = exact.gravity_torque_gradient(model, np.cumsum(phi[i]))
+        np.testing.assert_allclose(got[i], ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
+    at_zero = batch.gravity_gradient(b)
+    assert bool(np.any(at_zero)) is not vertical

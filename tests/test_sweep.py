@@ -206,6 +206,9 @@ def test_modal_sweep_of_a_tree_equals_per_sample_linearization() -> None:
         res = chainsat.linearize(sample, warn=False).modes()
         np.testing.assert_array_equal(ds["eigenvalue"].sel({"wing_up.mass_kg": mass}).values,
                                       res.eigenvalues)
+        for key, ref in (("damped_cycles_per_orbit", res.damped_cycles_per_orbit),
+                         ("damping_ratio", res.damping_ratio), ("growth_per_rad", res.growth)):
+            np.testing.assert_array_equal(ds[key].sel({"wing_up.mass_kg": mass}).values, ref)
         assert bool(ds["stable"].sel({"wing_up.mass_kg": mass})) is res.stable
 
 

@@ -15,6 +15,14 @@ C_k = R(theta_k) c_k, and the mass sums S_ll, S_lc, S_cc of :func:`exact.mass_ge
 (and G(y) likewise with y components) give M_abs = diag(I33) + G(x) + G(y) and the potential
 Hessian H = 3 Omega^2 [-G(y) + diag(sum_j G(x)_kj + (R Ip R^T)_22 - (R Ip R^T)_11)]; in
 relative angles M = T^T M_abs T and K = T^T H T + diag(k) (T of Eq. 47).
+
+:func:`quadratic_modes` solves the whole linear model of :func:`chainsat.linearize`,
+M x'' + (C + G) x' + K x = 0, with the hinge dampers C = diag(d) and the gyroscopic matrix
+G = T^T (2 Omega P') T, P'_kj = G(yx)_kj - G(xy)_kj from the mixed-component sums like those
+above; G vanishes on the vertical (all vectors along t1, Eq. 44) but not at an equilibrium off
+it. Its damped frequencies, damping ratios, growth rates, kinds and verdict are those of
+:func:`chainsat.modal.modes` chain by chain (the same pairing of roots with undamped modes),
+from batched eigenvalues of the state matrices.
 """
 
 from __future__ import annotations
@@ -169,6 +177,35 @@ def linear_matrices(batch: BatchArrays, phi: np.ndarray | None = None, gyroscopi
     C = np.zeros((B, n, n))
     C[..., idx, idx] = batch.d
     return _tt_x_t(M), C, gyro, K
+
+
+def gravity_gradient(batch: BatchArrays, phi: np.ndarray | None = None) -> np.ndarray:
+    """dV/dtheta of every chain, (B, n), N m: minus the gravity-gradient torques on the
+    absolute angles, :func:`chainsat.dynamics.exact.gravity_torque_gradient` batched.
+
+    Parameters
+    ----------
+    batch : BatchArrays
+    phi : (B, n) or (n,) array, optional
+        Relative angles (rad); default zero (the local vertical).
+
+    Notes
+    -----
+    With r_k the first row of R(theta_k), r_k . v = (R v)_x and r'_k . v = -(R v)_y, so the
+    tidal part is sum_j r'_k W_kj r_j = -sum_j G(xy)_jk and each body's own Eq. (8) torque
+    r'_k Ip_k r_k = sin cos (I22 - I11) - (cos^2 - sin^2) I12.
+    """
+    B, n = batch.size, batch.n
+    theta = np.zeros((B, n)) if phi is None else np.cumsum(
+        np.broadcast_to(np.asarray(phi, dtype=float), (B, n)), axis=-1)
+    cs, sn = np.cos(theta), np.sin(theta)
+    l, c = batch.l, batch.c
+    Lx, Ly = cs * l[..., 0] - sn * l[..., 1], sn * l[..., 0] + cs * l[..., 1]
+    Cx, Cy = cs * c[..., 0] - sn * c[..., 1], sn * c[..., 0] + cs * c[..., 1]
+    Gxy = _gram(*_mass_sums(batch.m), Lx, Cx, Ly, Cy)
+    Ip = batch.Ip
+    rot = sn * cs * (Ip[..., 1, 1] - Ip[..., 0, 0]) - (cs**2 - sn**2) * Ip[..., 0, 1]
+    return (3.0 * batch.omega**2)[:, None] * (rot + Gxy.sum(axis=-2))
 
 
 def matrices(batch: BatchArrays, phi: np.ndarray | None = None

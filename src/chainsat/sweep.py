@@ -2,15 +2,19 @@
 
 A sweep evaluates every sample of a parameter set and returns one :class:`xarray.Dataset`:
 
-- ``analysis="modes"``: linear modes about the equilibrium: ``eigenvalue`` (omega^2/Omega^2
-  per mode), ``cycles_per_orbit``, ``stiffness_min`` (lowest eigenvalue of K, N m/rad),
-  ``stability`` (the modal verdict: stable, gyroscopically stable, divergence, flutter) and
-  ``stable``. Planar chains take the batched planar route (:mod:`chainsat.batch`, one mode per
-  body, where K positive definite is the verdict); models that need three dimensions (trees,
-  other hinges, out-of-plane geometry) are linearized in three dimensions per sample
-  (:func:`chainsat.linearize`, one mode per minimal coordinate, roll-yaw gyroscopic coupling
-  included) and also record ``growth_per_rad`` per mode. Over two grid parameters this is a
-  stability map.
+- ``analysis="modes"``: linear modes about the equilibrium, the numbers and verdict of
+  ``chainsat.linearize(sample).modes()`` for every sample: ``eigenvalue`` (omega^2/Omega^2
+  per mode), ``cycles_per_orbit``, ``damped_cycles_per_orbit`` and ``damping_ratio`` (from
+  the full model M x'' + (C + G) x' + K x = 0, hinge dampers and gyroscopic coupling
+  included), ``growth_per_rad`` per mode, ``stiffness_min`` (lowest eigenvalue of K,
+  N m/rad), ``stability`` (the modal verdict: stable, gyroscopically stable, divergence,
+  flutter) and ``stable``. Planar chains take the batched planar route
+  (:func:`chainsat.batch.quadratic_modes`, one mode per body: batched eigenproblems of
+  (K, M) and of the state matrices, the gyroscopic G of an equilibrium off the vertical
+  included); models that need three dimensions (trees, other hinges, out-of-plane geometry)
+  are linearized in three dimensions per sample (:func:`chainsat.linearize`, one mode per
+  minimal coordinate, roll-yaw gyroscopic coupling included). Over two grid parameters this
+  is a stability map.
 - ``analysis="response"``: the natural response of the exact model for ``orbits`` orbits from
   the sample's initial state: ``peak_abs_deg`` and ``peak_rel_deg`` per body (largest |phi_0p|
   and |phi_p| seen) for planar chains, integrated together as one compiled ensemble
@@ -282,21 +286,35 @@ def _planar_modes(crafts: list[Spacecraft | None], status: list[str], n: int
     matrix G (nonzero at an equilibrium off the vertical), the numbers and verdict of
     ``chainsat.linearize(sample).modes()``."""
     from . import batch as batch_mod
+    from .linear import equilibrium
 
     k = len(crafts)
     keys = ("eigenvalue", "damped_cycles_per_orbit", "damping_ratio", "growth_per_rad")
     out: dict[str, np.ndarray] = {key: np.full((k, n), np.nan) for key in keys}
     out["stiffness_min"] = np.full(k, np.nan)
     out["stability"] = np.array([""] * k, dtype=object)
-    good, phis = [], []
-    for i, sc in enumerate(crafts):
-        if sc is None:
-            continue
-        try:
-            phis.append(_equilibrium(sc))
-            good.append(i)
-        except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
-            status[i] = f"no equilibrium: {err}"
+    valid = [i for i, sc in enumerate(crafts) if sc is not None]
+    if not valid:
+        return out
+    every = batch_mod.BatchArrays.stack([crafts[i].arrays for i in valid])
+    # phi = 0 where the vertical is an equilibrium (as _equilibrium decides, for all samples
+    # at once), else the equilibrium search of chainsat.linearize, sample by sample
+    g = batch_mod.gravity_gradient(every)
+    scale = 3.0 * every.omega**2 * (every.I33.max(axis=1) + every.m.sum(axis=1) * (
+        np.abs(every.l).sum(axis=(1, 2)) + np.abs(every.c).sum(axis=(1, 2))) ** 2)
+    vertical = np.abs(g).max(axis=1) <= 1e-12 * scale
+    phis = np.zeros((len(valid), n))
+    keep = []
+    for j, i in enumerate(valid):
+        if not vertical[j]:
+            try:
+                phis[j] = equilibrium(crafts[i])
+            except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+                status[i] = f"no equilibrium: {err}"
+                continue
+        keep.append(j)
+    good = [valid[j] for j in keep]
+    phis = phis[keep]
 
     def store(rows: list[int], res: batch_mod.BatchModalResult) -> None:
         for key, values in zip(keys, (res.eigenvalues, res.damped_cycles_per_orbit,
@@ -306,9 +324,9 @@ def _planar_modes(crafts: list[Spacecraft | None], status: list[str], n: int
         out["stability"][rows] = res.verdict
 
     if good:
-        b = batch_mod.BatchArrays.stack([crafts[i].arrays for i in good])
+        b = every.take(np.array(keep))
         try:
-            store(good, batch_mod.quadratic_modes(b, np.array(phis)))
+            store(good, batch_mod.quadratic_modes(b, phis))
         except np.linalg.LinAlgError:
             for j, i in enumerate(good):  # isolate the bad sample(s)
                 try:
