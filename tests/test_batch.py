@@ -194,6 +194,10 @@ def test_one_damped_hinge_on_two_bodies_against_the_characteristic_polynomial() 
         assert list(got.kinds[i]) == ["oscillatory", "overdamped" if zeta >= 1 else
                                       "oscillatory"]
     assert got.kinds[3, 1] == "overdamped" and got.damped_cycles_per_orbit[3, 1] == 0.0
+    assert repr(got) == "BatchModalResult(4 chains of 2 modes: 4 stable)"
+    ds = got.to_xarray()
+    assert float(ds["damping_ratio"].sel(chain=1, mode=2)) == pytest.approx(0.1 * mu / (2 * wn))
+    assert list(ds["kind"].sel(chain=3).values) == ["oscillatory", "overdamped"]
 
 
 @pytest.mark.parametrize("vertical", [True, False])

@@ -283,10 +283,6 @@ def modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: int = 20000,
     return BatchModes(evals, kmin)
 
 
-#: Modal verdicts, as :func:`chainsat.sweep` names them from a ModalResult.
-VERDICTS = ("stable", "gyroscopically stable", "divergence", "flutter")
-
-
 @dataclass(frozen=True)
 class BatchModalResult:
     """Modes of the full linear model ``M x'' + (C + G) x' + K x = 0`` of a batch: per chain,
@@ -323,11 +319,42 @@ class BatchModalResult:
         """K positive definite (with dampers >= 0 no mode then grows)."""
         return self.verdict == "stable"
 
-    def __repr__(self) -> str:
+    def _counts(self) -> list[tuple[str, int]]:
         names, number = np.unique(self.verdict, return_counts=True)
-        counts = ", ".join(f"{c} {v}" for v, c in zip(names, number, strict=True))
+        return [(str(v), int(c)) for v, c in zip(names, number, strict=True)]
+
+    def __repr__(self) -> str:
+        counts = ", ".join(f"{c} {v}" for v, c in self._counts())
         return (f"BatchModalResult({self.eigenvalues.shape[0]} chains of "
                 f"{self.eigenvalues.shape[1]} modes: {counts})")
+
+    def _repr_html_(self) -> str:
+        from . import display as d
+
+        return d.block("BatchModalResult", d.text(repr(self)),
+                       d.table(["verdict", "chains"], self._counts()))
+
+    def to_xarray(self):
+        """An xarray Dataset over (chain, mode): the fields above, with units."""
+        import xarray as xr
+
+        per_mode = {
+            "eigenvalue": (self.eigenvalues, "omega_k^2 / Omega^2 of K x = w^2 M x"),
+            "cycles_per_orbit": (self.cycles_per_orbit, "natural frequency, cycles per orbit"),
+            "damped_cycles_per_orbit": (self.damped_cycles_per_orbit,
+                                        "damped frequency, cycles per orbit"),
+            "damping_ratio": (self.damping_ratio, "damping ratio zeta_k"),
+            "growth_per_rad": (self.growth, "growth per radian of orbit (> 0: grows)"),
+        }
+        data = {key: (("chain", "mode"), v, {"units": "1", "long_name": what})
+                for key, (v, what) in per_mode.items()}
+        data["kind"] = (("chain", "mode"), self.kinds,
+                        {"long_name": "oscillatory, overdamped or divergent"})
+        data["stiffness_min"] = ("chain", self.stiffness_min,
+                                 {"units": "N m/rad", "long_name": "lowest eigenvalue of K"})
+        data["stability"] = ("chain", self.verdict, {"long_name": "modal verdict"})
+        B, n = self.eigenvalues.shape
+        return xr.Dataset(data, coords={"chain": np.arange(B), "mode": np.arange(1, n + 1)})
 
 
 def _state_roots(M: np.ndarray, D: np.ndarray, K: np.ndarray
