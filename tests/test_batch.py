@@ -217,3 +217,16 @@ def test_gravity_gradient_equals_the_exact_model(vertical: bool) -> None:
         np.testing.assert_allclose(got[i], ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
     at_zero = batch.gravity_gradient(b)
     assert bool(np.any(at_zero)) is not vertical
+
+
+def test_quadratic_modes_do_not_depend_on_the_blocks() -> None:
+    """Blocks of any size give the same numbers as one block (row by row the same LAPACK
+    calls on the same matrices)."""
+    rng = np.random.default_rng(13)
+    craft = [_random_spacecraft(rng, 3, vertical=False) for _ in range(7)]
+    b = batch.BatchArrays.stack([sc.arrays for sc in craft])
+    phi = np.array([chainsat.linearize(sc, warn=False).phi_eq for sc in craft])
+    whole, pieces = batch.quadratic_modes(b, phi), batch.quadratic_modes(b, phi, chunk=3)
+    for field in ("eigenvalues", "damped_cycles_per_orbit", "damping_ratio", "growth"):
+        np.testing.assert_array_equal(getattr(pieces, field), getattr(whole, field))
+    np.testing.assert_array_equal(pieces.verdict, whole.verdict)

@@ -417,7 +417,9 @@ def quadratic_modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: in
         Relative angles to linearize about (rad), default zero: the chain's equilibrium,
         which the gyroscopic matrix G depends on.
     chunk : int
-        Chains per block (bounds the temporary memory, ~10 kB per chain at n = 5).
+        Chains per block, at most; blocks also hold no more than 2e6 entries of state
+        matrices (about 48 MB of them and their eigenvectors: 20,000 chains of 5 bodies, 50
+        of 100).
 
     Returns
     -------
@@ -432,6 +434,7 @@ def quadratic_modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: in
     kinds = np.empty((B, n), dtype="<U11")
     verdict = np.empty(B, dtype="<U21")
     phi_b = None if phi is None else np.broadcast_to(np.asarray(phi, dtype=float), (B, n))
+    chunk = max(1, min(int(chunk), 2_000_000 // (2 * n) ** 2))
     for start in range(0, B, chunk):
         sl = slice(start, min(B, start + chunk))
         part = batch.take(sl)
