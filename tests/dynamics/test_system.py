@@ -192,3 +192,112 @@ def test_planar_rhs_compiled_equals_the_python_route(table1):
     fast = dyn.rhs(0.0, y, bt, ht)
     slow = np.concatenate([y[5:], dyn.system.accel(y[:5], y[5:], bt, np.r_[0.0, ht])])
     np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-12 * np.max(np.abs(slow)))
+
+
+def test_wrong_state_lengths_are_refused_everywhere(table1):
+    """energy and hinge_loads read the states through compiled kernels: a short state must be
+    refused, not read past its end."""
+    gimbal = chainsat.load("examples/boom_gimbal.toml")
+    for dyn in (dynamics_of(gimbal), dynamics_of(table1), dynamics_of(gimbal, "linear")):
+        short = dyn.initial_state()[:-1]
+        for call in (dyn.energy, dyn.hinge_loads, dyn.spatial_states):
+            with pytest.raises(chainsat.ModelError, match=r"^y = "):
+                call(short)
+
+
+def test_the_planar_model_refuses_what_it_cannot_represent():
+    for name, why in (("boom_gimbal", "not revolute about t3"), ("two_wing_hub", "tree")):
+        sc = chainsat.load(f"examples/{name}.toml")
+        with pytest.raises(chainsat.ModelError, match=why):
+            dynamics_of(sc, spatial=False)
+
+
+def _gimbal_on(orbit_changes: dict, model: str = "exact"):
+    import dataclasses
+
+    sc = chainsat.load("examples/hub_gimbal.toml")
+    sc = dataclasses.replace(sc, orbit=dataclasses.replace(sc.orbit, **orbit_changes))
+    hub, instrument = sc.bodies
+    d = (hub.l[0] + instrument.c[0]) * (1.0 - instrument.mass / sc.total_mass)
+    return sc, instrument.mass, d
+
+
+def test_hinge_loads_follow_the_eccentric_orbit_and_the_inverse_square_field():
+    """At rest on the local vertical the gimbal holds the instrument (mass m, its mass centre
+    d from the composite one) against the field and the frame's rotation:
+
+    - eccentric orbit at perigee, second-order field: m d (2 mu / r_p^3 + nu'^2), with the
+      frame's rate nu' = h / r_p^2 and h = sqrt(mu a (1 - e^2));
+    - circular orbit, inverse-square field: m (Omega^2 d + mu / R^2 - mu / (R + d)^2).
+    """
+    sc, m, d = _gimbal_on({"eccentricity": 0.2})
+    dyn = dynamics_of(sc)
+    mu = sc.orbit.planet.mu
+    r_p = sc.orbit.planet.radius + sc.orbit.value * 1e3  # the file's altitude is perigee's
+    a = r_p / (1.0 - 0.2)
+    nu_dot = np.sqrt(mu * a * (1.0 - 0.2**2)) / r_p**2
+    F = dyn.hinge_loads(dyn.initial_state(), t=0.0).force[0, 0]
+    assert np.linalg.norm(F) == pytest.approx(m * d * (2.0 * mu / r_p**3 + nu_dot**2),
+                                              rel=1e-9)
+    with pytest.raises(chainsat.ModelError, match="times"):
+        dyn.hinge_loads(dyn.initial_state())
+
+    sc, m, d = _gimbal_on({})
+    dyn = dynamics_of(sc, "inverse-square")
+    R, omega = sc.orbit.radius, sc.orbit.rate
+    F = dyn.hinge_loads(dyn.initial_state(), t=0.0).force[0, 0]
+    expected = m * (omega**2 * d + mu / R**2 - mu / (R + d) ** 2)
+    assert np.linalg.norm(F) == pytest.approx(expected, rel=1e-6)
+
+
+def test_callable_torques_are_recorded_and_load_the_hinges():
+    gimbal = chainsat.load("examples/boom_gimbal.toml")
+    torque = np.full(5, 1e-4)
+    const = chainsat.simulate(gimbal, OutputTimes(0.1, 40), inputs=chainsat.Inputs(None, torque))
+    func = chainsat.simulate(gimbal, OutputTimes(0.1, 40),
+                             inputs=chainsat.Inputs(None, lambda t, y: torque))
+    T, Tf = const.hinge_loads().torque, func.hinge_loads().torque
+    np.testing.assert_allclose(Tf, T, rtol=0, atol=1e-9 * np.max(np.abs(T)))
+    assert func.to_xarray()["hinge_torque"].dims == ("time", "hinge_dof")
+    with pytest.raises(chainsat.ModelError, match=r"hinge_torque\(t, y\)"):
+        chainsat.simulate(gimbal, 0.1, inputs=chainsat.Inputs(None, lambda t, y: np.ones(2)))
+    with pytest.raises(chainsat.ModelError, match="finite"):
+        chainsat.simulate(gimbal, 0.1, inputs=chainsat.Inputs(None, lambda t, y: torque * np.nan))
+
+
+def test_a_run_from_a_state_vector_keeps_that_state_in_its_model(table1):
+    gimbal = chainsat.load("examples/boom_gimbal.toml")
+    y = dynamics_of(gimbal).initial_state()
+    y[12] += 1e-4  # a rate of the hub
+    res = chainsat.simulate(gimbal, 0.05, initial=y)
+    np.testing.assert_allclose(dynamics_of(res.spacecraft).initial_state(), y, atol=1e-12)
+    # each dynamics' own state vector is a valid start: planar [phi_0p, rates], linear z
+    planar = dynamics_of(table1)
+    again = chainsat.simulate(table1, 0.2, initial=planar.initial_state())
+    np.testing.assert_allclose(again.phi_abs, chainsat.simulate(table1, 0.2).phi_abs, atol=1e-12)
+    linear = dynamics_of(gimbal, "linear")
+    z = linear.initial_state()
+    np.testing.assert_allclose(chainsat.simulate(gimbal, 0.2, "linear", initial=z).y,
+                               chainsat.simulate(gimbal, 0.2, "linear").y, atol=1e-12)
+
+
+def test_an_in_plane_three_dimensional_start_runs_planar(tmp_path):
+    """Quaternions about t3 only are a planar state: the planar and 3-D runs must agree."""
+    import math
+
+    half = [math.radians(2.0) / 2, math.radians(4.0) / 2]
+    text = ("name = \"inplane\"\n[orbit]\naltitude_km = 500.0\n"
+            "[[body]]\nname = \"hub\"\nmass_kg = 100.0\ninertia_kg_m2 = [10.0, 20.0, 25.0]\n"
+            "l_m = [1.0, 0.0, 0.0]\n[[body]]\nname = \"arm\"\nmass_kg = 10.0\n"
+            "inertia_kg_m2 = [1.0, 2.0, 2.5]\nc_m = [1.0, 0.0, 0.0]\n[[hinge]]\n[initial]\n"
+            f"quaternion = [[{math.cos(half[0])}, 0, 0, {math.sin(half[0])}], "
+            f"[{math.cos(half[1])}, 0, 0, {math.sin(half[1])}]]\n"
+            "omega_rad_s = [[0, 0, 0], [0, 0, 0]]\n")
+    path = tmp_path / "inplane.toml"
+    path.write_text(text)
+    sc = chainsat.load(path)
+    assert not sc.needs_3d
+    planar = chainsat.simulate(sc, OutputTimes(0.5, 40))
+    np.testing.assert_allclose(planar.phi_abs_deg[0], [2.0, 4.0], atol=1e-12)
+    spatial = chainsat.simulate(sc, OutputTimes(0.5, 40), spatial=True)
+    np.testing.assert_allclose(planar.euler_deg, spatial.euler_deg, atol=1e-7)

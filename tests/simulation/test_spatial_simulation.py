@@ -99,7 +99,7 @@ def test_cli_modes_and_simulate_of_the_example(tmp_path):
         assert list(ds["component"].values) == ["w", "x", "y", "z"]
         q = ds["quaternion"].values
         np.testing.assert_allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-9)
-        assert ds["hinge_force"].attrs["units"] == "N"
+        assert ds["hinge_load_force"].attrs["units"] == "N"
         # hinge coordinates carry the names the modal analysis gives them
         assert list(ds["hinge_dof"].values) == list(res.dof_names[3:])
         assert list(ds["hinge_dof"].values)[:1] == ["rot[hub-boom].x"]

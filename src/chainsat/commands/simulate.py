@@ -519,10 +519,16 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
                              f"freedom ({len(names)}: {', '.join(names)})")
         hinge = np.array(args.hinge_torque)
     check_outputs(_requested(args))
-    res = simulate(sc, OutputTimes(args.orbits, args.samples_per_orbit), args.dynamics,
-                   initial=_initial_state(args, sc), inputs=Inputs(body, hinge),
-                   solver=Solver(args.method, args.rtol, args.atol), progress=args.progress,
-                   spatial=True, linear_solution=args.linear_solution)
+    try:
+        res = simulate(sc, OutputTimes(args.orbits, args.samples_per_orbit), args.dynamics,
+                       initial=_initial_state(args, sc), inputs=Inputs(body, hinge),
+                       solver=Solver(args.method, args.rtol, args.atol),
+                       progress=args.progress, spatial=True,
+                       linear_solution=args.linear_solution)
+    except SimulationError as err:
+        if err.partial is None:
+            raise
+        res = err.partial
     status = 0 if res.complete else (130 if res.status == "interrupted" else 3)
     if not res.complete:
         print(f"chainsat: {res.message}", file=sys.stderr)

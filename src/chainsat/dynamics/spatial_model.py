@@ -289,16 +289,28 @@ def jacobi_integral(model: SpatialModel, y: np.ndarray, mu: float = 0.0,
 
 
 def hinge_loads(model: SpatialModel, y: np.ndarray, body_torque: np.ndarray | None = None,
-                hinge_torque: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                hinge_torque: np.ndarray | None = None, frame: tuple | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
     """Force and torque that B_(n-1) exerts on B_n at each hinge O_n (n = 1..N).
 
     From the articulated-body recursion: the spatial force transmitted across hinge n is
     what accelerates the whole outboard sub-chain, ``IA_n a_n + pA_n``. Its moment is taken
     about the hinge point O_n. Both in B_n components (N, N m), shape (N, 3). For a revolute
     hinge the torque's component along the axis is the applied torque plus springs and
-    dampers; the rest is the constraint torque about the locked axes.
+    dampers; the rest is the constraint torque about the locked axes. ``frame`` = (rate,
+    accel, tidal, mu, radius): the orbital frame and field at this instant (an eccentric orbit
+    or the inverse-square field, :func:`chainsat.dynamics.articulated.rhs_field`); None: the
+    circular orbit's gravity gradient.
     """
-    data = evaluate(model, y, body_torque, hinge_torque)
+    if frame is None:
+        data = evaluate(model, y, body_torque, hinge_torque)
+    else:
+        data = model.create_data(float)
+        bt, ht = _inputs(model, body_torque, hinge_torque, float)
+        rate, accel, tidal, mu, radius = frame
+        ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius,
+                     np.ascontiguousarray(y, dtype=float), bt, ht, data.ws, data.IA, data.tmp,
+                     data.out)
     ws, IA = data.ws, data.IA
     n = model.n
     force = np.zeros((n - 1, 3))

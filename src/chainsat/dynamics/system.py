@@ -116,6 +116,31 @@ class Dynamics(ABC):
         """``parent-child`` names of the hinges O_1..O_N."""
         return [self.layout.hinge_name(k) for k in range(1, self.spacecraft.n_bodies)]
 
+    def states(self, y: np.ndarray) -> np.ndarray:
+        """``y`` as a float array of one state (size,) or many (nt, size), checked."""
+        arr = np.asarray(y, dtype=float)
+        if arr.ndim not in (1, 2) or arr.shape[-1] != self.size:
+            raise ModelError("y", f"shape {arr.shape}", f"must be {self.size} numbers per state "
+                             f"({self.state_names[0]}, ...), one state or (nt, {self.size})")
+        return arr
+
+    @property
+    def mu(self) -> float:
+        """Gravitational parameter of the inverse-square field, m^3/s^2 (0: gravity
+        gradient)."""
+        return self.spacecraft.orbit.planet.mu if self.model == "inverse-square" else 0.0
+
+    def frame(self, t: float) -> tuple | None:
+        """The orbital frame and field at time t (s): (rate, accel, tidal, mu, radius) of
+        :func:`chainsat.dynamics.articulated.rhs_field`, or None on a circular orbit in the
+        gravity-gradient field (where they are constant)."""
+        orbit = self.spacecraft.orbit
+        if orbit.is_circular and self.mu == 0.0:
+            return None
+        nu = orbit.true_anomaly_scalar(t)
+        rate, accel, tidal = orbit.frame(nu)
+        return rate, accel, tidal, self.mu, orbit.radius_at(nu)
+
     @abstractmethod
     def initial_state(self) -> np.ndarray:
         """The state of the spacecraft's [initial] (rest at the vertical attitude if none)."""
@@ -151,7 +176,8 @@ class Dynamics(ABC):
         """h at rest in equilibrium, J: the floor the excitation energy is measured from."""
 
     def hinge_loads(self, y: np.ndarray, body_torque: np.ndarray | None = None,
-                    hinge_torque: np.ndarray | None = None) -> HingeLoads:
+                    hinge_torque: np.ndarray | None = None,
+                    t: np.ndarray | float | None = None) -> HingeLoads:
         """Force and torque of B_(n-1) on B_n at every hinge, along states ``y`` (nt, size).
 
         From the three-dimensional articulated-body recursion: the spatial force across
@@ -166,6 +192,9 @@ class Dynamics(ABC):
         body_torque, hinge_torque : arrays, optional
             Applied torques per sample, in this dynamics' input layout ((nt, ...) or one
             value for all samples).
+        t : float or (nt,) array, optional
+            Times of the states, s: needed on an eccentric orbit and in the inverse-square
+            field, where the frame and the field change along the orbit.
 
         Returns
         -------
@@ -173,12 +202,18 @@ class Dynamics(ABC):
         """
         from . import spatial_model as smod
 
-        y3 = np.atleast_2d(self.spatial_states(np.atleast_2d(y)))
+        y3 = np.atleast_2d(self.spatial_states(np.atleast_2d(self.states(y))))
         nt, n = len(y3), self.spacecraft.n_bodies
         bt, ht = self._spatial_inputs(nt, body_torque, hinge_torque)
+        moving = self.frame(0.0) is not None
+        if moving and t is None:
+            raise ModelError("t", None, "the times of the states are needed on an eccentric "
+                             "orbit or in the inverse-square field")
+        times = np.broadcast_to(np.asarray(0.0 if t is None else t, dtype=float), (nt,))
         F, T = np.zeros((nt, n - 1, 3)), np.zeros((nt, n - 1, 3))
         for i in range(nt):
-            F[i], T[i] = smod.hinge_loads(self.spatial_model, y3[i], bt[i], ht[i])
+            F[i], T[i] = smod.hinge_loads(self.spatial_model, y3[i], bt[i], ht[i],
+                                          self.frame(times[i]) if moving else None)
         return HingeLoads(F, T, self.hinge_names)
 
     @abstractmethod
@@ -216,11 +251,6 @@ class SpatialDynamics(Dynamics):
         return "inverse-square" if self.model == "inverse-square" else "gravity-gradient"
 
     @property
-    def mu(self) -> float:
-        """Gravitational parameter of the inverse-square field, m^3/s^2 (0: gravity gradient)."""
-        return self.spacecraft.orbit.planet.mu if self.model == "inverse-square" else 0.0
-
-    @property
     def state_names(self) -> list[str]:
         lay = self.layout
         return lay.position_names() + lay.speed_names()
@@ -231,7 +261,7 @@ class SpatialDynamics(Dynamics):
         return initial_state(self.spacecraft, self.layout)
 
     def spatial_states(self, y: np.ndarray) -> np.ndarray:
-        return np.asarray(y, dtype=float)
+        return self.states(y)
 
     def _data(self):
         if "data" not in self._cache:
@@ -246,20 +276,18 @@ class SpatialDynamics(Dynamics):
         from . import articulated as ab
 
         model, data = self.spatial_model, self._data()
-        y = np.ascontiguousarray(y, dtype=float)
-        if y.shape != (self.layout.size,):
-            raise ModelError("y", f"shape {y.shape}", f"must be {self.layout.size} numbers in "
-                             "the state layout of chainsat.dynamics.coordinates")
+        y = np.ascontiguousarray(self.states(y))
+        if y.ndim != 1:
+            raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
         bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
-        orbit = self.spacecraft.orbit
-        if orbit.is_circular and self.mu == 0.0:
+        frame = self.frame(t)
+        if frame is None:
             data.body_torque[:] = bt[0]
             data.hinge_torque[:] = ht[0]
             return model.rhs(y, data).copy()
-        nu = orbit.true_anomaly_scalar(t)
-        rate, accel, tidal = orbit.frame(nu)
-        ab.rhs_field(model.ints, model.props, rate, accel, tidal, self.mu, orbit.radius_at(nu),
-                     y, np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
+        rate, accel, tidal, mu, radius = frame
+        ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y,
+                     np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
                      data.IA, data.tmp, data.out)
         return data.out.copy()
 
@@ -284,7 +312,7 @@ class SpatialDynamics(Dynamics):
 
         radius = self.spacecraft.orbit.radius
         return np.array([smod.jacobi_integral(self.spatial_model, yy, self.mu, radius)
-                         for yy in np.atleast_2d(y)])
+                         for yy in np.atleast_2d(self.states(y))])
 
     def energy_reference(self) -> float:
         from . import spatial_linear as sl
@@ -338,8 +366,7 @@ class SpatialLinearDynamics(Dynamics):
 
     @property
     def state_names(self) -> list[str]:
-        names = list(self.lin.dof_names or [])
-        return names + [f"d/dt {x}" for x in names]
+        return list(self.lin.dof_names or []) + self.layout.speed_names()
 
     def initial_state(self) -> np.ndarray:
         from .coordinates import initial_state
@@ -355,7 +382,7 @@ class SpatialLinearDynamics(Dynamics):
     def spatial_states(self, y: np.ndarray) -> np.ndarray:
         from .spatial_linear import from_minimal
 
-        z = np.asarray(y, dtype=float)
+        z = self.states(y)
         nv = self.lin.n
         rows = [from_minimal(self.spatial_model, self.lin.state_eq, zz[:nv], zz[nv:])
                 for zz in np.atleast_2d(z)]
@@ -370,8 +397,7 @@ class SpatialLinearDynamics(Dynamics):
             hinge_torque: np.ndarray | None = None) -> np.ndarray:
         """z' = A z + B u (Eq. 57's form in three dimensions)."""
         A, B = self._first_order
-        return A @ np.asarray(y, dtype=float) + B @ self.inputs_vector(body_torque,
-                                                                       hinge_torque)
+        return A @ self.states(y) + B @ self.inputs_vector(body_torque, hinge_torque)
 
     def linearize(self, warn: bool = True) -> LinearModel:
         from ..linear import _linearize_spatial
@@ -384,7 +410,7 @@ class SpatialLinearDynamics(Dynamics):
     def energy(self, y: np.ndarray) -> np.ndarray:
         """x' M x' / 2 + x K x / 2 (J): the linear model's Jacobi integral about the
         equilibrium (conserved without dampers and inputs; G does no work)."""
-        z = np.atleast_2d(np.asarray(y, dtype=float))
+        z = np.atleast_2d(self.states(y))
         nv, lin = self.lin.n, self.lin
         x, v = z[:, :nv], z[:, nv:]
         return 0.5 * np.einsum("ti,ij,tj->t", v, lin.M, v) + 0.5 * np.einsum(
@@ -444,16 +470,22 @@ class PlanarDynamics(Dynamics):
         return [f"phi_0p[{b}]" for b in names] + [f"dphi_0p[{b}]" for b in names]
 
     def initial_state(self) -> np.ndarray:
+        from ..model import SpatialInitialState
+
         sc = self.spacecraft
         if sc.initial is None:
             return np.zeros(2 * self.n)
+        if isinstance(sc.initial, SpatialInitialState):  # in the plane: rotations about t3
+            q = np.array(sc.initial.quaternion)
+            theta = 2.0 * np.arctan2(q[:, 3], q[:, 0])
+            return np.concatenate([theta, np.array(sc.initial.omega)[:, 2]])
         phi, rate = sc.initial.relative()
         return np.concatenate([np.cumsum(phi), np.cumsum(rate) * sc.orbit.rate])
 
     def spatial_states(self, y: np.ndarray) -> np.ndarray:
         """The three-dimensional states of planar ones: B0's quaternion about t3, the hinge
         angles phi_n, B0's rate about its axis 3 and the hinge rates (exact, vectorized)."""
-        y = np.asarray(y, dtype=float)
+        y = self.states(y)
         n = self.n
         theta, dtheta = y[..., :n], y[..., n:]
         phi = np.diff(theta, axis=-1)
@@ -475,6 +507,10 @@ class PlanarDynamics(Dynamics):
         if ht.shape[-1:] != (n,):
             raise ModelError("hinge_torque", f"shape {ht.shape}",
                              f"must end in {n - 1}: one torque per hinge O_1..O_N, N m")
+        if np.any(ht[..., 0] != 0.0):  # the simulator's n-column layout: B0 has no hinge
+            raise ModelError("hinge_torque[0]", float(np.ravel(ht[..., 0])[0]),
+                             "must be 0: B0 has no inboard hinge (give N values, one per "
+                             "hinge O_1..O_N)")
         return bt, ht
 
     @cached_property
@@ -494,10 +530,9 @@ class PlanarDynamics(Dynamics):
             hinge_torque: np.ndarray | None = None) -> np.ndarray:
         """[dtheta/dt, d2theta/dt2]; torques (n,) about t3 per body and (N,) per hinge."""
         n = self.n
-        y = np.asarray(y, dtype=float)
-        if y.shape != (2 * n,):
-            raise ModelError("y", f"shape {y.shape}", f"must be {2 * n} numbers: the absolute "
-                             "angles phi_0p (rad) and their rates (rad/s)")
+        y = self.states(y)
+        if y.ndim != 1:
+            raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
         bt, ht = self._torques(body_torque, hinge_torque)
         if self._compiled is not None:  # the same equations, O(N) compiled
             fm, data, kernel = self._compiled
@@ -526,7 +561,7 @@ class PlanarDynamics(Dynamics):
         return planar_dynamics(self.spacecraft.arrays, quadratic=self.model == "exact")
 
     def energy(self, y: np.ndarray) -> np.ndarray:
-        y = np.atleast_2d(np.asarray(y, dtype=float))
+        y = np.atleast_2d(self.states(y))
         n = self.n
         if self.model in ("exact", "paper"):
             from . import recursive
@@ -598,4 +633,23 @@ def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = Non
             raise ModelError("model", model, "the three-dimensional model is 'exact', "
                              "'inverse-square' or 'linear' (the paper's Eq. 45 is planar)")
         return SpatialDynamics(sc, model)
+    why = _not_planar(sc)
+    if why:
+        raise ModelError("spatial", False, f"the planar model cannot represent {sc.name}: "
+                         f"{why}; use the three-dimensional model (spatial=None or True)")
     return PlanarDynamics(sc, model, paper_route)
+
+
+def _not_planar(sc: Spacecraft) -> str:
+    """Why the paper's planar equations cannot take ``sc`` at all ('' if they can; products of
+    inertia and out-of-plane offsets are dropped with a warning, as the model file says)."""
+    from ..model import SpatialInitialState
+
+    if not sc.is_chain:
+        return "it is a tree"
+    bad = [f"{sc.body_names[k]}" for k, h in enumerate(sc.hinges, start=1) if not h.is_planar]
+    if bad:
+        return f"the hinges of {', '.join(bad)} are not revolute about t3"
+    if isinstance(sc.initial, SpatialInitialState) and sc.needs_3d:
+        return "its initial state leaves the orbit plane"
+    return ""

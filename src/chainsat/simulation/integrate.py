@@ -30,6 +30,7 @@ Models (the ``model`` argument):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import warnings
@@ -120,6 +121,9 @@ def initial_state(sc: Spacecraft, phi0: object = None, dphi0: object = None,
         state = sc.initial
     if state is None:
         return np.zeros(n), np.zeros(n)
+    if isinstance(state, SpatialInitialState):  # quaternions about t3 (in the orbit plane)
+        y = PlanarDynamics(sc).initial_state()
+        return np.diff(y[:n], prepend=0.0), np.diff(y[n:], prepend=0.0)
     phi, rate = state.relative()
     return phi, rate * sc.orbit.rate
 
@@ -487,6 +491,14 @@ def simulate(
     if linear_solution not in ("integrate", "modal"):
         raise ModelError("linear_solution", linear_solution, "must be 'integrate' or 'modal'")
     req = _request(sc, times, initial, inputs, solver, deprecated)
+    n = sc.n_bodies
+    if (isinstance(req.initial, np.ndarray) and req.initial.shape == (2 * n,) and not spatial
+            and not sc.needs_3d):
+        # the planar dynamics' own state [phi_0p (rad), dphi_0p/dt (rad/s)] (its length 2n
+        # is never that of a three-dimensional layout, 2n + 5 for a planar chain)
+        theta = np.asarray(req.initial, dtype=float)
+        req = dataclasses.replace(req, initial=_given_state(
+            sc, theta[:n], theta[n:], True, "rad/s", names=("initial", "initial")))
     if spatial is None:
         spatial = sc.needs_3d or isinstance(req.initial, SpatialInitialState | np.ndarray)
     if spatial:
@@ -678,12 +690,16 @@ def _simulate_spatial(sc: Spacecraft, model: str, req: _Request, progress: bool 
     elif req.initial is not None:
         y0 = req.initial
     if model == "linear":
-        return _simulate_spatial_linear(sc, req, y0, linear_solution, progress)
-    field = "inverse-square" if model == "inverse-square" else "gravity-gradient"
-    return simulate_spatial(sc, req.times, req.solver, field=field, y0=y0,
-                            body_torque=req.inputs.body_torque,  # type: ignore[arg-type]
-                            hinge_torque=req.inputs.hinge_torque,  # type: ignore[arg-type]
-                            progress=progress)
+        res = _simulate_spatial_linear(sc, req, y0, linear_solution, progress)
+    else:
+        field = "inverse-square" if model == "inverse-square" else "gravity-gradient"
+        res = simulate_spatial(sc, req.times, req.solver, field=field, y0=y0,
+                               body_torque=req.inputs.body_torque,  # type: ignore[arg-type]
+                               hinge_torque=req.inputs.hinge_torque,  # type: ignore[arg-type]
+                               progress=progress)
+    if res.status == "failed":  # as for the planar chain: the error carries the partial run
+        raise SimulationError(f"simulation failed: {res.message}", partial=res)
+    return res
 
 
 def _simulate_spatial_linear(sc: Spacecraft, req: _Request, y0: np.ndarray | None,
@@ -693,7 +709,7 @@ def _simulate_spatial_linear(sc: Spacecraft, req: _Request, y0: np.ndarray | Non
     integrated or by modal superposition; states kept as z = [x, v]
     (:class:`~chainsat.dynamics.system.SpatialLinearDynamics`)."""
     from ..dynamics.system import SpatialLinearDynamics
-    from .spatial import _torque, initial_state_spatial
+    from .spatial import _torque, applied, initial_state_spatial, sampled, spatial_initial
     from .spatial_result import SpatialSimulationResult
 
     if not sc.orbit.is_circular:
@@ -703,9 +719,19 @@ def _simulate_spatial_linear(sc: Spacecraft, req: _Request, y0: np.ndarray | Non
     lin = dyn.lin
     n, nh = sc.n_bodies, lin.n - 3
     grid = req.times.grid(sc)
-    z0 = dyn.from_spatial_state(initial_state_spatial(sc, dyn.spatial_model, y0))
+    if y0 is not None and np.shape(y0) == (dyn.size,):  # the linear model's own z = [x, v]
+        y0 = dyn.spatial_states(y0)
+    y_start = initial_state_spatial(sc, dyn.spatial_model, y0)
+    z0 = dyn.from_spatial_state(y_start)
+    if y0 is not None:  # the exported model file reproduces this run
+        sc = sc.with_initial(spatial_initial(dyn.layout, y_start))
+        dyn = SpatialLinearDynamics(sc)
     bt, bt_const = _torque(req.inputs.body_torque, (n, 3), "body_torque")  # type: ignore[arg-type]
     ht, ht_const = _torque(req.inputs.hinge_torque, (nh,), "hinge_torque")  # type: ignore[arg-type]
+    body_at = applied(bt, bt_const, (n, 3), "body_torque")
+    hinge_at = applied(ht, ht_const, (nh,), "hinge_torque")
+    body_at(0.0, y_start)  # a bad callable fails here, before integrating
+    hinge_at(0.0, y_start)
     opts = req.solver
     if linear_solution == "modal":
         from .modal_response import modal_solution
@@ -718,9 +744,10 @@ def _simulate_spatial_linear(sc: Spacecraft, req: _Request, y0: np.ndarray | Non
         status, message = "complete", "closed-form modal superposition"
     else:
         def fun(t: float, zz: np.ndarray) -> np.ndarray:
-            b = bt if bt_const else np.asarray(bt(t, dyn.spatial_states(zz)), dtype=float)
-            h = ht if ht_const else np.asarray(ht(t, dyn.spatial_states(zz)), dtype=float)
-            return dyn.rhs(t, zz, b, h)
+            if bt_const and ht_const:
+                return dyn.rhs(t, zz, bt, ht)
+            yy = dyn.spatial_states(zz)  # callables see the full state, as in 'exact'
+            return dyn.rhs(t, zz, body_at(t, yy), hinge_at(t, yy))
 
         atol = np.concatenate([np.full(lin.n, opts.atol),
                                np.full(lin.n, opts.atol * sc.orbit.rate)])
@@ -738,5 +765,8 @@ def _simulate_spatial_linear(sc: Spacecraft, req: _Request, y0: np.ndarray | Non
     # as the nonlinear three-dimensional run: a failed or interrupted run is returned marked
     return SpatialSimulationResult(spacecraft=sc, t=t_out, y=z, status=status,
                                    message=message, settings=settings, dynamics=dyn,
-                                   model="linear", body_torque=bt if bt_const else None,
-                                   hinge_torque=ht if ht_const else None)
+                                   model="linear",
+                                   body_torque=sampled(body_at, bt_const, t_out,
+                                                       dyn.spatial_states(z)),
+                                   hinge_torque=sampled(hinge_at, ht_const, t_out,
+                                                        dyn.spatial_states(z)))

@@ -18,7 +18,7 @@ from ..dynamics import articulated as ab
 from ..dynamics.coordinates import initial_state
 from ..dynamics.spatial_model import SpatialData, SpatialModel
 from ..errors import ModelError
-from ..model import Orbit, Spacecraft
+from ..model import Orbit, Spacecraft, SpatialInitialState
 from .options import OutputTimes, Solver
 from .spatial_result import SpatialSimulationResult
 
@@ -98,13 +98,17 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     y_init = initial_state_spatial(sc, model, y0)
     bt, bt_const = _torque(body_torque, (n, 3), "body_torque")
     ht, ht_const = _torque(hinge_torque, (nh,), "hinge_torque")
+    body_at = applied(bt, bt_const, (n, 3), "body_torque")
+    hinge_at = applied(ht, ht_const, (nh,), "hinge_torque")
+    body_at(0.0, y_init)  # a bad callable fails here, before integrating
+    hinge_at(0.0, y_init)
     data = model.create_data(float)
     orbit = sc.orbit
+    if y0 is not None:  # the exported model file reproduces this run
+        sc = sc.with_initial(spatial_initial(lay, y_init))
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
-        b = bt if bt_const else np.asarray(bt(t, y), dtype=float).reshape(n, 3)
-        h = ht if ht_const else np.asarray(ht(t, y), dtype=float).reshape(nh)
-        return dyn.rhs(t, y, b, h)
+        return dyn.rhs(t, y, body_at(t, y), hinge_at(t, y))
 
     atol = np.full(lay.size, solver.atol)
     atol[lay.nq:] *= model.omega
@@ -130,8 +134,50 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                     "constant" if ht_const else "callable")}
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
-                                   body_torque=bt if bt_const else None,
-                                   hinge_torque=ht if ht_const else None)
+                                   body_torque=sampled(body_at, bt_const, t, y),
+                                   hinge_torque=sampled(hinge_at, ht_const, t, y))
+
+
+def spatial_initial(layout, y: np.ndarray) -> SpatialInitialState:
+    """The model file's [initial] of a state in the layout: each body's quaternion and
+    angular velocity (rad/s, body components)."""
+    return SpatialInitialState(tuple(tuple(float(x) for x in q) for q in layout.quaternions(y)),
+                               tuple(tuple(float(x) for x in w)
+                                     for w in layout.angular_velocities(y)))
+
+
+def applied(spec, constant: bool, shape: tuple[int, ...], name: str):
+    """``f(t, y)`` giving the applied torque of ``spec`` (a checked constant or a callable of
+    the full state), with the callable's result checked for shape and finiteness."""
+    if constant:
+        return lambda t, y: spec
+
+    def value(t: float, y: np.ndarray) -> np.ndarray:
+        out = np.asarray(spec(t, y), dtype=float)
+        if out.size != int(np.prod(shape)):
+            raise ModelError(f"{name}(t, y)", f"shape {out.shape}",
+                             f"must return {shape} values, N m")
+        if not np.all(np.isfinite(out)):
+            raise ModelError(f"{name}(t, y)", f"{out.ravel()[:6]} at t = {t:.9g} s",
+                             "must be finite")
+        return out.reshape(shape)
+
+    return value
+
+
+def sampled(at, constant: bool, t: np.ndarray, y: np.ndarray) -> np.ndarray | None:
+    """The applied torque as recorded: the constant, or the callable at every sample."""
+    if constant:
+        return at(0.0, None)
+    rows = []
+    for tk, yk in zip(t, y, strict=True):
+        try:
+            rows.append(at(tk, yk))
+        except (ModelError, ArithmeticError, ValueError):  # a failed run's last state
+            rows.append(np.full_like(rows[0], np.nan) if rows else None)
+    if rows and rows[0] is None:
+        return None
+    return np.array(rows)
 
 
 def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.ndarray,

@@ -98,6 +98,9 @@ class SpatialSimulationResult(SimulationResult):
         lay = self.layout
         coords = {
             "time": ("time", self.t, {"units": "s", "long_name": "time since start"}),
+            "state_name": ("state_name", self._dynamics.state_names,
+                           {"long_name": "entry of the state vector (rad, rad/s; quaternion "
+                            "components 1)"}),
             "orbits": ("time", self.orbits, {"units": "1", "long_name": "time in orbits"}),
             "body": ("body", list(sc.body_names), {"long_name": "body B_p"}),
             "component": ("component", ["w", "x", "y", "z"],
@@ -122,7 +125,7 @@ class SpatialSimulationResult(SimulationResult):
                                  {"units": "rad", "long_name": "hinge angle per degree of "
                                   "freedom (spherical: rotation vector)"}),
             "jacobi": ("time", self.jacobi(), {"units": "J", "long_name": "Jacobi integral"}),
-            "state": (("time", "state_index"), self.y,
+            "state": (("time", "state_name"), self.y,
                       {"long_name": "state vector (" + (
                           "minimal coordinates and speeds about the equilibrium"
                           if self.model == "linear" else
@@ -132,12 +135,25 @@ class SpatialSimulationResult(SimulationResult):
             F, T = self.hinge_loads()
             coords["hinge"] = ("hinge", [lay.hinge_name(k) for k in range(1, self.n)],
                                {"long_name": "hinge O_n, named by the bodies it joins"})
-            data["hinge_force"] = (("time", "hinge", "axis"), F,
-                                   {"units": "N", "long_name": "force of B(n-1) on Bn at hinge "
-                                    "On, Bn components"})
-            data["hinge_torque"] = (("time", "hinge", "axis"), T,
-                                    {"units": "N m", "long_name": "torque of B(n-1) on Bn about "
-                                     "hinge On, Bn components"})
+            data["hinge_load_force"] = (("time", "hinge", "axis"), F,
+                                        {"units": "N", "long_name": "force of B(n-1) on Bn at "
+                                         "hinge On, Bn components"})
+            data["hinge_load_torque"] = (("time", "hinge", "axis"), T,
+                                         {"units": "N m", "long_name": "torque of B(n-1) on Bn "
+                                          "about hinge On (constraint plus applied, springs, "
+                                          "dampers), Bn components"})
+        # the applied torques, as the planar file's body_torque and hinge_torque
+        for name, value, dims, what in (
+                ("body_torque", self.body_torque, ("body", "axis"),
+                 "applied external torque on each body, body components"),
+                ("hinge_torque", self.hinge_torque, ("hinge_dof",),
+                 "applied torque per hinge degree of freedom (springs and dampers act "
+                 "besides)")):
+            if value is None:
+                continue
+            value = np.asarray(value, dtype=float)
+            data[name] = ((("time", *dims) if value.ndim == len(dims) + 1 else dims), value,
+                          {"units": "N m", "long_name": what})
         from ..io.model_file import dumps
 
         attrs = {"title": f"chainsat three-dimensional simulation of {sc.name}",
