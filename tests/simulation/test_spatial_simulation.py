@@ -219,3 +219,26 @@ def test_cli_json_and_hinge_loads_of_a_chain_at_rest_on_the_vertical(capsys):
     assert main(["simulate", str(model), "--orbits", "0.05", "--hinge-loads"]) == 0
     text = capsys.readouterr().out
     assert "hub-instrument" in text and f"{expected:.4e}" in text
+
+
+def test_cli_json_has_the_same_keys_and_values_for_a_planar_run_and_its_3d_run(capsys):
+    """The keys every run has mean the same: Table 1 planar and with --3d agree on them."""
+    import json
+
+    from chainsat.cli import main
+
+    docs = []
+    for extra in ([], ["--3d"]):
+        assert main(["simulate", str(EXAMPLES / "table1.toml"), "--orbits", "0.2", "--json",
+                     "--hinge-loads", *extra]) == 0
+        docs.append(json.loads(capsys.readouterr().out))
+    planar, spatial = docs
+    assert (planar["three_dimensional"], spatial["three_dimensional"]) == (False, True)
+    for body, peaks in spatial["bodies"].items():
+        for key, value in peaks.items():
+            assert planar["bodies"][body][key] == pytest.approx(value, abs=1e-7), key
+    for hinge, loads in spatial["hinge_loads"].items():
+        assert planar["hinge_loads"][hinge]["max_abs_force_N"] == pytest.approx(
+            loads["max_abs_force_N"], rel=1e-7)
+    assert planar["jacobi_drift"]["excitation_energy_J"] == pytest.approx(
+        spatial["jacobi_drift"]["excitation_energy_J"], rel=1e-7)

@@ -286,12 +286,16 @@ def compare_report(res: SimulationResult, other: SimulationResult) -> str:
 def summary_dict(res: SimulationResult) -> dict:
     """The summary as a JSON-ready dict: run status, peaks per body, energy diagnostics."""
     names = res.spacecraft.body_names
-    doc: dict = {"model": res.spacecraft.name, "dynamics": res.model, "status": res.status,
+    doc: dict = {"model": res.spacecraft.name, "dynamics": res.model,
+                 "three_dimensional": False, "status": res.status,
                  "complete": res.complete, "message": res.message,
                  "orbits": float(res.orbits[-1]) if res.t.size else 0.0, "samples": len(res.t),
                  "bodies": {}}
+    m = res._valid()
+    peaks = _peaks(res, m)  # the keys every run has (pitch is phi_0p), then the paper's
     for j, b in enumerate(names):
         doc["bodies"][b] = {
+            **_peak_keys(peaks[j]),
             "max_abs_phi_0p_deg": float(np.max(np.abs(res.phi_abs_deg[:, j]))),
             "max_abs_phi_p_deg": float(np.max(np.abs(np.degrees(res.phi[:, j])))),
             "max_abs_dphi_0p_dtheta": float(np.max(np.abs(res.dphi_abs_dtheta[:, j]))),
@@ -334,6 +338,7 @@ def _json_reports(args: argparse.Namespace, res: SimulationResult, sc) -> dict:
         out["terms_rms_N_m"] = {k: float(np.sqrt(np.mean(v**2)))
                                 for k, v in res.rate_terms().items()}
     if args.hinge_loads and res.n > 1:
+        out["hinge_loads"] = spatial_hinge_dict(res)  # the keys every run has
         F, F31 = res.hinge_force_newton_euler, res.hinge_force_eq31
         out["hinge_loads_N"] = {
             h: {"max_force_newton_euler": float(np.max(np.linalg.norm(F[:, j], axis=1))),
@@ -552,17 +557,23 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
 
         ok = _report("--json", document)
         return 1 if status == 0 and not ok else status
-    ok = _report("summary", lambda: spatial_summary(res, body is not None or hinge is not None))
+    ok = _report("summary", lambda: spatial_summary(res, _does_work(res)))
     if args.hinge_loads:
         ok = _report("--hinge-loads", lambda: spatial_hinge_report(res)) and ok
     return 1 if status == 0 and not ok else status
 
 
-def _peaks(res) -> np.ndarray:
-    """(n, 4) largest |pitch|, |roll|, |yaw| (deg) and |omega| / Omega of each body."""
-    euler = np.max(np.abs(res.euler_deg), axis=0)
-    rate = np.max(np.linalg.norm(res.omega_body, axis=-1), axis=0) / res.omega
+def _peaks(res, m: int | None = None) -> np.ndarray:
+    """(n, 4) largest |pitch|, |roll|, |yaw| (deg) and |omega| / Omega of each body, over the
+    first ``m`` samples (default all)."""
+    euler = np.max(np.abs(res.euler_deg[:m]), axis=0)
+    rate = np.max(np.linalg.norm(res.omega_body[:m], axis=-1), axis=0) / res.omega
     return np.column_stack([euler, rate])
+
+
+def _peak_keys(peak: np.ndarray) -> dict:
+    return {"max_abs_pitch_deg": float(peak[0]), "max_abs_roll_deg": float(peak[1]),
+            "max_abs_yaw_deg": float(peak[2]), "max_abs_rate_dtheta": float(peak[3])}
 
 
 def spatial_summary(res, torques: bool) -> str:
@@ -575,8 +586,7 @@ def spatial_summary(res, torques: bool) -> str:
     for name, peak in zip(sc.body_names, _peaks(res), strict=True):
         lines.append(f"{name:<10} {peak[0]:>12.4f} {peak[1]:>11.4f} {peak[2]:>10.4f}")
     if sc.orbit.is_circular:
-        why = ("dampers act" if any(np.any(h.damping_per_dof() > 0) for h in sc.hinges)
-               else "torques act" if torques else "")
+        why = "torques or dampers act" if torques else ""
         rel = res.jacobi_drift()
         note = f" ({why}: not conserved)" if why else ""
         lines.append(f"Jacobi integral drift: {rel:.3g} of the excitation energy{note}"
@@ -594,14 +604,21 @@ def spatial_summary_dict(res) -> dict:
                  "orbits": float(res.orbits[-1]) if res.t.size else 0.0,
                  "samples": len(res.t), "bodies": {}}
     for name, peak in zip(sc.body_names, _peaks(res), strict=True):
-        doc["bodies"][name] = {"max_abs_pitch_deg": float(peak[0]),
-                               "max_abs_roll_deg": float(peak[1]),
-                               "max_abs_yaw_deg": float(peak[2]),
-                               "max_abs_rate_dtheta": float(peak[3])}
+        doc["bodies"][name] = _peak_keys(peak)
     if sc.orbit.is_circular:
         doc["jacobi_drift"] = {"relative": _finite_or_none(res.jacobi_drift()),
-                               "absolute_J": res.jacobi_drift(relative=False)}
+                               "absolute_J": res.jacobi_drift(relative=False),
+                               "excitation_energy_J": res.excitation_energy,
+                               "conserved": not _does_work(res)}
     return doc
+
+
+def _does_work(res) -> bool:
+    """Whether applied torques or hinge dampers act (then h is not conserved)."""
+    dampers = any(np.any(h.damping_per_dof() > 0) for h in res.spacecraft.hinges)
+    torques = any(v is not None and np.any(np.asarray(v) != 0.0)
+                  for v in (res.body_torque, res.hinge_torque))
+    return bool(dampers or torques)
 
 
 def spatial_hinge_dict(res) -> dict:
