@@ -497,15 +497,16 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_spatial(args: argparse.Namespace, sc) -> int:
     """The three-dimensional run: same flags for time, solver, initial angles and files."""
-    unsupported = [flag for flag, value in (
-        ("--csv", args.csv), ("--compare", args.compare), ("--terms", args.terms),
-        ("--spectrum", args.spectrum), ("--band", args.band)) if value]
     if args.dynamics not in ("exact", "inverse-square", "linear"):
-        unsupported.append(f"--model {args.dynamics}")
-    if unsupported:
-        raise ModelError(unsupported[0], "three-dimensional model",
-                         "not available for the three-dimensional model from the command "
-                         "line")
+        raise ModelError("--model", args.dynamics, "is planar (the paper's Eq. 45); this run is "
+                         "three-dimensional: exact, inverse-square or linear")
+    for flag, value in (("--csv", args.csv), ("--compare", args.compare),
+                        ("--terms", args.terms), ("--spectrum", args.spectrum),
+                        ("--band", args.band)):
+        if value:
+            raise ModelError(flag, value if not isinstance(value, bool) else "on",
+                             "is a report of the planar chain's variables; this run is "
+                             "three-dimensional (--out writes its NetCDF file)")
     from ..dynamics.coordinates import StateLayout
 
     layout = StateLayout.from_spacecraft(sc)

@@ -169,7 +169,9 @@ class Dynamics(ABC):
     @abstractmethod
     def energy(self, y: np.ndarray) -> np.ndarray:
         """Jacobi integral h (J) at each state of ``y`` ((nt, size) -> (nt,)): conserved on a
-        circular orbit without inputs or dampers (the ``paper`` model does not conserve it)."""
+        circular orbit without inputs or dampers (the ``paper`` model does not conserve it).
+        Each route defines h up to an additive constant (the planar equations leave out terms
+        constant in the plane): compare changes of h, not values, across kinds."""
 
     @abstractmethod
     def energy_reference(self) -> float:
