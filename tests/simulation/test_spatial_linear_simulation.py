@@ -95,3 +95,8 @@ def test_linear_result_has_the_full_three_dimensional_view(boom, tmp_path):
     assert "minimal coordinates" in ds["state"].attrs["long_name"]
     html = res.to_html(tmp_path / "linear.html")
     assert (tmp_path / "linear.html").stat().st_size > 0 and "boom_gimbal" in html
+
+
+def test_modal_solution_is_refused_for_a_nonlinear_model(boom):
+    with pytest.raises(chainsat.ModelError, match="linear_solution"):
+        chainsat.simulate(boom, 0.1, "exact", linear_solution="modal")

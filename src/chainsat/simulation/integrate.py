@@ -490,6 +490,9 @@ def simulate(
         raise ModelError("paper_route", paper_route, "must be 'lagrange' or 'literal'")
     if linear_solution not in ("integrate", "modal"):
         raise ModelError("linear_solution", linear_solution, "must be 'integrate' or 'modal'")
+    if linear_solution == "modal" and model != "linear":
+        raise ModelError("linear_solution", linear_solution,
+                         f"applies to the linear model, not to {model!r}")
     req = _request(sc, times, initial, inputs, solver, deprecated)
     n = sc.n_bodies
     if (isinstance(req.initial, np.ndarray) and req.initial.shape == (2 * n,) and not spatial

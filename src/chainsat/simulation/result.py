@@ -145,7 +145,7 @@ class PlanarSimulationResult(SimulationResult):
     def __repr__(self) -> str:
         m = self._valid()
         orbits = float(self.orbits[m - 1]) if m else 0.0
-        head = (f"SimulationResult({self.spacecraft.name!r}, {self.model} model, "
+        head = (f"PlanarSimulationResult({self.spacecraft.name!r}, {self.model} model, "
                 f"{orbits:.4g} orbits, {len(self.t)} samples, {self.status}")
         if not m:
             return head + ")"
@@ -175,7 +175,7 @@ class PlanarSimulationResult(SimulationResult):
         verdict = (f"{self.status}: {self.message}" if not self.complete
                    else f"complete; {self._energy_line()}")
         return d.block(
-            f"SimulationResult: {self.spacecraft.name}, {self.model} model",
+            f"PlanarSimulationResult: {self.spacecraft.name}, {self.model} model",
             d.text(verdict),
             d.table(["body", "max |phi_0p| (deg)", "max |phi_p| (deg)",
                      "max |phi'_0p| (rad/rad)"], rows),

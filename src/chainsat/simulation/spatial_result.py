@@ -38,19 +38,40 @@ class SpatialSimulationResult(SimulationResult):
     body_torque: np.ndarray | None = None
     hinge_torque: np.ndarray | None = None
 
+    def _drift_line(self) -> str:
+        if not self.spacecraft.orbit.is_circular:
+            return "eccentric orbit: no Jacobi integral"
+        rel = self.jacobi_drift()
+        return (f"Jacobi drift {rel:.2e}" if np.isfinite(rel)
+                else f"Jacobi drift {self.jacobi_drift(relative=False):.2e} J")
+
     def __repr__(self) -> str:
-        orbits = self.t[-1] * self.omega / (2 * np.pi) if len(self.t) else 0.0
-        return (f"<SpatialSimulationResult {self.spacecraft.name}: {self.n} bodies, "
-                f"{len(self.t)} samples over {orbits:.4g} orbits, {self.status}>")
+        orbits = float(self.orbits[-1]) if len(self.t) else 0.0
+        head = (f"SpatialSimulationResult({self.spacecraft.name!r}, {self.model} model, "
+                f"{orbits:.4g} orbits, {len(self.t)} samples, {self.status}")
+        if not len(self.t):
+            return head + ")"
+        peaks = np.max(np.abs(self.euler_deg), axis=0)  # (n, 3)
+        k, j = np.unravel_index(int(np.argmax(peaks)), peaks.shape)
+        angle = ("pitch", "roll", "yaw")[j]
+        return (f"{head}; max |{angle}| {peaks[k, j]:.4g} deg "
+                f"({self.spacecraft.body_names[k]}); {self._drift_line()})")
 
     def _repr_html_(self) -> str:
-        peaks = np.max(np.abs(self.euler_deg), axis=0)
-        rows = "".join(f"<tr><td>{name}</td>" + "".join(f"<td>{x:.4g}</td>" for x in peaks[k])
-                       + "</tr>" for k, name in enumerate(self.spacecraft.body_names))
-        return (f"<p><b>{self.spacecraft.name}</b>: three-dimensional run, {len(self.t)} "
-                f"samples over {self.orbits[-1]:.4g} orbits, {self.status}</p>"
-                "<table><tr><th>body</th><th>max |pitch| deg</th><th>max |roll| deg</th>"
-                f"<th>max |yaw| deg</th></tr>{rows}</table>")
+        from .. import display as d
+
+        names = self.spacecraft.body_names
+        peaks = (np.max(np.abs(self.euler_deg), axis=0) if len(self.t)
+                 else np.full((self.n, 3), np.nan))
+        rows = [(b, *(d.number(x) for x in peaks[k])) for k, b in enumerate(names)]
+        verdict = (f"{self.status}: {self.message}" if not self.complete
+                   else f"complete; {self._drift_line()}")
+        return d.block(
+            f"SpatialSimulationResult: {self.spacecraft.name}, {self.model} model, "
+            f"{len(self.t)} samples over {float(self.orbits[-1]) if len(self.t) else 0:.4g} "
+            "orbits", d.text(verdict),
+            d.table(["body", "max |pitch| (deg)", "max |roll| (deg)", "max |yaw| (deg)"],
+                    rows))
 
     def to_pandas(self):
         """A DataFrame indexed by time (s): each body's pitch, roll and yaw (deg) and body
