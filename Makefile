@@ -10,12 +10,14 @@ $(BIN)/chainsat: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e .
-	$(BIN)/python -m chainsat.fast.warmup  # compile numba kernels once, into the disk cache
+	$(BIN)/python -m chainsat.fast.warmup  # the planar kernels the demo runs, into the disk cache
 	touch $@
 
 # Everything the tests exercise: test tools, the control and cluster extras, the docs builder.
+# The other kernels (3-D, ensemble, eccentric loop) compile here, so no test waits for them.
 $(VENV)/.test-deps: $(BIN)/chainsat
 	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m chainsat.fast.warmup --all
 	touch $@
 
 demo: $(BIN)/chainsat

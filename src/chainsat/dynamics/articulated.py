@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import carray, njit
 
+from .. import fast as _fast  # noqa: F401  (sets up numba's disk cache before these kernels)
 from .addresses import f64_at, i64_at
 
 # ints columns

@@ -18,10 +18,12 @@ import numpy as np
 
 from ..errors import ModelError, shorten
 from ..model import ChainArrays, finite_array
+from ._cache import announce_compilation as _announce_compilation
 from ._cache import configure as _configure_cache
 
 CACHE_DIR = _configure_cache()  # before any kernel module is imported
 """The directory holding the compiled kernels (see :mod:`chainsat.fast._cache`)."""
+_announce_compilation()
 
 from .workspace import DENSE_MAX_BODIES, FORMULATIONS, FastData, FastModel, rhs  # noqa: E402
 

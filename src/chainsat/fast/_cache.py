@@ -7,15 +7,22 @@ writable, ``cache=True`` raises at import. This module checks those places the w
 and, only if none can be written, points numba at a private temporary directory removed at
 exit: the kernels then compile in every process (a few seconds on the first compiled call),
 and one warning line says so.
+
+Kernels that are not in the cache compile on their first call; :func:`announce_compilation`
+makes the first such compilation of a process say so in one line on stderr when stderr is a
+terminal (not in pipes, logs or tests, as with the progress bar).
 """
 
 from __future__ import annotations
 
 import atexit
+import contextlib
 import hashlib
 import os
 import shutil
+import sys
 import tempfile
+from collections.abc import Iterator
 
 from ..errors import CompilationCacheWarning, warn
 
@@ -61,11 +68,13 @@ def candidates() -> list[str]:
 
 def configure() -> str:
     """Make sure numba can cache the kernels; return the directory it will use."""
+    global _announced
     from numba.core import config
 
     for place in candidates():
         if _writable(place):
             return place
+    _announced = True  # the warning below already says that the kernels compile
     private = tempfile.mkdtemp(prefix="chainsat-numba-")
     atexit.register(shutil.rmtree, private, ignore_errors=True)
     config.CACHE_DIR = private
@@ -74,3 +83,55 @@ def configure() -> str:
         "writable directory): kernels compile in this process, the first call takes seconds",
         CompilationCacheWarning)
     return os.path.join(private, _subpath())
+
+
+#: The compile notice of this process: one line, at most once.
+COMPILE_NOTICE = ("chainsat: compiling numba kernels on their first use (once; later runs load "
+                  "them from the on-disk cache)")
+_announced = False
+_quiet = 0
+_listening = False
+
+
+def _on_compile(module: str) -> None:
+    global _announced
+    if _announced or _quiet or not module.startswith("chainsat."):
+        return
+    if not getattr(sys.stderr, "isatty", lambda: False)():
+        return
+    _announced = True
+    print(COMPILE_NOTICE, file=sys.stderr, flush=True)
+
+
+def announce_compilation() -> None:
+    """Register the numba listener behind the one-line compile notice (once per process).
+
+    numba raises its ``numba:compile`` event only when a kernel is compiled, not when it is
+    loaded from the cache, so the notice costs nothing on a warm cache.
+    """
+    global _listening
+    if _listening:
+        return
+    from numba.core import event
+
+    class _Listener(event.Listener):
+        def on_start(self, ev: event.Event) -> None:
+            func = getattr(ev.data.get("dispatcher"), "py_func", None)
+            _on_compile(getattr(func, "__module__", None) or "")
+
+        def on_end(self, ev: event.Event) -> None:
+            pass
+
+    event.register("numba:compile", _Listener())
+    _listening = True
+
+
+@contextlib.contextmanager
+def quiet() -> Iterator[None]:
+    """No compile notice inside this block (a caller that reports compilation itself)."""
+    global _quiet
+    _quiet += 1
+    try:
+        yield
+    finally:
+        _quiet -= 1

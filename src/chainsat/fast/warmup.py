@@ -1,35 +1,38 @@
-"""Compile every numba kernel once and store it in the on-disk cache.
+"""Compile numba kernels ahead of their first use and store them in the on-disk cache.
 
-``python -m chainsat.fast.warmup`` (run by the Makefile's install step) moves the one-time
-compilation (about 4 s on a 2-core box) out of the user's first call: afterwards a new process
-loads the compiled code from disk and runs Table 1 for 10 orbits in well under a second.
+``python -m chainsat.fast.warmup`` (run by the Makefile's install step) compiles what the
+planar run of ``make demo`` needs: the planar integrator and right-hand sides and the
+post-processing recursion, so that a new process loads them from disk and runs Table 1 for 10
+orbits in well under a second. Every other kernel (three-dimensional, eccentric-orbit loop,
+complex-step linearization, ensemble, Floquet) compiles on its first use instead, once, into
+the same cache, with one line on a terminal's stderr saying so. ``--all`` (run by ``make test``
+and ``make bench``) compiles those too.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
+from collections.abc import Callable
 
 import numpy as np
 
 from ..model import Body, Hinge, Orbit, Spacecraft
 
 
-def warmup() -> float:
-    """Compile (or load from the cache) the integrators and the right-hand-side kernels
-    (planar dense and recursive, the planar ensemble, three-dimensional, its complex-step
-    variant).
+def _bodies() -> tuple[Body, Body]:
+    return (Body("a", 10.0, (1.0, 2.0, 2.5), l=(1.0, 0.0, 0.0)),
+            Body("b", 1.0, (0.1, 0.2, 0.25), c=(0.5, 0.0, 0.0)))
 
-    Returns
-    -------
-    float
-        Seconds taken.
-    """
+
+def _planar() -> None:
+    """The planar compiled DOP853 loop (dense and recursive), one right-hand side from
+    Python, and a whole planar run through :func:`chainsat.simulate` (which adds the
+    accelerations along the trajectory, with the argument types of a real run)."""
+    from ..simulation import OutputTimes, simulate
     from . import FastModel, integrate, rhs
 
-    start = time.perf_counter()
-    bodies = (Body("a", 10.0, (1.0, 2.0, 2.5), l=(1.0, 0.0, 0.0)),
-              Body("b", 1.0, (0.1, 0.2, 0.25), c=(0.5, 0.0, 0.0)))
-    sc = Spacecraft(bodies, (Hinge(),), Orbit.from_rate(1e-3))
+    sc = Spacecraft(_bodies(), (Hinge(),), Orbit.from_rate(1e-3))
     arrays = sc.arrays
     y0 = np.array([0.01, 0.02, 0.0, 0.0])
     t = np.linspace(0.0, 10.0, 3)
@@ -38,35 +41,89 @@ def warmup() -> float:
             integrate(arrays, y0, t, quadratic=quadratic, formulation=formulation)
         model = FastModel.from_arrays(arrays, formulation)
         rhs(model, model.create_data(), y0)
-    # accelerations along a trajectory (post-processing of every planar run)
-    from .kernels import accelerations_recursive
+    simulate(sc, OutputTimes(0.001, 2000), progress=False)
 
-    rec = FastModel.from_arrays(arrays, "recursive")
-    zeros = np.zeros((2, 2))
-    accelerations_recursive(rec.props, rec.omega, rec.create_data().ws, np.vstack([y0, y0]),
-                            zeros, zeros, True, np.empty((2, 2)))
-    # the ensemble kernel of Monte Carlo response sweeps
+
+def _ensemble() -> None:
+    """The ensemble kernel of Monte Carlo response sweeps."""
     from .ensemble import Ensemble, integrate_many
 
-    integrate_many(Ensemble.from_arrays([arrays], y0[None]), t)
-    # the three-dimensional kernel, its compiled loop and the complex-step linearization
+    arrays = Spacecraft(_bodies(), (Hinge(),), Orbit.from_rate(1e-3)).arrays
+    integrate_many(Ensemble.from_arrays([arrays], np.array([[0.01, 0.02, 0.0, 0.0]])),
+                   np.linspace(0.0, 10.0, 3))
+
+
+def _spatial() -> None:
+    """The three-dimensional kernel, its compiled loop, the SciPy-stepped route, the
+    complex-step linearization and one right-hand side from Python."""
     from ..dynamics.spatial_linear import equilibrium, linear_matrices
     from ..dynamics.spatial_model import SpatialModel
     from ..simulation.spatial import OutputTimes, Solver, simulate_spatial
 
-    sc3 = Spacecraft(bodies, (Hinge(kind="spherical"),), Orbit.from_rate(1e-3))
+    sc3 = Spacecraft(_bodies(), (Hinge(kind="spherical"),), Orbit.from_rate(1e-3))
     simulate_spatial(sc3, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
     simulate_spatial(sc3, OutputTimes(t=(10.0,)), Solver(backend="scipy"), progress=False)
-    # the eccentric-orbit loop (true anomaly as a state), also behind the Floquet analysis
-    ecc = Spacecraft(bodies, (Hinge(kind="spherical"),),
-                     Orbit("rate_rad_s", 1e-3, eccentricity=0.1))
-    simulate_spatial(ecc, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
     spatial = SpatialModel.from_spacecraft(sc3)
     y_eq = equilibrium(spatial)[0]
     linear_matrices(spatial, y_eq)
     spatial.rhs(y_eq, spatial.create_data())  # the hot entry from Python
+
+
+def _eccentric() -> None:
+    """The eccentric-orbit loop (true anomaly as a state), also behind the Floquet analysis."""
+    from ..simulation.spatial import OutputTimes, Solver, simulate_spatial
+
+    ecc = Spacecraft(_bodies(), (Hinge(kind="spherical"),),
+                     Orbit("rate_rad_s", 1e-3, eccentricity=0.1))
+    simulate_spatial(ecc, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
+
+
+#: What each part compiles; ``planar`` is what ``make demo`` runs.
+PARTS: dict[str, Callable[[], None]] = {
+    "planar": _planar, "ensemble": _ensemble, "spatial": _spatial, "eccentric": _eccentric}
+
+
+def warmup(parts: tuple[str, ...] = ("planar",)) -> float:
+    """Compile (or load from the cache) the kernels of ``parts``.
+
+    Parameters
+    ----------
+    parts : tuple of str
+        Keys of :data:`PARTS`: ``planar`` (the default: the planar integrator and right-hand
+        sides, all that ``make demo`` uses), ``ensemble``, ``spatial``, ``eccentric``.
+
+    Returns
+    -------
+    float
+        Seconds taken.
+    """
+    unknown = [p for p in parts if p not in PARTS]
+    if unknown:
+        from ..errors import ModelError
+
+        raise ModelError("parts", unknown, f"must be among {', '.join(PARTS)}")
+    start = time.perf_counter()
+    for part in parts:
+        PARTS[part]()
     return time.perf_counter() - start
 
 
+def main(argv: list[str] | None = None) -> None:
+    """``python -m chainsat.fast.warmup [--all]``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m chainsat.fast.warmup",
+        description="Compile the planar kernels (what `make demo` runs) into the on-disk "
+                    "cache; the others compile on first use.")
+    parser.add_argument("--all", action="store_true",
+                        help=f"compile every kernel ({', '.join(PARTS)})")
+    args = parser.parse_args(argv)
+    parts = tuple(PARTS) if args.all else ("planar",)
+    from . import _cache
+
+    with _cache.quiet():  # this command says what it compiled itself
+        seconds = warmup(parts)
+    print(f"chainsat: compiled kernels ready ({', '.join(parts)}; {seconds:.1f} s)")
+
+
 if __name__ == "__main__":
-    print(f"chainsat: compiled kernels ready ({warmup():.1f} s)")
+    main()
