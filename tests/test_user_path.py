@@ -84,6 +84,23 @@ def test_python_api_warns_the_same_through_warnings():
         chainsat.load(TABLE1)
 
 
+def test_python_api_warns_once_per_model_not_again_for_its_copies():
+    with pytest.warns(NonPhysicalInertiaWarning) as rec:  # records every warning given
+        sc = chainsat.load(TABLE1)
+        start = chainsat.InitialState(np.radians([1.0, 0.0, 0.0, 0.0, 0.0]), [0.0] * 5)
+        chainsat.simulate(sc, chainsat.OutputTimes(0.01, 200), initial=start)
+        sc.with_initial(start)
+    assert [w.category for w in rec].count(NonPhysicalInertiaWarning) == 1
+    with pytest.warns(NonPhysicalInertiaWarning) as rec:
+        sc.physical_check()  # asked for explicitly: given again
+        chainsat.load(TABLE1)  # a model built anew: given again
+    assert [w.category for w in rec].count(NonPhysicalInertiaWarning) == 2
+    with warnings.catch_warnings():  # and the standard filters still silence it
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", ChainsatWarning)
+        chainsat.load(TABLE1).physical_check()
+
+
 def test_python_api_warns_once_per_line_by_default():
     code = ("import chainsat\nfor _ in range(3):\n    chainsat.load('table1.toml')\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -195,7 +212,7 @@ def test_every_repository_example_is_bundled():
 
 
 def test_main_returns_the_status_of_argparse_errors_and_help(capsys):
-    assert cli.main(["simulate", str(TABLE1), "--phi-deg", "-inf"]) == 2  # "-inf" is no value
+    assert cli.main(["simulate", str(TABLE1), "--phi-deg"]) == 2  # no value
     assert "expected one argument" in capsys.readouterr().err
     assert cli.main(["modes", "--help"]) == 0
     assert "--quiet" in capsys.readouterr().out

@@ -15,6 +15,7 @@ import argparse
 import importlib
 import os
 import pkgutil
+import re
 import signal
 import sys
 import warnings
@@ -40,7 +41,28 @@ def _on_sigterm(signum: int, _frame: object) -> None:
 
 
 class _Parser(argparse.ArgumentParser):
-    """Usage errors in one line with a pointer to ``--help`` instead of the usage block."""
+    """Usage errors in one line with a pointer to ``--help`` instead of the usage block; bad
+    flag values as ``ModelError`` lines (``--orbits = '-1': must be > 0 orbits``).
+
+    A value that starts like a negative number (``-1orbit``, ``-1e-3``, ``-.5``, ``-inf``) is
+    a value, not an unknown option, so that its own check reports it; argparse alone takes
+    only plain ``-1`` and ``-0.5`` for numbers.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\.?\d|inf|nan)", re.IGNORECASE)
+
+    def _get_value(self, action: argparse.Action, arg_string: str):
+        from .commands._types import BadValue
+
+        try:
+            return super()._get_value(action, arg_string)
+        except argparse.ArgumentError as err:
+            if isinstance(err.__context__, BadValue):
+                flag = max(action.option_strings, key=len, default=action.metavar or action.dest)
+                raise ModelError(flag, err.__context__.text, err.__context__.rule) from None
+            raise
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, _one_line(f"{self.prog}: error: {message} (see '{self.prog} --help')")
@@ -83,6 +105,9 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser(command).parse_args(argv)
     except SystemExit as done:  # usage error (2) or --help (0): a status, like the rest
         return int(done.code or 0) if not isinstance(done.code, str) else 2
+    except ModelError as err:  # a flag value that breaks its rule
+        print(f"chainsat: error: {err}", file=sys.stderr)
+        return 2
     _received.clear()
     try:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)

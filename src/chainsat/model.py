@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import weakref
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -212,6 +213,20 @@ class Body:
         uses only I33 and I22 - I11, so it can still proceed, but the body is not physical.
         """
         check_bodies((self,))
+
+
+#: Bodies and orbits already checked by a Spacecraft's construction in this process, by
+#: identity: a spacecraft derived from another (``with_initial``, ``dataclasses.replace``)
+#: shares them and does not warn again.
+_CHECKED: weakref.WeakValueDictionary[int, object] = weakref.WeakValueDictionary()
+
+
+def _first_check(item: object) -> bool:
+    """True the first time ``item`` (this very object) is checked in this process."""
+    if _CHECKED.get(id(item)) is item:
+        return False
+    _CHECKED[id(item)] = item
+    return True
 
 
 def check_bodies(bodies: tuple[Body, ...]) -> None:
@@ -678,7 +693,9 @@ class Spacecraft:
                 if len(values) != len(self.bodies):
                     raise ModelError(f"initial.{attr}", list(values),
                                      f"need one value per body ({len(self.bodies)})")
-        self.physical_check()
+        # Once per model: a copy made for a run (new initial state, new orbit) shares the
+        # bodies, and the warnings about them were given when they were first assembled.
+        self._check(tuple(b for b in self.bodies if _first_check(b)), _first_check(self.orbit))
 
     @property
     def parents(self) -> list[int]:
@@ -769,9 +786,16 @@ class Spacecraft:
         planet's surface.
 
         One warning per kind of problem, naming the bodies it concerns. Construction runs this
-        check, so the standard :mod:`warnings` filters decide what is shown.
+        check once per model (a spacecraft derived from another, with the same bodies, does
+        not repeat it); the standard :mod:`warnings` filters decide what is shown.
         """
-        check_bodies(self.bodies)
+        self._check(self.bodies, True)
+
+    def _check(self, bodies: tuple[Body, ...], orbit: bool) -> None:
+        if bodies:
+            check_bodies(bodies)
+        if not orbit:
+            return
         planet = self.orbit.planet
         if self.orbit.radius < planet.radius:
             warn(f"orbit radius {self.orbit.radius / 1e3:.1f} km is inside {planet.name} "

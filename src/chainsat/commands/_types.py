@@ -1,9 +1,14 @@
-"""Value checks for command-line flags (argparse ``type=`` callables): one-line messages."""
+"""Value checks for command-line flags (argparse ``type=`` callables): one-line messages.
+
+A bad value raises :class:`BadValue`; the command-line parser reports it like any other bad
+input, ``chainsat: error: --orbits = '-1': must be > 0 orbits`` (exit status 2).
+"""
 
 from __future__ import annotations
 
 import argparse
 import math
+import re
 
 from ..errors import one_line
 
@@ -11,8 +16,17 @@ from ..errors import one_line
 MAX_SEED = 2**63 - 1
 
 
-def _fail(text: str, rule: str) -> argparse.ArgumentTypeError:
-    return argparse.ArgumentTypeError(one_line(f"{text!r}: {rule}"))
+class BadValue(argparse.ArgumentTypeError):
+    """A flag value that breaks its rule; ``chainsat.cli`` names the flag in front of it."""
+
+    def __init__(self, text: str, rule: str) -> None:
+        self.text = text
+        self.rule = rule
+        super().__init__(one_line(f"{text!r}: {rule}"))
+
+
+def _fail(text: str, rule: str) -> BadValue:
+    return BadValue(text, rule)
 
 
 def floats(text: str) -> list[float]:
@@ -43,6 +57,28 @@ def positive_float(text: str) -> float:
         raise _fail(text, "expected a number") from None
     if not (math.isfinite(value) and value > 0.0):
         raise _fail(text, "must be a finite number > 0")
+    return value
+
+
+def orbits(text: str) -> float:
+    """A duration in orbits: a finite number > 0, bare or followed by ``orbit(s)``."""
+    try:
+        value = float(re.sub(r"\s*orbits?\s*$", "", text))
+    except ValueError:
+        raise _fail(text, "expected a number of orbits (10 or 10orbits)") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise _fail(text, "must be > 0 orbits (a finite number)")
+    return value
+
+
+def eccentricity(text: str) -> float:
+    """An orbit eccentricity, 0 <= e < 1 (a closed orbit)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise _fail(text, "expected a number") from None
+    if not 0.0 <= value < 1.0:  # also refuses nan and inf
+        raise _fail(text, "must be in [0, 1) (a closed orbit; 0 is circular)")
     return value
 
 

@@ -24,7 +24,16 @@ from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
 from ..simulation import MODELS, Inputs, OutputTimes, SimulationResult, Solver, simulate
 from ..simulation.integrate import METHODS
-from ._types import floats, nonnegative_int, positive_float, positive_int, tolerance
+from ._overrides import with_eccentricity
+from ._types import (
+    eccentricity,
+    floats,
+    nonnegative_int,
+    orbits,
+    positive_float,
+    positive_int,
+    tolerance,
+)
 
 _floats = floats  # comma-separated numbers, checked item by item
 
@@ -36,8 +45,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Integrate the planar attitude equations from the model file's initial "
                     "conditions (or those given here) and write the result.")
     p.add_argument("model", help="TOML model file")
-    p.add_argument("--orbits", type=positive_float, default=10.0,
+    p.add_argument("--orbits", type=orbits, default=10.0,
                    help="duration in orbits (10)")
+    p.add_argument("--eccentricity", type=eccentricity, metavar="E",
+                   help="orbit eccentricity, 0 <= E < 1, in place of the model file's (the "
+                        "file's orbit size keeps its meaning); E > 0 runs the "
+                        "three-dimensional model")
     p.add_argument("--model", dest="dynamics", choices=MODELS, default="exact",
                    help="paper: Eq. (45), no quadratic-rate terms; exact: all rate terms, "
                         "gravity gradient; inverse-square: point-mass field at each body's "
@@ -426,7 +439,7 @@ def _rerun(args: argparse.Namespace, sc, res: SimulationResult, model: str) -> S
 
 def run(args: argparse.Namespace) -> int:
     """Load, simulate, write, report; see the module docstring for the exit status."""
-    sc = load(args.model)
+    sc = with_eccentricity(load(args.model), args.eccentricity)
     if sc.needs_3d or args.three_d:
         return _run_spatial(args, sc)
     inputs = _inputs(args, sc)
@@ -535,8 +548,9 @@ def _run_spatial(args: argparse.Namespace, sc) -> int:
         print(f"chainsat: error: {failure}", file=sys.stderr)
         status = EXIT_OUTPUT
     euler = res.euler_deg
-    print(f"{sc.name}: three-dimensional {args.dynamics} model, {res.orbits[-1]:.4g} orbits, "
-          f"{len(res.t)} samples, {res.status}")
+    orbit = "" if sc.orbit.is_circular else f", orbit e = {sc.orbit.eccentricity:g}"
+    print(f"{sc.name}: three-dimensional {args.dynamics} model{orbit}, {res.orbits[-1]:.4g} "
+          f"orbits, {len(res.t)} samples, {res.status}")
     print(f"{'body':<10} {'max |pitch|':>12} {'max |roll|':>11} {'max |yaw|':>10}  (deg, from F_t)")
     for k, name in enumerate(sc.body_names):
         peak = np.max(np.abs(euler[:, k, :]), axis=0)

@@ -8,6 +8,16 @@ import json
 import numpy as np
 
 from ..io.model_file import load
+from ._overrides import with_eccentricity
+from ._types import BadValue, eccentricity, tolerance
+
+
+def _rtol(text: str) -> float:
+    """The shooting's integrator tolerance: > 0 and < 1e-3 (looser does not converge)."""
+    value = tolerance(text)
+    if value >= 1e-3:
+        raise BadValue(text, "must be in (0, 1e-3)")
+    return value
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -16,7 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                                          "multipliers (eccentric orbits; any model)")
     p.add_argument("model", help="TOML model file")
     p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.add_argument("--rtol", type=float, default=1e-11, help="integrator rtol (default 1e-11)")
+    p.add_argument("--rtol", type=_rtol, default=1e-11,
+                   help="integrator rtol, in (0, 1e-3) (default 1e-11)")
+    p.add_argument("--eccentricity", type=eccentricity, metavar="E",
+                   help="orbit eccentricity, 0 <= E < 1, in place of the model file's (the "
+                        "file's orbit size keeps its meaning)")
     p.add_argument("--monodromy", choices=("batched", "differences"), default="batched",
                    help="all perturbed flows in one compiled integration (default), or one "
                         "integration per central difference")
@@ -25,13 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Shoot for the periodic solution, print it and the verdict."""
-    from ..errors import ModelError
     from ..floquet import floquet
     from ..simulation.spatial import Solver
 
-    sc = load(args.model)
-    if not (0 < args.rtol < 1e-3):
-        raise ModelError("--rtol", args.rtol, "must be in (0, 1e-3)")
+    sc = with_eccentricity(load(args.model), args.eccentricity)
     res = floquet(sc, Solver(rtol=args.rtol, atol=args.rtol * 1e-2),
                   monodromy=args.monodromy)
     if args.json:

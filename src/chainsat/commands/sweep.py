@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import ModelError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
-from ._types import nonnegative_int, positive_float, positive_int, seed, tolerance
+from ._types import nonnegative_int, orbits, positive_int, seed, tolerance
 
 _LAW = re.compile(r"^\s*(?P<law>[a-z]+)\s*\(\s*(?P<a>[^,()]+)\s*,\s*(?P<b>[^,()]+)\s*\)\s*$")
 
@@ -39,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="linear modes (stability), natural response peaks, or the Floquet "
                         "multipliers of the one-orbit periodic solution (eccentric orbits) "
                         "(default modes)")
-    p.add_argument("--orbits", type=positive_float, default=5.0,
+    p.add_argument("--orbits", type=orbits, default=5.0,
                    help="response length in orbits")
     p.add_argument("--samples-per-orbit", type=positive_int, default=100,
                    help="response output points per orbit")
