@@ -126,3 +126,21 @@ def test_inertia_warning_once_per_command_line_even_when_every_warning_is_shown(
                      str(tmp_path / "r.nc")])
     assert code == 0
     assert [w.category for w in rec].count(NonPhysicalInertiaWarning) == 1
+
+
+def _e(x: float) -> str:
+    return f"{x:.0e}".replace("e-0", "e-")  # 1e-9 as the help writes it
+
+
+def test_sweep_help_states_its_lighter_defaults_and_simulates(capsys):
+    from chainsat.cli import build_parser
+
+    sim = build_parser("simulate").parse_args(["simulate", "m.toml"])
+    swp = build_parser("sweep").parse_args(["sweep", "m.toml", "--out", "s.nc"])
+    assert main(["sweep", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())  # argparse wraps the lines
+    assert (f"chainsat simulate's ({sim.orbits:g} orbits, {sim.samples_per_orbit} samples per "
+            f"orbit, rtol {_e(sim.rtol)})") in text
+    assert f"response length in orbits (default {swp.orbits:g})" in text
+    assert f"(default {swp.samples_per_orbit}; simulate: {sim.samples_per_orbit})" in text
+    assert f"(default {_e(swp.rtol)}; simulate: {_e(sim.rtol)})" in text

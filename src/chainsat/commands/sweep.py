@@ -39,11 +39,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="linear modes (stability), natural response peaks, or the Floquet "
                         "multipliers of the one-orbit periodic solution (eccentric orbits) "
                         "(default modes)")
-    p.add_argument("--orbits", type=orbits, default=5.0,
-                   help="response length in orbits")
-    p.add_argument("--samples-per-orbit", type=positive_int, default=100,
-                   help="response output points per orbit")
-    p.add_argument("--rtol", type=tolerance, default=1e-9, help="integration rtol")
+    resp = p.add_argument_group(
+        "natural response (--analysis response, both; the integrator also for floquet)",
+        "A sweep runs thousands of integrations, so its defaults are lighter than chainsat "
+        "simulate's (10 orbits, 200 samples per orbit, rtol 1e-10). Peaks are maxima over the "
+        "output samples: on Table 1 the default grid reads them up to 0.15 % lower than "
+        "simulate's would. Give simulate's values to compare with simulate runs. The values "
+        "used are recorded in the output file's attributes.")
+    resp.add_argument("--orbits", type=orbits, default=5.0,
+                      help="response length in orbits (default 5)")
+    resp.add_argument("--samples-per-orbit", type=positive_int, default=100,
+                      help="response output points per orbit (default 100; simulate: 200)")
+    resp.add_argument("--rtol", type=tolerance, default=1e-9,
+                      help="integration rtol (default 1e-9; simulate: 1e-10)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run on this Dask scheduler (default: local processes)")
     p.add_argument("--workers", type=positive_int, default=None,
