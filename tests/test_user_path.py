@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import subprocess
 import sys
@@ -216,3 +217,15 @@ def test_main_returns_the_status_of_argparse_errors_and_help(capsys):
     assert "expected one argument" in capsys.readouterr().err
     assert cli.main(["modes", "--help"]) == 0
     assert "--quiet" in capsys.readouterr().out
+
+
+def test_inertia_warning_made_an_error_stays_an_error_for_the_same_bodies():
+    sc = chainsat.load(TABLE1)
+    bodies = tuple(dataclasses.replace(b) for b in sc.bodies)  # never assembled before
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", NonPhysicalInertiaWarning)
+        for _ in range(2):  # not marked as given when it was raised instead
+            with pytest.raises(NonPhysicalInertiaWarning):
+                chainsat.Spacecraft(bodies, sc.hinges, sc.orbit, name="copy")
+    with pytest.warns(NonPhysicalInertiaWarning):  # and given once it is a warning again
+        chainsat.Spacecraft(bodies, sc.hinges, sc.orbit, name="copy")

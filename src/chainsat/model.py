@@ -221,12 +221,9 @@ class Body:
 _CHECKED: weakref.WeakValueDictionary[int, object] = weakref.WeakValueDictionary()
 
 
-def _first_check(item: object) -> bool:
-    """True the first time ``item`` (this very object) is checked in this process."""
-    if _CHECKED.get(id(item)) is item:
-        return False
-    _CHECKED[id(item)] = item
-    return True
+def _checked(item: object) -> bool:
+    """Whether ``item`` (this very object) has been checked in this process."""
+    return _CHECKED.get(id(item)) is item
 
 
 def check_bodies(bodies: tuple[Body, ...]) -> None:
@@ -695,7 +692,11 @@ class Spacecraft:
                                      f"need one value per body ({len(self.bodies)})")
         # Once per model: a copy made for a run (new initial state, new orbit) shares the
         # bodies, and the warnings about them were given when they were first assembled.
-        self._check(tuple(b for b in self.bodies if _first_check(b)), _first_check(self.orbit))
+        # Marked only once checked: a warning turned into an error must stay an error.
+        fresh = tuple(b for b in self.bodies if not _checked(b))
+        self._check(fresh, not _checked(self.orbit))
+        for item in (*fresh, self.orbit):
+            _CHECKED[id(item)] = item
 
     @property
     def parents(self) -> list[int]:

@@ -13,7 +13,7 @@ from ._types import BadValue, eccentricity, tolerance
 
 
 def _rtol(text: str) -> float:
-    """The shooting's integrator tolerance: > 0 and < 1e-3 (looser does not converge)."""
+    """The shooting's integrator tolerance, in (0, 1e-3)."""
     value = tolerance(text)
     if value >= 1e-3:
         raise BadValue(text, "must be in (0, 1e-3)")
