@@ -132,7 +132,7 @@ def test_replay_reaches_the_target(slew):
 
 def test_actuator_work_is_the_change_of_the_jacobi_integral(slew):
     _, rep = slew
-    jac = np.asarray(rep.sim.jacobi)
+    jac = rep.sim.jacobi()
     work = rep.work()
     assert abs(work - (jac[-1] - jac[0])) <= 1e-4 * np.max(np.abs(jac - jac[0]))
 
@@ -140,7 +140,8 @@ def test_actuator_work_is_the_change_of_the_jacobi_integral(slew):
 def test_result_file_records_the_problem(slew, tmp_path):
     res, _ = slew
     ds = res.to_xarray(per_interval=2)
-    assert np.allclose(ds["attitude_target"].values, [0.0, 30.0, 20.0], atol=1e-9)
+    assert np.allclose(ds["euler_deg_target"].sel(body="hub").values, [0.0, 30.0, 20.0],
+                       atol=1e-9)
     assert np.allclose(ds["q_target"].values, res.q_target)
     assert ds.attrs["objective"] == "torque2"
     assert "hub_gimbal" in ds.attrs["spacecraft_toml"]
@@ -177,7 +178,8 @@ def test_cli_three_dimensional_maneuver(tmp_path, capsys):
     assert doc["replay_actuator_work_J"] == pytest.approx(doc["replay_jacobi_change_J"],
                                                           rel=1e-2)
     ds = xr.open_dataset(out)
-    assert np.allclose(ds["attitude_target"].values, [0.0, 10.0, -5.0], atol=1e-9)
+    assert np.allclose(ds["euler_deg_target"].sel(body="hub").values, [0.0, 10.0, -5.0],
+                       atol=1e-9)
     ds.close()
     # a quaternion target and a bad name
     q = rt.euler321_to_quat(0.0, math.radians(10.0), 0.0)
@@ -286,5 +288,5 @@ def test_a_tree_maneuver_reaches_its_target_and_balances_its_work():
     assert math.degrees(2 * math.acos(min(1.0, abs(float(q_end @ q_goal))))) < 1e-3
     hinges = np.asarray(rep.sim.hinge_coordinates)[-1]
     np.testing.assert_allclose(hinges, [drive, 0.0], atol=math.radians(1e-3))
-    jac = np.asarray(rep.sim.jacobi)
+    jac = rep.sim.jacobi()
     assert abs(rep.work() - (jac[-1] - jac[0])) <= 1e-3 * np.max(np.abs(jac - jac[0]))

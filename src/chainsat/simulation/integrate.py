@@ -1,4 +1,7 @@
-"""Time simulation of the planar chain: :func:`simulate`.
+"""Time simulation of the chain, planar or three-dimensional: :func:`simulate`.
+
+The equations come from :func:`chainsat.dynamics.system.dynamics_of`; this module integrates
+them and assembles the result. For the planar chain (the paper's variables):
 
 Internally every model integrates the state y = [theta (absolute angles phi_0p, rad),
 dtheta/dt (rad/s)], either with a SciPy ODE solver driven step by step, so that a failure, a
@@ -18,7 +21,7 @@ Models (the ``model`` argument):
     All rate terms kept, gravity-gradient field (:mod:`chainsat.dynamics.exact`).
 ``inverse-square``
     The exact point-mass field on every body at its true position
-    (:mod:`chainsat.simulation.inverse_square`); needs the orbit radius.
+    (:mod:`chainsat.dynamics.inverse_square`); needs the orbit radius.
 ``linear``
     Eq. (57) (with hinge springs, dampers and gyroscopic terms of :func:`chainsat.linearize`)
     about the equilibrium phi_eq, integrated, or (``linear_solution="modal"``) by modal
@@ -37,18 +40,23 @@ from typing import TYPE_CHECKING, Any, Literal, get_args
 import numpy as np
 from scipy import integrate as spi
 
-from ..dynamics import exact, paper, recursive
+from ..dynamics import exact
+from ..dynamics.planar_equations import PlanarEquations, planar_equations
+from ..dynamics.system import PlanarDynamics
 from ..errors import ModelError, SimulationError
-from ..linear import LinearModel, linearize
 from ..model import InitialState, Spacecraft, SpatialInitialState, finite_array
-from . import inverse_square
+from .base import SimulationResult
 from .inputs import TorqueInput, torque_input
 from .options import MAX_SAMPLES, Inputs, OutputTimes, Solver  # noqa: F401 (MAX_SAMPLES: re-export)
 from .options import time_grid as _time_grid  # noqa: F401 (the name callers knew)
-from .result import SimulationResult
+from .result import PlanarSimulationResult
 
 if TYPE_CHECKING:
     from .spatial_result import SpatialSimulationResult
+
+#: The planar equations of a model (:func:`chainsat.dynamics.planar_equations.planar_equations`).
+build_system = planar_equations
+_System = PlanarEquations
 
 ModelName = Literal["paper", "exact", "inverse-square", "linear"]
 Backend = Literal["auto", "scipy", "compiled"]
@@ -67,92 +75,6 @@ Accel = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 class _NonFinite(ArithmeticError):
     """The right-hand side produced a non-finite value."""
-
-
-@dataclass(frozen=True)
-class _System:
-    """One model's equations in absolute angles and its conserved Jacobi integral."""
-
-    name: str
-    accel: Accel  # (theta, dtheta, body_u, hinge_u) -> d2theta/dt2
-    jacobi: Callable[[np.ndarray, np.ndarray], float]
-    jacobi_reference: float
-    quadratic: bool
-    lin: LinearModel | None = None
-    batched: bool = False  # accel and jacobi also take (nt, n) arrays of states
-    route: str = "lagrange"  # paper_route (exact/paper); "literal" keeps Eq. (45) itself
-
-
-def _q_theta(arrays, theta, dtheta, body_u, hinge_u):
-    """Generalized forces on theta from inputs plus the hinge springs and dampers."""
-    phi = np.diff(theta, prepend=0.0)
-    dphi = np.diff(dtheta, prepend=0.0)
-    hinge = hinge_u + exact.spring_damper_torques(arrays, phi, dphi)
-    return exact.generalized_forces(body_u, hinge)
-
-
-def build_system(sc: Spacecraft, model: str, paper_route: str = "lagrange") -> _System:
-    """The equations of ``model`` for ``sc`` (see the module docstring)."""
-    arrays = sc.arrays
-    n = arrays.n
-    pm = exact.PlanarModel.from_arrays(arrays)
-    T = exact.relative_to_absolute(n)
-    lin = linearize(sc, warn=False)
-    theta_eq = T @ lin.phi_eq
-
-    if model in ("exact", "paper"):
-        quadratic = model == "exact"
-        if model == "paper" and paper_route == "literal":
-            def accel(theta, dtheta, body_u, hinge_u):
-                phi = np.diff(theta, prepend=0.0)
-                dphi = np.diff(dtheta, prepend=0.0)
-                M, G, f = paper.eq45_matrices(arrays, phi)
-                hinge = hinge_u + exact.spring_damper_torques(arrays, phi, dphi)
-                rhs = paper.total_external_torques(body_u)  # G_ET, G_ET^m (Eqs. 37, 39)
-                rhs[1:] += hinge[1:]                       # G_H^(m-1,m) (Eq. 56c)
-                return np.cumsum(np.linalg.solve(M, rhs - G @ dphi - f))
-        else:
-            def accel(theta, dtheta, body_u, hinge_u):
-                q = _q_theta(arrays, theta, dtheta, body_u, hinge_u)
-                return exact.accelerations(pm, theta, dtheta, q, quadratic=quadratic)
-
-        return _System(model, accel, lambda a, b: exact.jacobi_integral(pm, a, b),
-                       exact.jacobi_integral(pm, theta_eq, np.zeros(n)), quadratic,
-                       batched=paper_route != "literal" or model == "exact",
-                       route=paper_route if model == "paper" else "lagrange")
-
-    if model == "inverse-square":
-        field = inverse_square.InverseSquareField.build(arrays, sc.orbit.planet.mu,
-                                                        sc.orbit.radius)
-
-        def accel(theta, dtheta, body_u, hinge_u):
-            q = _q_theta(arrays, theta, dtheta, body_u, hinge_u)
-            t = exact.planar_terms(pm, theta, dtheta)
-            rhs = (q - t.gyro @ dtheta - t.quadratic
-                   - inverse_square.potential_gradient(field, theta))
-            return np.linalg.solve(t.M, rhs)
-
-        return _System(model, accel,
-                       lambda a, b: inverse_square.jacobi_integral(field, pm, a, b),
-                       inverse_square.jacobi_integral(field, pm, theta_eq, np.zeros(n)), True)
-
-    if model == "linear":
-        Minv = np.linalg.inv(lin.M)
-        MK, MD, MB = Minv @ lin.K, Minv @ (lin.C + lin.G), Minv @ lin.B
-
-        def accel(theta, dtheta, body_u, hinge_u):
-            x = np.diff(theta, prepend=0.0) - lin.phi_eq
-            dx = np.diff(dtheta, prepend=0.0)
-            u = np.concatenate([body_u, hinge_u[1:]])
-            return np.cumsum(MB @ u - MK @ x - MD @ dx)
-
-        def jac(theta, dtheta):
-            x = np.diff(theta, prepend=0.0) - lin.phi_eq
-            dx = np.diff(dtheta, prepend=0.0)
-            return float(0.5 * dx @ lin.M @ dx + 0.5 * x @ lin.K @ x)
-
-        return _System(model, accel, jac, 0.0, False, lin)
-    raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")
 
 
 def _given_state(sc: Spacecraft, phi0: object, dphi0: object, absolute: bool,
@@ -465,7 +387,7 @@ def simulate(
     paper_route: Literal["lagrange", "literal"] = "lagrange",
     linear_solution: Literal["integrate", "modal"] = "integrate",
     **deprecated: Any,
-) -> SimulationResult | SpatialSimulationResult:
+) -> SimulationResult:
     """Integrate the equations of the chain from an initial state.
 
     One entry point for the planar chain and the three-dimensional model: models that need
@@ -530,7 +452,11 @@ def simulate(
 
     Returns
     -------
-    SimulationResult or SpatialSimulationResult
+    SimulationResult
+        A :class:`~chainsat.simulation.result.PlanarSimulationResult` (the paper's variables)
+        or a :class:`SpatialSimulationResult`; both offer the three-dimensional view
+        (``quaternion``, ``euler_deg``, ``omega_body``, ``hinge_loads()``, ``jacobi()``) and
+        keep the :class:`~chainsat.dynamics.system.Dynamics` that made them.
         Its ``spacecraft`` is ``sc`` with the initial state actually used: ``sc`` itself if
         no ``initial`` is given, else ``sc.with_initial`` of it (rates in d/dtheta), so that
         the exported ``spacecraft_toml`` reproduces the run. ``complete=False``
@@ -564,7 +490,7 @@ def simulate(
     if spatial is None:
         spatial = sc.needs_3d or isinstance(req.initial, SpatialInitialState | np.ndarray)
     if spatial:
-        return _simulate_spatial(sc, model, req, progress)
+        return _simulate_spatial(sc, model, req, progress, linear_solution)
     if isinstance(req.initial, SpatialInitialState | np.ndarray):
         raise ModelError("initial", type(req.initial).__name__, "is a three-dimensional state; "
                          "the planar model (spatial=False) takes an InitialState")
@@ -572,7 +498,7 @@ def simulate(
 
 
 def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool | None,
-                     paper_route: str, linear_solution: str) -> SimulationResult:
+                     paper_route: str, linear_solution: str) -> PlanarSimulationResult:
     """The planar run of :func:`simulate` (the paper's variables)."""
     opts = req.solver
     method, rtol, atol, backend = opts.method, opts.rtol, opts.atol, opts.backend
@@ -588,7 +514,8 @@ def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool |
     # Evaluate the inputs once at t = 0 so that a bad callable fails before integrating.
     body(0.0, phi, dphi)
     hinge(0.0, phi, dphi)
-    system = build_system(sc, model, paper_route)
+    dyn = PlanarDynamics(sc, model, paper_route)
+    system = dyn.system
     requested = backend
     backend = choose_backend(backend, model, method, body, hinge, paper_route=paper_route,
                              linear_solution=linear_solution, max_step=max_step,
@@ -646,7 +573,7 @@ def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool |
 
         t_out, y, status, message = _run_scipy(fun, y0, grid, method, rtol, atol_vec,
                                                max_step, progress, sc, max_steps)
-    result = _assemble(sc, system, t_out, y, body, hinge, status, message, settings)
+    result = _assemble(dyn, t_out, y, body, hinge, status, message, settings)
     if status == "failed":
         raise SimulationError(f"simulation failed: {message}", partial=result)
     return result
@@ -686,10 +613,11 @@ def _fast_accelerations(sc: Spacecraft, quadratic: bool, y: np.ndarray, bt: np.n
     return acc
 
 
-def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
-              body: TorqueInput, hinge: TorqueInput, status: str, message: str,
-              settings: dict) -> SimulationResult:
+def _assemble(dyn: PlanarDynamics, t: np.ndarray, y: np.ndarray, body: TorqueInput,
+              hinge: TorqueInput, status: str, message: str,
+              settings: dict) -> PlanarSimulationResult:
     """Post-process the samples: relative angles, applied torques, accelerations, Jacobi."""
+    sc, system = dyn.spacecraft, dyn.system
     n = sc.n_bodies
     theta, dtheta = y[:, :n], y[:, n:]
     phi, dphi = np.diff(theta, axis=1, prepend=0.0), np.diff(dtheta, axis=1, prepend=0.0)
@@ -720,25 +648,25 @@ def _assemble(sc: Spacecraft, system: _System, t: np.ndarray, y: np.ndarray,
                         raise
         acc = fa
         if nt:
-            jac = np.asarray(recursive.jacobi_integral(sc.arrays, theta, dtheta), dtype=float)
+            jac = dyn.energy(y)
     springs = exact.spring_damper_torques(sc.arrays, phi, dphi)
     springs[:, 0] = 0.0
-    return SimulationResult(
+    return PlanarSimulationResult(
         t=t, phi=phi, dphi=dphi, phi_abs=theta, dphi_abs=dtheta, ddphi_abs=acc,
         body_torque=bt, hinge_torque=ht, spring_damper_torque=springs, model=system.name,
-        complete=status == "complete", message=message, spacecraft=sc, status=status,
-        settings=settings, jacobi_values=jac, jacobi_reference=system.jacobi_reference)
+        message=message, spacecraft=sc, status=status, settings=settings, dynamics=dyn,
+        jacobi_values=jac, jacobi_reference=dyn.energy_reference())
 
 
-def _simulate_spatial(sc: Spacecraft, model: str, req: _Request,
-                      progress: bool | None) -> SpatialSimulationResult:
+def _simulate_spatial(sc: Spacecraft, model: str, req: _Request, progress: bool | None,
+                      linear_solution: str = "integrate") -> SpatialSimulationResult:
     """:func:`simulate`'s request mapped onto the three-dimensional simulation."""
     from .spatial import simulate_spatial
 
-    if model not in ("exact", "inverse-square"):
+    if model not in ("exact", "inverse-square", "linear"):
         raise ModelError("model", model, "this spacecraft needs the three-dimensional model, "
-                         "which is 'exact' or 'inverse-square' (the paper's Eq. 45 and the "
-                         "linear model are planar)")
+                         "which is 'exact', 'inverse-square' or 'linear' (the paper's Eq. 45 "
+                         "is planar)")
     y0 = None
     if isinstance(req.initial, InitialState):
         from ..dynamics.coordinates import StateLayout
@@ -749,8 +677,66 @@ def _simulate_spatial(sc: Spacecraft, model: str, req: _Request,
         sc = sc.with_initial(req.initial)  # type: ignore[arg-type]
     elif req.initial is not None:
         y0 = req.initial
+    if model == "linear":
+        return _simulate_spatial_linear(sc, req, y0, linear_solution, progress)
     field = "inverse-square" if model == "inverse-square" else "gravity-gradient"
     return simulate_spatial(sc, req.times, req.solver, field=field, y0=y0,
                             body_torque=req.inputs.body_torque,  # type: ignore[arg-type]
                             hinge_torque=req.inputs.hinge_torque,  # type: ignore[arg-type]
                             progress=progress)
+
+
+def _simulate_spatial_linear(sc: Spacecraft, req: _Request, y0: np.ndarray | None,
+                             linear_solution: str, progress: bool | None
+                             ) -> SpatialSimulationResult:
+    """The three-dimensional linear model (minimal coordinates about the equilibrium),
+    integrated or by modal superposition; states kept as z = [x, v]
+    (:class:`~chainsat.dynamics.system.SpatialLinearDynamics`)."""
+    from ..dynamics.system import SpatialLinearDynamics
+    from .spatial import _torque, initial_state_spatial
+    from .spatial_result import SpatialSimulationResult
+
+    if not sc.orbit.is_circular:
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity, "the linear model is "
+                         "about the equilibrium of a circular orbit; use 'exact'")
+    dyn = SpatialLinearDynamics(sc)
+    lin = dyn.lin
+    n, nh = sc.n_bodies, lin.n - 3
+    grid = req.times.grid(sc)
+    z0 = dyn.from_spatial_state(initial_state_spatial(sc, dyn.spatial_model, y0))
+    bt, bt_const = _torque(req.inputs.body_torque, (n, 3), "body_torque")  # type: ignore[arg-type]
+    ht, ht_const = _torque(req.inputs.hinge_torque, (nh,), "hinge_torque")  # type: ignore[arg-type]
+    opts = req.solver
+    if linear_solution == "modal":
+        from .modal_response import modal_solution
+
+        if not (bt_const and ht_const):
+            raise ModelError("linear_solution", "modal",
+                             "closed-form modal superposition needs constant torques")
+        x, v = modal_solution(lin, grid, z0[:lin.n], z0[lin.n:], dyn.inputs_vector(bt, ht))
+        t_out, z = grid, np.hstack([x, v])
+        status, message = "complete", "closed-form modal superposition"
+    else:
+        def fun(t: float, zz: np.ndarray) -> np.ndarray:
+            b = bt if bt_const else np.asarray(bt(t, dyn.spatial_states(zz)), dtype=float)
+            h = ht if ht_const else np.asarray(ht(t, dyn.spatial_states(zz)), dtype=float)
+            return dyn.rhs(t, zz, b, h)
+
+        atol = np.concatenate([np.full(lin.n, opts.atol),
+                               np.full(lin.n, opts.atol * sc.orbit.rate)])
+        t_out, z, status, message = _run_scipy(fun, z0, grid, opts.method, opts.rtol, atol,
+                                               opts.max_step, progress, sc, opts.max_steps)
+    settings = {"model": "linear-3d", "linear_solution": linear_solution,
+                "method": opts.method if linear_solution == "integrate" else "n/a",
+                "rtol": opts.rtol, "atol": opts.atol,
+                "backend": "scipy" if linear_solution == "integrate" else "closed form",
+                "state": "minimal coordinates and speeds about the equilibrium",
+                "body_torque": "none" if req.inputs.body_torque is None else (
+                    "constant" if bt_const else "callable"),
+                "hinge_torque": "none" if req.inputs.hinge_torque is None else (
+                    "constant" if ht_const else "callable")}
+    # as the nonlinear three-dimensional run: a failed or interrupted run is returned marked
+    return SpatialSimulationResult(spacecraft=sc, t=t_out, y=z, status=status,
+                                   message=message, settings=settings, dynamics=dyn,
+                                   model="linear", body_torque=bt if bt_const else None,
+                                   hinge_torque=ht if ht_const else None)
