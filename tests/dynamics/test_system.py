@@ -301,3 +301,13 @@ def test_an_in_plane_three_dimensional_start_runs_planar(tmp_path):
     np.testing.assert_allclose(planar.phi_abs_deg[0], [2.0, 4.0], atol=1e-12)
     spatial = chainsat.simulate(sc, OutputTimes(0.5, 40), spatial=True)
     np.testing.assert_allclose(planar.euler_deg, spatial.euler_deg, atol=1e-7)
+
+
+def test_an_eccentric_run_writes_its_hinge_loads(tmp_path):
+    """The result's hinge loads use its own sample times (the frame moves on an ellipse)."""
+    sc, m, d = _gimbal_on({"eccentricity": 0.2})
+    res = chainsat.simulate(sc, OutputTimes(0.05, 40))
+    res.to_netcdf(tmp_path / "ecc.nc")
+    loads = res.hinge_loads()
+    dyn = dynamics_of(sc)
+    np.testing.assert_allclose(loads.force[-1], dyn.hinge_loads(res.y[-1], t=res.t[-1]).force[0])

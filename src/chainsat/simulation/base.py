@@ -146,7 +146,8 @@ class SimulationResult:
         applied, springs and dampers."""
         if "hinge_loads" not in self._memo:
             bt, ht = self._applied_torques()
-            self._memo["hinge_loads"] = self._dynamics.hinge_loads(self.states, bt, ht)
+            self._memo["hinge_loads"] = self._dynamics.hinge_loads(self.states, bt, ht,
+                                                                   t=self.t)
         return self._memo["hinge_loads"]
 
     @cached_property
