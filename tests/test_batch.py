@@ -78,8 +78,10 @@ def test_stack_rejects_mixed_sizes() -> None:
 def _modal_fields(res):
     """The per-mode numbers of a ModalResult, as quadratic_modes reports them."""
     bad = res.unstable_modes
-    verdict = ("stable" if res.stable else "gyroscopically stable" if not bad
-               else "flutter" if any(res.kinds[k] == "flutter" for k in bad) else "divergence")
+    verdict = ("stable" if res.stable
+               else "flutter" if any(res.kinds[k] == "flutter" for k in bad)
+               else "divergence" if bad else "neutral" if "neutral" in res.kinds
+               else "gyroscopically stable")
     return (res.eigenvalues, res.damped_cycles_per_orbit, res.damping_ratio, res.growth,
             list(res.kinds), verdict)
 
@@ -188,8 +190,9 @@ def test_one_damped_hinge_on_two_bodies_against_the_characteristic_polynomial() 
         np.testing.assert_allclose(got.damped_cycles_per_orbit[i],
                                    [np.sqrt(3 * r), np.max(np.abs(roots.imag)) / omega],
                                    rtol=1e-9, atol=1e-12)
-        # an underdamped mode decays at -d mu / 2; ModalResult's growth is -zeta w_n
-        np.testing.assert_allclose(got.growth[i], [0.0, -zeta * wn / omega], atol=1e-12)
+        # growth: the leading root, -d mu / 2 underdamped, the slower real root overdamped
+        np.testing.assert_allclose(got.growth[i], [0.0, np.max(roots.real) / omega],
+                                   rtol=1e-9, atol=1e-12)
         assert got.verdict[i] == "stable"
         assert list(got.kinds[i]) == ["oscillatory", "overdamped" if zeta >= 1 else
                                       "oscillatory"]

@@ -230,8 +230,9 @@ def test_a_refused_scheduler_port_is_a_one_line_model_error(table1):
 def _verdict(res) -> str:
     """The sweep's name for a ModalResult's verdict."""
     bad = [res.kinds[k] for k in res.unstable_modes]
-    return ("stable" if res.stable else "gyroscopically stable" if not bad
-            else "flutter" if "flutter" in bad else "divergence")
+    return ("stable" if res.stable else "flutter" if "flutter" in bad
+            else "divergence" if bad else "neutral" if "neutral" in res.kinds
+            else "gyroscopically stable")
 
 
 def _assert_sample_equals(got, res) -> None:
@@ -336,11 +337,9 @@ def test_cli_modal_sweep_of_a_damped_hinge_against_the_characteristic_polynomial
                                    [np.sqrt(3 * r), np.abs(s.imag).max()], rtol=1e-9,
                                    atol=1e-12)
         np.testing.assert_allclose(got["damping_ratio"], [0.0, zeta], rtol=1e-9, atol=1e-12)
-        # ModalResult.growth of a decaying mode: -zeta w_n, the real part when underdamped
-        np.testing.assert_allclose(got["growth_per_rad"], [0.0, -zeta * wn / omega],
+        # growth: the leading root (-zeta w_n underdamped, the slower real root overdamped)
+        np.testing.assert_allclose(got["growth_per_rad"], [0.0, s.real.max()],
                                    rtol=1e-9, atol=1e-12)
-        if zeta < 1:
-            np.testing.assert_allclose(got["growth_per_rad"][1], s.real.max(), rtol=1e-9)
         assert str(got["stability"].values) == "stable"
     assert ds["damped_cycles_per_orbit"].values[3, 1] == 0.0  # overdamped: no oscillation
 

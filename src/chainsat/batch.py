@@ -293,11 +293,12 @@ class BatchModalResult:
     eigenvalues : (B, n) omega_k^2 / Omega^2 of K x = w^2 M x, ascending (negative: divergent).
     stiffness_min : (B,) lowest eigenvalue of K itself, N m/rad.
     damped_cycles_per_orbit, damping_ratio : (B, n) from the state matrix with C and G (NaN
-        where ModalResult has NaN: a divergent mode, or one its root assignment leaves out).
+        where ModalResult has NaN: a divergent mode; the damping ratio of a neutral one).
     growth : (B, n) real part of the mode's leading root per radian of orbit, as
         ``ModalResult.growth``.
-    kinds : (B, n) "oscillatory", "overdamped" or "divergent" per mode.
-    verdict : (B,) "stable", "gyroscopically stable", "divergence" or "flutter".
+    kinds : (B, n) "oscillatory", "overdamped", "divergent" or "neutral" per mode.
+    verdict : (B,) "stable", "neutral", "gyroscopically stable" or "divergence" (the
+        ``ModalResult.stability`` of each chain).
     """
 
     eigenvalues: np.ndarray
@@ -316,7 +317,7 @@ class BatchModalResult:
 
     @property
     def stable(self) -> np.ndarray:
-        """K positive definite (with dampers >= 0 no mode then grows)."""
+        """K positive definite beyond round-off (with dampers >= 0 no mode then grows)."""
         return self.verdict == "stable"
 
     def _counts(self) -> list[tuple[str, int]]:
@@ -349,7 +350,7 @@ class BatchModalResult:
         data = {key: (("chain", "mode"), v, {"units": "1", "long_name": what})
                 for key, (v, what) in per_mode.items()}
         data["kind"] = (("chain", "mode"), self.kinds,
-                        {"long_name": "oscillatory, overdamped or divergent"})
+                        {"long_name": "oscillatory, overdamped, divergent or neutral"})
         data["stiffness_min"] = ("chain", self.stiffness_min,
                                  {"units": "N m/rad", "long_name": "lowest eigenvalue of K"})
         data["stability"] = ("chain", self.verdict, {"long_name": "modal verdict"})
@@ -370,45 +371,17 @@ def _state_roots(M: np.ndarray, D: np.ndarray, K: np.ndarray
     return np.linalg.eig(A)
 
 
-def _pair_roots(lam: np.ndarray, V: np.ndarray, M: np.ndarray, shapes: np.ndarray,
-                omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Damped frequency (cycles per orbit) and damping ratio of each undamped mode, batched:
-    every root goes to the undamped mode its eigenvector resembles most (M-weighted modal
-    assurance criterion); a mode owning exactly two roots l1, l2 has w_n^2 = l1 l2 (NaN
-    unless > 0), zeta = -(l1 + l2) / (2 w_n) and the damped frequency max |Im l|. The rule of
-    :func:`chainsat.modal.modes` for the planar chain, so the numbers are its numbers."""
-    F, n = M.shape[0], M.shape[-1]
-    X = V[:, :n]
-    cross = np.abs(np.swapaxes(X.conj(), -1, -2) @ M @ shapes) ** 2
-    norm_x = np.real(np.einsum("fir,fij,fjr->fr", X.conj(), M, X))
-    norm_s = np.einsum("fik,fij,fjk->fk", shapes, M, shapes)
-    owner = np.argmax(cross / (norm_x[:, :, None] * norm_s[:, None, :]), axis=2)
-    damped = np.full((F, n), np.nan)
-    zeta = np.full((F, n), np.nan)
-    rows = np.arange(F)
-    for k in range(n):
-        mine = owner == k
-        two = mine.sum(axis=1) == 2
-        first = np.argsort(~mine, axis=1, kind="stable")[:, :2]  # its roots, in eig order
-        r0, r1 = lam[rows, first[:, 0]], lam[rows, first[:, 1]]
-        wn2 = np.real(r0 * r1)
-        ok = two & (wn2 > 0.0)
-        wn = np.sqrt(np.where(ok, wn2, 1.0))
-        zeta[ok, k] = (-np.real(r0 + r1) / (2.0 * wn))[ok]
-        damped[ok, k] = (np.maximum(np.abs(r0.imag), np.abs(r1.imag)) / omega)[ok]
-    return damped, zeta
-
-
 def quadratic_modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: int = 20000
                     ) -> BatchModalResult:
     """Modes of ``M x'' + (C + G) x' + K x = 0`` for every chain: dampers and gyroscopic
     coupling included, the numbers and verdict of ``chainsat.linearize(sc, phi).modes()``.
 
     The undamped modes come from batched Cholesky and ``eigh`` of (K, M); the damped ones
-    from batched eigenvalues of the state matrices, paired with the undamped modes by the
-    rule of :func:`chainsat.modal.modes`. A chain with C = 0 and G = 0 exactly (on the
-    vertical, no dampers) whose K is positive definite skips the state matrix: its roots are
-    +-i w_k, so every mode oscillates undamped at its natural frequency.
+    from batched eigenvalues of the state matrices, two roots to each undamped mode by
+    :func:`chainsat.modal.mode_roots`, as :func:`chainsat.modal.modes` does. A chain with
+    C = 0 and G = 0 exactly (on the vertical, no dampers) whose K is positive definite skips
+    the state matrix: its roots are +-i w_k, so every mode oscillates undamped at its natural
+    frequency. Kinds, verdicts and neutral modes follow :func:`chainsat.modal.planar_kinds`.
 
     Parameters
     ----------
@@ -425,6 +398,8 @@ def quadratic_modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: in
     -------
     BatchModalResult
     """
+    from . import modal
+
     B, n = batch.size, batch.n
     ev = np.empty((B, n))
     kmin = np.empty(B)
@@ -460,28 +435,31 @@ def quadratic_modes(batch: BatchArrays, phi: np.ndarray | None = None, chunk: in
         with np.errstate(invalid="ignore"):
             d_part = np.where(w2 >= 0, np.sqrt(np.abs(w2)), np.nan) / omega[:, None]
         z_part = np.where(w2 >= 0, 0.0, np.nan)
+        e = w2 / (omega**2)[:, None]
+        g = np.where(e < 0, np.sqrt(np.abs(e)), 0.0)
         on_axis = np.zeros(len(omega), dtype=bool)
         plain = (~C.any(axis=(1, 2))) & (~G.any(axis=(1, 2))) & stable
         full = np.flatnonzero(~plain)
         if full.size:
             lam, V = _state_roots(M[full], C[full] + G[full], K[full])
-            dmp, zt = _pair_roots(lam, V, M[full], shapes[full], omega[full])
-            # modes() keeps the symmetric answers where C and G are zero to within 1e-8
-            tiny = ((np.abs(C[full]) <= 1e-8).all(axis=(1, 2))
-                    & (np.abs(G[full]) <= 1e-8).all(axis=(1, 2)))
+            roots = modal.mode_roots(lam, V, M[full], shapes[full],
+                                     w2[full] / (omega[full] ** 2)[:, None])
+            dmp, zt, gr = modal.root_numbers(roots, omega[full])
+            # modes() keeps the symmetric answers where C and G are zero to round-off
+            tiny = modal.negligible_damping(M[full], C[full], G[full], K[full], omega[full])
             d_part[full] = np.where(tiny[:, None], d_part[full], dmp)
             z_part[full] = np.where(tiny[:, None], z_part[full], zt)
+            g[full] = np.where(tiny[:, None], g[full], gr)
             on_axis[full] = np.all(np.real(lam) <= 1e-9 * np.abs(lam).max(axis=1)[:, None],
                                    axis=1)
-        e = w2 / (omega**2)[:, None]
-        zn = np.nan_to_num(z_part)
-        kd = np.where(e < 0, "divergent", np.where(zn >= 1.0, "overdamped", "oscillatory"))
-        kd[on_axis & ~stable] = "oscillatory"  # gyroscopic coupling holds every root
-        divergent = kd == "divergent"
-        wn = np.sqrt(np.abs(e))
-        g = np.where(divergent, wn, np.where(e > 0, -zn * wn, 0.0))
+        kd, neutral = modal.planar_kinds(e, z_part, stable, on_axis)
+        e, d_part, g = (np.where(neutral, 0.0, x) for x in (e, d_part, g))
+        z_part = np.where(neutral, np.nan, z_part)
+        stable &= ~neutral.any(axis=1)
+        divergent = (kd == "divergent").any(axis=1)
         ev[sl], kmin[sl], damped[sl], zeta[sl], growth[sl], kinds[sl] = (
             e, k_ev[:, 0], d_part, z_part, g, kd)
         verdict[sl] = np.where(stable, "stable", np.where(
-            ~divergent.any(axis=1), "gyroscopically stable", "divergence"))
+            divergent, "divergence", np.where(neutral.any(axis=1), "neutral",
+                                              "gyroscopically stable")))
     return BatchModalResult(ev, kmin, damped, zeta, growth, kinds, verdict)

@@ -180,7 +180,13 @@ def equilibrium(sc: Spacecraft, guess: np.ndarray | None = None) -> np.ndarray:
 
     Minimizes the potential V(T phi) + 1/2 sum k_n phi_n^2 from ``guess`` (default phi = 0)
     with a trust-region Newton method (exact gradient and Hessian), so the result is a
-    minimum of the potential where one exists nearby. Raises ``RuntimeError`` on failure.
+    minimum of the potential where one exists nearby.
+
+    Raises
+    ------
+    RuntimeError
+        If the search does not converge, or the Hessian of the potential is singular on the
+        way (a direction without restoring torque).
     """
     from scipy import optimize  # only here: it costs ~0.1 s to import
 
@@ -199,11 +205,17 @@ def equilibrium(sc: Spacecraft, guess: np.ndarray | None = None) -> np.ndarray:
     def hess(phi: np.ndarray) -> np.ndarray:
         return (T.T @ exact.potential_hessian(model, T @ phi) @ T + np.diag(arrays.k)) / scale
 
-    sol = optimize.minimize(fun, x0, jac=jac, hess=hess, method="trust-exact",
-                            options={"gtol": 1e-14})
-    phi = sol.x
-    for _ in range(5):  # Newton polish to round-off
-        phi = phi - np.linalg.solve(hess(phi), jac(phi))
+    try:
+        sol = optimize.minimize(fun, x0, jac=jac, hess=hess, method="trust-exact",
+                                options={"gtol": 1e-14})
+        phi = sol.x
+        for _ in range(5):  # Newton polish to round-off
+            if not np.any(jac(phi)):  # already exact (a flat potential has H singular)
+                break
+            phi = phi - np.linalg.solve(hess(phi), jac(phi))
+    except np.linalg.LinAlgError as err:
+        raise RuntimeError(f"equilibrium search failed: the Hessian of the potential is "
+                           f"singular ({err}): some direction has no restoring torque") from None
     if np.max(np.abs(jac(phi))) > 1e-10:
         raise RuntimeError(f"equilibrium search failed: {sol.message}")
     phi[np.abs(phi) < 1e-14] = 0.0  # round-off residue (e.g. 1e-78) is not an angle

@@ -37,24 +37,28 @@ class ModalResult:
         Each body's share of the mode's kinetic energy (rows sum to 1).
     damped_cycles_per_orbit, damping_ratio : (n_modes,) arrays
         From the full quadratic eigenproblem with C and G (equal to the undamped ones and 0
-        when there are no dampers and G = 0).
+        when C and G are zero to round-off, :func:`negligible_damping`; planar: from the two
+        roots each undamped mode is given, :func:`mode_roots`).
     stable : bool
         K is positive definite and no mode grows (the planar chain with dampers >= 0: K
-        positive definite).
+        positive definite); False when a mode is neutral.
     state_eigenvalues : (2 n_dof,) complex array
         Eigenvalues of the first-order state matrix, rad/s.
     labels : list of str
         Per mode "pitch" (all its energy in rotations about t3 and in-plane translations,
         every planar mode), "roll-yaw" (none) or "coupled".
     kinds : list of str
-        Per mode "oscillatory", "overdamped", "divergent" (a real root leaves the origin) or
-        "flutter" (a complex pair in the right half-plane).
+        Per mode "oscillatory", "overdamped", "divergent" (a real root leaves the origin),
+        "flutter" (a complex pair in the right half-plane) or "neutral" (zero stiffness to
+        round-off, a zero root: an offset stays, a rate drifts linearly; eigenvalue, damped
+        frequency and growth 0, damping ratio NaN).
     dof_names : list of str
         Names of the minimal coordinates of ``shapes`` (planar ``phi[B_p]``).
     complex_shapes : (n_dof, n_modes) complex array
         The shapes with their phases (three-dimensional roll-yaw modes are complex).
     growth : (n_modes,) array
-        Real part of the mode's leading root per radian of orbit (negative: decays).
+        Real part of the mode's leading root per radian of orbit (negative: decays): of the
+        state matrix with C and G (planar: sqrt(-eigenvalue) and 0 when C and G are zero).
     spatial : bool
         Whether these are the three-dimensional modes (minimal coordinates, roll, pitch and
         yaw) rather than the paper's planar ones.
@@ -89,7 +93,9 @@ class ModalResult:
             fill(self, "labels", ["pitch"] * len(ev))
         zeta = np.asarray(self.damping_ratio, dtype=float)
         if self.kinds is None:
-            fill(self, "kinds", _planar_kinds(ev, zeta, self.stable, self._roots_on_axis()))
+            kinds, _ = planar_kinds(ev[None], zeta[None], np.array([self.stable]),
+                                    np.array([self._roots_on_axis()]))
+            fill(self, "kinds", [str(k) for k in kinds[0]])
         if self.growth is None:
             # the undamped estimate sqrt(-w^2) for divergence, -zeta w_n for a decaying mode
             divergent = np.array([k == "divergent" for k in self.kinds], dtype=bool)
@@ -99,9 +105,7 @@ class ModalResult:
 
     def _roots_on_axis(self) -> bool:
         lam = self.state_eigenvalues
-        if lam is None or lam.size == 0:
-            return False
-        return bool(np.all(np.real(lam) <= 1e-9 * np.max(np.abs(lam))))
+        return False if lam is None else _on_axis(lam)
 
     @property
     def cycles_per_orbit(self) -> np.ndarray:
@@ -130,9 +134,27 @@ class ModalResult:
         return np.clip(self.growth, 0.0, None)
 
     @property
+    def neutral_modes(self) -> list[int]:
+        """Indices of the modes with no restoring stiffness (kind "neutral")."""
+        return [k for k, kind in enumerate(self.kinds) if kind == "neutral"]
+
+    @property
     def gyroscopically_stable(self) -> bool:
-        """K indefinite, yet no eigenvalue of the full model grows (gyroscopic stabilization)."""
-        return not self.stable and not self.unstable_modes and self._roots_on_axis()
+        """K indefinite, yet no eigenvalue of the full model grows (gyroscopic stabilization);
+        False when a mode is neutral (a zero root is a free drift, not a coupling)."""
+        return (not self.stable and not self.unstable_modes and not self.neutral_modes
+                and self._roots_on_axis())
+
+    @property
+    def stability(self) -> str:
+        """The verdict in a word: "stable", "divergence", "flutter", "neutral" or
+        "gyroscopically stable" (the ``stability`` of a sweep)."""
+        bad = {self.kinds[k] for k in self.unstable_modes}
+        if self.stable:
+            return "stable"
+        if bad:
+            return "flutter" if "flutter" in bad else "divergence"
+        return "neutral" if self.neutral_modes else "gyroscopically stable"
 
     def verdict(self) -> str:
         """One-line stability verdict."""
@@ -141,6 +163,11 @@ class ModalResult:
             if self.stable:
                 return ("stable: K is positive definite, every mode oscillates about the "
                         "equilibrium")
+            if self.neutral_modes:
+                which = "; ".join(f"mode {k + 1} ({self.labels[k]}, dominated by "
+                                  f"{self.dominant_body(k)})" for k in self.neutral_modes)
+                return (f"neutral: no restoring torque in {which}: an offset there stays and "
+                        "a rate drifts linearly")
             return ("gyroscopically stable: K is not positive definite, but the gyroscopic "
                     "coupling keeps every eigenvalue on the imaginary axis (fragile: energy "
                     "dissipation destabilizes it)")
@@ -159,8 +186,10 @@ class ModalResult:
                           for f, d in ((f, f"{f:.5g}") for f in self.cycles_per_orbit))
         what = "three-dimensional modes" if self.spatial else "modes"
         verdict = ("stable" if self.stable else
-                   "gyroscopically stable" if self.gyroscopically_stable else
-                   f"UNSTABLE (modes {', '.join(str(k + 1) for k in self.unstable_modes)})")
+                   f"UNSTABLE (modes {', '.join(str(k + 1) for k in self.unstable_modes)})"
+                   if self.unstable_modes else
+                   f"neutral (modes {', '.join(str(k + 1) for k in self.neutral_modes)})"
+                   if self.neutral_modes else "gyroscopically stable")
         return (f"ModalResult({len(self.eigenvalues)} {what}, cycles per orbit: {freqs}; "
                 f"{verdict})")
 
@@ -227,7 +256,8 @@ class ModalResult:
                                {"units": "1", "long_name": "real part of the leading root "
                                 "per radian of orbit (> 0: grows)"}),
             "kind": ("mode", np.array(self.kinds, dtype=str),
-                     {"long_name": "oscillatory, overdamped, divergent or flutter"}),
+                     {"long_name": "oscillatory, overdamped, divergent, flutter or "
+                      "neutral"}),
             "label": ("mode", np.array(self.labels, dtype=str),
                       {"long_name": "pitch, roll-yaw or coupled"}),
             "energy_share": (("mode", "body"), self.energy_share,
@@ -323,14 +353,211 @@ class ModalResult:
         return ax
 
 
-def _planar_kinds(ev: np.ndarray, zeta: np.ndarray, stable: bool,
-                  roots_on_axis: bool) -> list[str]:
-    """Kinds of the planar modes: K x = w^2 M x decides, unless the gyroscopic coupling holds
-    every root of the full model on the imaginary axis (then every mode oscillates)."""
-    if roots_on_axis and not stable:
-        return ["oscillatory"] * len(ev)
-    return ["divergent" if e < 0 else "overdamped" if z >= 1.0 else "oscillatory"
-            for e, z in zip(ev, np.nan_to_num(zeta), strict=True)]
+NEUTRAL_RTOL = 1e-9
+"""A planar mode is neutral when |omega_k^2 / Omega^2| is below this times max(1, the largest
+such value): zero stiffness to round-off, on the gravity-gradient scale (1 is 3 Omega^2 times
+an inertia) or on that of stiff springs."""
+
+NEGLIGIBLE_RTOL = 1e-10
+"""C and G count as zero when every entry is below this times Omega max|M| and
+sqrt(max|K| max|M|), the damping scales of orbital and elastic motion (units drop out)."""
+
+
+def negligible_damping(M: np.ndarray, C: np.ndarray, G: np.ndarray, K: np.ndarray,
+                       omega: np.ndarray | float) -> np.ndarray:
+    """Whether C and G are zero to round-off relative to the model's own scales, per chain.
+
+    Parameters
+    ----------
+    M, C, G, K : (..., n, n) arrays
+        Mass, damping, gyroscopic and stiffness matrices (SI).
+    omega : float or (...,) array
+        Orbital rate, rad/s.
+
+    Returns
+    -------
+    (...,) bool array
+    """
+    big = lambda X: np.abs(X).max(axis=(-2, -1))  # noqa: E731
+    scale = np.maximum(np.asarray(omega) * big(M), np.sqrt(big(K) * big(M)))
+    return (big(C) <= NEGLIGIBLE_RTOL * scale) & (big(G) <= NEGLIGIBLE_RTOL * scale)
+
+
+def _conjugates(lam: np.ndarray) -> np.ndarray:
+    """Index of each root's complex conjugate (itself for a real root), per chain."""
+    gap = np.abs(lam[..., :, None] - np.conj(lam[..., None, :]))
+    return np.argmin(gap, axis=-1)
+
+
+def _rising(lam: np.ndarray, divergent: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positive real roots, and whether they are as many as the divergent modes (then each
+    divergent mode gets one of them: with G = 0 and C >= 0 a root in the right half-plane is
+    real, one per negative eigenvalue of K)."""
+    rising = (lam.imag == 0) & (lam.real > 1e-9 * np.abs(lam).max(axis=-1, keepdims=True))
+    return rising, rising.sum(axis=-1) == divergent.sum(axis=-1)
+
+
+def _misplaced(owner: np.ndarray, partner: np.ndarray, rising: np.ndarray,
+               divergent: np.ndarray, matched: np.ndarray) -> np.ndarray:
+    """Per chain: some mode does not own exactly two roots, a conjugate pair is split, or
+    (where ``matched``) a divergent mode does not own exactly one positive real root."""
+    n = divergent.shape[-1]
+    mine = owner[..., None, :] == np.arange(n)[:, None]  # (..., mode, root)
+    together = np.take_along_axis(owner, partner, axis=-1) == owner
+    ups = (mine & rising[..., None, :]).sum(axis=-1)
+    return (np.any(mine.sum(axis=-1) != 2, axis=-1) | ~np.all(together, axis=-1)
+            | (matched & np.any(ups != divergent, axis=-1)))
+
+
+def assign_roots(lam: np.ndarray, mac: np.ndarray, divergent: np.ndarray) -> np.ndarray:
+    """Owner mode of each root of one chain: every mode gets exactly two roots, a conjugate
+    pair stays together, each divergent mode one positive real root (when there are as many
+    as divergent modes), and the total modal assurance criterion is largest.
+
+    The one-to-one assignment (:func:`scipy.optimize.linear_sum_assignment`, two slots per
+    mode, the first slot of a divergent mode kept for a positive real root) first; a
+    conjugate pair it splits between two modes (its halves score alike, so ties can) is then
+    joined in whichever of the two modes loses the least, the root it displaces moving to
+    the other.
+
+    Parameters
+    ----------
+    lam : (2n,) complex array
+        Roots of the state matrix.
+    mac : (2n, n) array
+        M-weighted modal assurance criterion (0 to 1) of each root's shape against each mode.
+    divergent : (n,) bool array
+        Modes with a negative eigenvalue of K x = w^2 M x.
+
+    Returns
+    -------
+    (2n,) int array
+    """
+    n = mac.shape[1]
+    partner = _conjugates(lam)
+    rising, matched = _rising(lam, divergent)
+    score = mac.copy()
+    if matched:  # a positive real root outside a divergent mode scores below any MAC
+        score -= 2.0 * (rising[:, None] & ~divergent[None, :])
+    owner = np.argmax(score, axis=1)
+    if not _misplaced(owner, partner, rising, divergent, matched):
+        return owner
+    from scipy.optimize import linear_sum_assignment
+
+    slots = np.repeat(score, 2, axis=1)
+    if matched:  # the first slot of a divergent mode takes a positive real root only
+        first = np.zeros(2 * n, bool)
+        first[0::2] = divergent
+        slots -= 2.0 * (first[None, :] & ~rising[:, None])
+        slots -= 2.0 * (~first[None, :] & rising[:, None])
+    rows, cols = linear_sum_assignment(-slots)
+    owner = np.empty(2 * n, int)
+    owner[rows] = cols // 2
+    for _ in range(2 * n):
+        split = [i for i in range(2 * n) if owner[partner[i]] != owner[i]]
+        if not split:
+            break
+        i = split[0]
+        j = int(partner[i])
+        a, b = owner[i], owner[j]
+        x = next(r for r in np.flatnonzero(owner == a) if r != i)  # a's other root
+        y = next(r for r in np.flatnonzero(owner == b) if r != j)
+        join_a = score[j, a] + score[x, b] - score[j, b] - score[x, a]
+        join_b = score[i, b] + score[y, a] - score[i, a] - score[y, b]
+        if join_a >= join_b:
+            owner[j], owner[x] = a, b
+        else:
+            owner[i], owner[y] = b, a
+    return owner
+
+
+def mode_roots(lam: np.ndarray, V: np.ndarray, M: np.ndarray, shapes: np.ndarray,
+               ev: np.ndarray) -> np.ndarray:
+    """The two state-matrix roots of each undamped mode, batched: (F, n, 2) complex.
+
+    Each root goes to the undamped mode its eigenvector's displacement part resembles most
+    (M-weighted modal assurance criterion); where that does not give every mode exactly two
+    roots with conjugate pairs together and each divergent mode its positive real root,
+    :func:`assign_roots` makes it one-to-one.
+
+    Parameters
+    ----------
+    lam : (F, 2n) complex array
+    V : (F, 2n, 2n) complex array
+        Eigenvectors of the state matrices, in columns.
+    M : (F, n, n) array
+    shapes : (F, n, n) array
+        Undamped mode shapes, in columns.
+    ev : (F, n) array
+        Their eigenvalues omega_k^2 / Omega^2 (negative beyond round-off: divergent).
+    """
+    n = M.shape[-1]
+    X = V[:, :n]
+    cross = np.abs(np.swapaxes(X.conj(), -1, -2) @ M @ shapes) ** 2
+    norm_x = np.real(np.einsum("fir,fij,fjr->fr", X.conj(), M, X))
+    norm_s = np.einsum("fik,fij,fjk->fk", shapes, M, shapes)
+    mac = cross / (norm_x[:, :, None] * norm_s[:, None, :])
+    tol = NEUTRAL_RTOL * np.maximum(1.0, np.abs(ev).max(axis=1, initial=0.0))
+    divergent = ev < -tol[:, None]
+    rising, matched = _rising(lam, divergent)
+    score = mac - 2.0 * (matched[:, None, None] & rising[:, :, None] & ~divergent[:, None, :])
+    owner = np.argmax(score, axis=2)
+    for f in np.flatnonzero(_misplaced(owner, _conjugates(lam), rising, divergent, matched)):
+        owner[f] = assign_roots(lam[f], mac[f], divergent[f])
+    order = np.argsort(owner, axis=1, kind="stable")  # mode 0's two roots, mode 1's, ...
+    return np.take_along_axis(lam, order, axis=1).reshape(lam.shape[0], n, 2)
+
+
+def root_numbers(roots: np.ndarray, omega: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Damped frequency (cycles per orbit), damping ratio and growth (per radian of orbit) of
+    modes from their two roots l1, l2: w_n^2 = l1 l2, zeta = -(l1 + l2) / (2 w_n), damped
+    frequency max |Im l| (both NaN unless w_n^2 > 0: a saddle +a, -b), growth max Re l.
+
+    Parameters
+    ----------
+    roots : (F, n, 2) complex array, rad/s
+    omega : (F,) array, rad/s
+    """
+    wn2 = np.real(roots[..., 0] * roots[..., 1])
+    ok = wn2 > 0.0
+    wn = np.sqrt(np.where(ok, wn2, 1.0))
+    om = np.asarray(omega, dtype=float)[:, None]
+    zeta = np.where(ok, -np.real(roots.sum(axis=-1)) / (2.0 * wn), np.nan)
+    damped = np.where(ok, np.abs(roots.imag).max(axis=-1) / om, np.nan)
+    return damped, zeta, np.real(roots).max(axis=-1) / om
+
+
+def planar_kinds(ev: np.ndarray, zeta: np.ndarray, stable: np.ndarray,
+                 on_axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Kinds of the planar modes, batched, and which are neutral.
+
+    A mode is "neutral" when K x = w^2 M x gives it zero stiffness to round-off
+    (:data:`NEUTRAL_RTOL`): nothing restores it. Otherwise the gyroscopic coupling, when it
+    holds every root of the full model on the imaginary axis of a K that is not positive
+    definite, makes every mode "oscillatory"; else a negative value is "divergent", zeta >= 1
+    "overdamped", the rest "oscillatory".
+
+    Parameters
+    ----------
+    ev : (F, n) array
+        omega_k^2 / Omega^2.
+    zeta : (F, n) array
+    stable, on_axis : (F,) bool arrays
+        K positive definite; every root of the state matrix has Re l <= 0 to round-off.
+
+    Returns
+    -------
+    kinds : (F, n) str array
+    neutral : (F, n) bool array
+    """
+    tol = NEUTRAL_RTOL * np.maximum(1.0, np.abs(ev).max(axis=1, initial=0.0))
+    neutral = np.abs(ev) <= tol[:, None]
+    kinds = np.where(ev < 0, "divergent",
+                     np.where(np.nan_to_num(zeta) >= 1.0, "overdamped", "oscillatory"))
+    kinds[(on_axis & ~stable)[:, None] & ~neutral] = "oscillatory"
+    kinds[neutral] = "neutral"
+    return kinds.astype("<U11"), neutral
 
 
 def _normalize(vectors: np.ndarray) -> np.ndarray:
@@ -348,38 +575,6 @@ def kinetic_energy_shares(lin: LinearModel, shapes_abs: np.ndarray, m: np.ndarra
     trans = np.einsum("pka,km->mpa", v, shapes_abs)
     energy = 0.5 * m[None, :] * np.sum(trans**2, axis=-1) + 0.5 * I33[None, :] * shapes_abs.T**2
     return energy / energy.sum(axis=1, keepdims=True)
-
-
-def _damped_modes(lin: LinearModel, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                   np.ndarray]:
-    """Damped frequency and damping ratio of each undamped mode, from the state matrix.
-
-    Each eigenvalue of the first-order system is assigned to the undamped mode its
-    eigenvector resembles most (M-weighted modal assurance criterion); a mode's two roots
-    l1, l2 (a conjugate pair, or two real roots when overdamped) give w_n^2 = l1 l2,
-    zeta = -(l1 + l2) / (2 w_n) and the damped frequency |Im l1|.
-    """
-    n = lin.n
-    A, _ = lin.state_matrices()
-    lam, V = np.linalg.eig(A)
-    X = V[:n]
-    cross = np.abs(X.conj().T @ lin.M @ shapes) ** 2
-    norm_x = np.real(np.einsum("ir,ij,jr->r", X.conj(), lin.M, X))
-    norm_s = np.einsum("ik,ij,jk->k", shapes, lin.M, shapes)
-    owner = np.argmax(cross / np.outer(norm_x, norm_s), axis=1)
-    damped = np.full(n, np.nan)
-    zeta = np.full(n, np.nan)
-    for k in range(n):
-        roots = lam[owner == k]
-        if roots.size != 2:
-            continue
-        wn2 = float(np.real(roots[0] * roots[1]))
-        if wn2 <= 0.0:  # a saddle (+a, -a): divergent, no frequency
-            continue
-        wn = np.sqrt(wn2)
-        zeta[k] = -float(np.real(roots.sum())) / (2.0 * wn)
-        damped[k] = float(np.max(np.abs(np.imag(roots)))) / lin.omega
-    return damped, zeta, lam
 
 
 def modes(lin: LinearModel | Spacecraft, m: np.ndarray | None = None,
@@ -430,25 +625,46 @@ def modes(lin: LinearModel | Spacecraft, m: np.ndarray | None = None,
         vr = np.stack([cs[None, :] * v[..., 0] - sn[None, :] * v[..., 1],
                        sn[None, :] * v[..., 0] + cs[None, :] * v[..., 1]], axis=-1)
         energy = kinetic_energy_shares(lin, shapes_abs, m, I33, vr)
-    damped, zeta, lam_all = _damped_modes(lin, shapes)
-    if np.allclose(lin.C, 0.0) and np.allclose(lin.G, 0.0):
+    ev = evals / lin.omega**2
+    A, _ = lin.state_matrices()
+    lam_all, V = np.linalg.eig(A)
+    roots = mode_roots(lam_all[None], V[None], lin.M[None], shapes[None], ev[None])
+    damped, zeta, growth = (x[0] for x in root_numbers(roots, np.array([lin.omega])))
+    if negligible_damping(lin.M, lin.C, lin.G, lin.K, lin.omega):
         # Undamped and non-gyroscopic: exact from the symmetric problem; a divergent mode
-        # has no frequency or damping ratio (NaN), its growth rate is growth_rate_per_orbit.
+        # has no frequency or damping ratio (NaN) and grows at sqrt(-w^2).
         with np.errstate(invalid="ignore"):
-            damped = np.where(evals >= 0, np.sqrt(np.abs(evals)), np.nan) / lin.omega
-        zeta = np.where(evals >= 0, 0.0, np.nan)
+            damped = np.where(ev >= 0, np.sqrt(np.abs(ev)), np.nan)
+        zeta = np.where(ev >= 0, 0.0, np.nan)
+        growth = np.where(ev < 0, np.sqrt(np.abs(ev)), 0.0)
+    static = bool(ev[0] > 0 and lin.is_statically_stable())
+    on_axis = np.array([_on_axis(lam_all)])
+    kinds, neutral = planar_kinds(ev[None], zeta[None], np.array([static]), on_axis)
+    neutral = neutral[0]
+    # nothing restores a neutral mode: no frequency, it neither grows nor decays
+    ev, damped, growth = (np.where(neutral, 0.0, x) for x in (ev, damped, growth))
+    zeta = np.where(neutral, np.nan, zeta)
     return ModalResult(
         body_names=list(lin.body_names),
         omega=lin.omega,
-        eigenvalues=evals / lin.omega**2,
+        eigenvalues=ev,
         shapes=shapes,
         shapes_absolute=shapes_abs,
         energy_share=energy,
         damped_cycles_per_orbit=damped,
         damping_ratio=zeta,
-        stable=bool(evals[0] > 0 and lin.is_statically_stable()),
+        stable=static and not neutral.any(),
         state_eigenvalues=lam_all,
+        kinds=[str(k) for k in kinds[0]],
+        growth=growth,
     )
+
+
+def _on_axis(lam: np.ndarray) -> bool:
+    """Every root has Re l <= 0 to round-off (relative to the largest |l|)."""
+    if lam.size == 0:
+        return False
+    return bool(np.all(np.real(lam) <= 1e-9 * np.max(np.abs(lam))))
 
 
 def _spatial_modes(lin: LinearModel) -> ModalResult:
@@ -457,7 +673,8 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
     With gyroscopic coupling (roll-yaw) the symmetric problem K x = w^2 M x does not give the
     frequencies; the eigenvalues l of the state matrix do: a mode is a conjugate pair
     (frequency |Im l| / Omega cycles per orbit, damping ratio -Re l / |l|), or a real root
-    (divergence when positive). Each mode's kinetic energy is split over the bodies with their
+    (divergence when positive), or "neutral" (a zero root of a singular K: nothing restores
+    it). Each mode's kinetic energy is split over the bodies with their
     velocity Jacobians; a mode is labelled "pitch" when all its energy is in rotations about
     t3 and in-plane translations, "roll-yaw" when none is, else "coupled".
     """
@@ -480,6 +697,12 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
             modes_idx.append((i, j))
         else:
             modes_idx.append((i,))
+    # K singular to round-off (on the gravity-gradient scale Omega^2 M, or K's own): a zero
+    # root is then a neutral direction, not a slow mode; the double zero root of an undamped
+    # one splits by about sqrt(round-off), hence the looser test on the roots
+    k_ev = np.linalg.eigvalsh(0.5 * (lin.K + lin.K.T))
+    singular = bool(np.min(np.abs(k_ev)) <= NEUTRAL_RTOL * max(
+        lin.omega**2 * float(np.max(np.abs(lin.M))), float(np.max(np.abs(k_ev)))))
     freq, growth, zeta, kinds, shapes = [], [], [], [], []
     for idx in modes_idx:
         roots = lam[list(idx)]
@@ -490,7 +713,10 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
         growth.append(g)  # per radian of orbit
         mag = abs(lead)
         zeta.append(-lead.real / mag if mag > 0 and f > 0 else np.nan)
-        if g > 1e-7 * scale / lin.omega:
+        if singular and abs(lead) <= 1e-6 * scale:
+            kinds.append("neutral")
+            freq[-1], growth[-1], zeta[-1] = 0.0, 0.0, np.nan
+        elif g > 1e-7 * scale / lin.omega:
             kinds.append("flutter" if f > 1e-7 else "divergent")
         else:
             kinds.append("oscillatory" if f > 1e-7 else "overdamped")
@@ -506,12 +732,13 @@ def _spatial_modes(lin: LinearModel) -> ModalResult:
     evals = np.where(np.array(kinds) == "divergent", -growth**2, freq**2)
     if np.any(lin.C):
         evals = _undamped_eigenvalues(lin, S)
+    evals = np.where(np.array(kinds) == "neutral", 0.0, evals)
     return ModalResult(
         body_names=list(lin.body_names), omega=lin.omega, eigenvalues=evals,
         shapes=np.real(S), shapes_absolute=np.real(S), energy_share=energy,
         damped_cycles_per_orbit=freq, damping_ratio=zeta,
         stable=bool(lin.is_statically_stable()
-                    and all(k in ("oscillatory", "overdamped") for k in kinds)),
+                    and all(k in ("oscillatory", "overdamped") for k in kinds)),  # no neutral
         state_eigenvalues=lam, labels=labels, kinds=kinds, dof_names=list(lin.dof_names),
         complex_shapes=S, growth=growth, spatial=True)
 

@@ -7,8 +7,8 @@ A sweep evaluates every sample of a parameter set and returns one :class:`xarray
   per mode), ``cycles_per_orbit``, ``damped_cycles_per_orbit`` and ``damping_ratio`` (from
   the full model M x'' + (C + G) x' + K x = 0, hinge dampers and gyroscopic coupling
   included), ``growth_per_rad`` per mode, ``stiffness_min`` (lowest eigenvalue of K,
-  N m/rad), ``stability`` (the modal verdict: stable, gyroscopically stable, divergence,
-  flutter) and ``stable``. Planar chains take the batched planar route
+  N m/rad), ``stability`` (the modal verdict: stable, neutral, gyroscopically stable,
+  divergence, flutter) and ``stable``. Planar chains take the batched planar route
   (:func:`chainsat.batch.quadratic_modes`, one mode per body: batched eigenproblems of
   (K, M) and of the state matrices, the gyroscopic G of an equilibrium off the vertical
   included); models that need three dimensions (trees, other hinges, out-of-plane geometry)
@@ -243,7 +243,8 @@ def _spatial_modes(crafts: list[Spacecraft | None], status: list[str], n_modes: 
                    ) -> dict[str, np.ndarray]:
     """Modes of each sample from the three-dimensional linearization (its own equilibrium):
     omega^2 / Omega^2 (negative: divergent), growth per radian of orbit, the lowest eigenvalue
-    of K and the verdict (stable, gyroscopically stable, divergence, flutter)."""
+    of K and the verdict (``ModalResult.stability``: stable, neutral, gyroscopically stable,
+    divergence, flutter)."""
     from .linear import linearize
 
     k = len(crafts)
@@ -272,9 +273,7 @@ def _spatial_modes(crafts: list[Spacecraft | None], status: list[str], n_modes: 
         ev[i], growth[i] = res.eigenvalues, res.growth
         damped[i], zeta[i] = res.damped_cycles_per_orbit, res.damping_ratio
         kmin[i] = float(np.linalg.eigvalsh(0.5 * (lin.K + lin.K.T))[0])
-        kinds = {res.kinds[j] for j in res.unstable_modes}
-        verdict[i] = ("stable" if res.stable else "gyroscopically stable" if not kinds
-                      else "flutter" if "flutter" in kinds else "divergence")
+        verdict[i] = res.stability
     return {"eigenvalue": ev, "growth_per_rad": growth, "damped_cycles_per_orbit": damped,
             "damping_ratio": zeta, "stiffness_min": kmin, "stability": verdict}
 
@@ -675,15 +674,16 @@ def sweep(
                                {**flag, "flag_meanings": "unstable stable",
                                 "long_name": "stable: K positive definite and no mode grows"})
         data_vars["stability"] = (dims, verdict,
-                                  {"long_name": "modal verdict: stable, gyroscopically "
-                                   "stable, divergence or flutter (empty: failed)"})
+                                  {"long_name": "modal verdict: stable, neutral, "
+                                   "gyroscopically stable, divergence or flutter (empty: "
+                                   "failed)"})
         per_mode = {
             "damped_cycles_per_orbit": "damped frequency |Im lambda| / Omega of the full "
                                        "model with dampers and gyroscopic coupling, cycles "
                                        "per orbit (NaN: divergent)",
             "damping_ratio": "damping ratio zeta_k of the full model",
             "growth_per_rad": "growth per radian of orbit (> 0: grows): the real part of the "
-                              "mode's leading root (planar divergent modes: sqrt(-eigenvalue))",
+                              "mode's leading root of the full model (0: neutral)",
         }
         for key, what in per_mode.items():
             data_vars[key] = ((*dims, "mode"), merged[key].reshape((*shape, n_modes)),
