@@ -103,9 +103,7 @@ def deviation(got: batch.BatchModalResult, refs: list) -> float:
     """Largest difference over every number (NaN patterns and verdicts must be equal)."""
     worst = 0.0
     for i, r in enumerate(refs):
-        verdict = "stable" if r.stable else ("divergence" if r.unstable_modes
-                                             else "gyroscopically stable")
-        if got.verdict[i] != verdict or list(got.kinds[i]) != list(r.kinds):
+        if got.verdict[i] != r.stability or list(got.kinds[i]) != list(r.kinds):
             return float("inf")
         for a, b in ((got.eigenvalues[i], r.eigenvalues),
                      (got.damped_cycles_per_orbit[i], r.damped_cycles_per_orbit),
@@ -160,6 +158,9 @@ def main(argv: list[str] | None = None) -> None:
         t_loop *= size / k
         dev = deviation(got, refs)
         what = "dampers 0..2 N m s/rad" if damped else "no dampers"
+        lost = np.isnan(got.damped_cycles_per_orbit) & (got.eigenvalues > 0)
+        print(f"{what}: {int(lost.sum())} of {lost.size} modes with positive stiffness have "
+              "no damped frequency")
         rows.append(f"| {what} | {fmt(t_sym)} | {fmt(t_full)} | {fmt(t_loop)} "
                     f"| {t_loop / t_full:.0f}x | {dev:.1e} |")
     print(f"| {size} Table 1 chains | batch.modes (K, M only) | batch.quadratic_modes "

@@ -169,3 +169,58 @@ def test_pitch_and_roll_yaw_of_equal_frequency_keep_their_labels(damping):
     pitch = [k for k, lab in enumerate(res.labels) if lab == "pitch"]
     assert len(pitch) == 2
     np.testing.assert_allclose(np.sort(res.eigenvalues[pitch]), [1.0, 4.0 / 3.0], rtol=1e-9)
+
+
+def test_a_body_with_equal_moments_is_neutral_in_pitch_planar_and_three_dimensional():
+    """I11 = I22: no gravity-gradient torque in pitch (3 Omega^2 (I22 - I11) = 0), so the
+    pitch mode is neutral, not gyroscopically held (G = 0 there); roll-yaw keeps the
+    roots of its quartic. Neither stable nor gyroscopically stable."""
+    I11, I33 = 2.0, 3.0
+    sc = Spacecraft((Body("B0", 50.0, (I11, I11, I33)),), (), Orbit.from_rate(1e-3))
+    for spatial in (False, True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", chainsat.ChainsatWarning)
+            res = chainsat.linearize(sc, spatial=spatial, warn=False).modes()
+        (k,) = [k for k, lab in enumerate(res.labels) if lab == "pitch"]
+        assert res.kinds[k] == "neutral" and res.neutral_modes == [k]
+        assert res.eigenvalues[k] == 0.0 and res.growth[k] == 0.0
+        assert res.damped_cycles_per_orbit[k] == 0.0 and np.isnan(res.damping_ratio[k])
+        assert not res.stable and not res.gyroscopically_stable and not res.unstable_modes
+        assert res.stability == "neutral"
+        assert res.verdict().startswith("neutral: no restoring torque in mode")
+        assert "gyroscop" not in res.verdict() and "\n" not in res.verdict()
+        assert "neutral" in repr(res)
+        if spatial:
+            others = [j for j in range(3) if j != k]
+            assert [res.kinds[j] for j in others] == ["oscillatory"] * 2
+            np.testing.assert_allclose(np.sort(res.damped_cycles_per_orbit[others]),
+                                       _roll_yaw(I11, I11, I33), rtol=1e-9)
+
+
+def test_three_free_bodies_are_neutral_in_batch_and_modes():
+    """Three identical bodies with I11 = I22, hinged at their mass centres (l = c = 0): K = 0,
+    every mode neutral, in chainsat.modes and in the batched route alike."""
+    sc = make_chain([10.0] * 3, [[4.0, 4.0, 6.0]] * 3, [(0.0, 0.0)] * 3, [(0.0, 0.0)] * 3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", chainsat.ChainsatWarning)
+        res = chainsat.linearize(sc, warn=False).modes()
+    assert res.kinds == ["neutral"] * 3 and res.stability == "neutral"
+    assert not res.gyroscopically_stable and not res.stable
+    got = chainsat.batch.quadratic_modes(chainsat.batch.BatchArrays.stack([sc.arrays]))
+    assert list(got.kinds[0]) == ["neutral"] * 3 and got.verdict[0] == "neutral"
+    assert not got.stable[0]
+
+
+@pytest.mark.parametrize("spatial", [False, True])
+def test_a_body_with_i22_below_i11_diverges_at_the_closed_form_rate(spatial):
+    """phi'' = 3 (I11 - I22) / I33 phi per orbital angle squared: growth sqrt(3 (I11 - I22) /
+    I33) per radian, in both routes (the neutral tolerance does not swallow it)."""
+    I11, I22, I33 = 400.0, 300.0, 600.0
+    sc = Spacecraft((Body("B0", 10.0, (I11, I22, I33)),), (), Orbit("altitude_km", 500.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", chainsat.ChainsatWarning)
+        res = chainsat.linearize(sc, spatial=spatial, warn=False).modes()
+    (k,) = [k for k, lab in enumerate(res.labels) if lab == "pitch"]
+    assert res.kinds[k] == "divergent" and res.unstable_modes == [k]
+    assert res.growth[k] == pytest.approx(np.sqrt(3 * (I11 - I22) / I33), rel=1e-9)
+    assert res.stability == "divergence" and not res.neutral_modes

@@ -194,6 +194,29 @@ def test_three_dimensional_modal_sweep_matches_linearize_and_the_quartic() -> No
     assert {"stable", "divergence", "flutter"} <= seen
 
 
+def test_modal_sweeps_call_equal_moments_neutral_in_both_routes() -> None:
+    """I22 through I11 = 2 kg m^2 of one body: pitch stiffness 3 Omega^2 (I22 - I11) is
+    negative, zero, positive, so the verdict is divergence, neutral (nothing restores pitch:
+    not a gyroscopic hold) and stable, in the batched planar route and the three-dimensional
+    one (roll-yaw stable throughout: I33 = 2.5 exceeds both)."""
+    grid = {"B0.inertia_kg_m2[1]": [1.5, 2.0, 2.2]}
+    expect = ["divergence", "neutral", "stable"]
+    planar = chainsat.Spacecraft((chainsat.Body("B0", 50.0, (2.0, 2.0, 2.5)),), (),
+                                 chainsat.Orbit("altitude_km", 500.0))
+    for base, route in ((planar, "planar"), (_single_body_3d(2.0, 2.0, 2.5),
+                                             "three-dimensional")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ChainsatWarning)
+            ds = sweep(base, grid=grid, workers=1, progress=False)
+        assert ds.attrs["modes"] == route
+        assert list(ds["stability"].values) == expect, route
+        assert list(ds["stable"].values) == [False, False, True]
+        neutral = ds.sel({"B0.inertia_kg_m2[1]": 2.0})
+        pitch = int(np.argmin(np.abs(neutral["eigenvalue"].values)))
+        assert float(neutral["eigenvalue"][pitch]) == 0.0
+        assert float(neutral["growth_per_rad"][pitch]) == 0.0
+
+
 def test_modal_sweep_of_a_tree_equals_per_sample_linearization() -> None:
     tree = chainsat.load(chainsat.examples.path("two_wing_hub"))
     assert not tree.is_chain

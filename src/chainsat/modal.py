@@ -512,7 +512,8 @@ def root_numbers(roots: np.ndarray, omega: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Damped frequency (cycles per orbit), damping ratio and growth (per radian of orbit) of
     modes from their two roots l1, l2: w_n^2 = l1 l2, zeta = -(l1 + l2) / (2 w_n), damped
-    frequency max |Im l| (both NaN unless w_n^2 > 0: a saddle +a, -b), growth max Re l.
+    frequency max |Im l| (both NaN unless w_n^2 > 0: a saddle +a, -b), growth max Re l (0
+    for Re l > 0 within round-off, 1e-9 of the largest |l|, of the imaginary axis).
 
     Parameters
     ----------
@@ -525,7 +526,11 @@ def root_numbers(roots: np.ndarray, omega: np.ndarray
     om = np.asarray(omega, dtype=float)[:, None]
     zeta = np.where(ok, -np.real(roots.sum(axis=-1)) / (2.0 * wn), np.nan)
     damped = np.where(ok, np.abs(roots.imag).max(axis=-1) / om, np.nan)
-    return damped, zeta, np.real(roots).max(axis=-1) / om
+    # a root on the imaginary axis to round-off (as ModalResult judges it) does not grow
+    grow = np.real(roots).max(axis=-1)
+    tol = 1e-9 * np.abs(roots).max(axis=(-2, -1), initial=0.0)[:, None]
+    grow = np.where((grow > 0) & (grow <= tol), 0.0, grow)
+    return damped, zeta, grow / om
 
 
 def planar_kinds(ev: np.ndarray, zeta: np.ndarray, stable: np.ndarray,

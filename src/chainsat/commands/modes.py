@@ -118,6 +118,9 @@ def report(sc, lin, res) -> str:
             freq = f"{'divergent, e-folds in ' + format(efold, '.3g') + ' orbits':<56}"
             out.append(f"{k + 1:>4} {freq}  {shares}")
             continue
+        if res.kinds[k] == "neutral":
+            out.append(f"{k + 1:>4} {'neutral, no restoring torque':<56}  {shares}")
+            continue
         out.append(f"{k + 1:>4} {res.cycles_per_orbit[k]:>10.5f} "
                    f"{res.damped_cycles_per_orbit[k]:>10.5f} {res.damping_ratio[k]:>8.4f} "
                    f"{res.rad_per_s[k]:>12.5e} {res.period_s[k]:>10.1f}  {shares}")
