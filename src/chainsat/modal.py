@@ -23,10 +23,11 @@ class ModalResult:
     omega : float
         Orbital rate, rad/s.
     eigenvalues : (n_modes,) array
-        omega_k^2 / Omega^2 (negative: divergent with growth sqrt(-value) per radian of
-        orbit). Planar: from the undamped problem K x = w^2 M x (Eq. 57; G = 0 on the
-        vertical); three-dimensional: the squared frequency |Im l| / Omega of the state
-        matrix, where the gyroscopic roll-yaw coupling makes K x = w^2 M x meaningless.
+        omega_k^2 / Omega^2 (negative: divergent, with growth sqrt(-value) per radian of
+        orbit when undamped; 0: neutral). Planar: from the undamped problem K x = w^2 M x
+        (Eq. 57; G = 0 on the vertical); three-dimensional: the squared frequency
+        |Im l| / Omega of the state matrix, where the gyroscopic roll-yaw coupling makes
+        K x = w^2 M x meaningless.
     shapes : (n_dof, n_modes) array
         Mode shapes in the minimal coordinates ``dof_names`` (planar: relative angles phi_p),
         one column per mode, largest entry +1 (the real part of ``complex_shapes``).
@@ -378,7 +379,9 @@ def negligible_damping(M: np.ndarray, C: np.ndarray, G: np.ndarray, K: np.ndarra
     -------
     (...,) bool array
     """
-    big = lambda X: np.abs(X).max(axis=(-2, -1))  # noqa: E731
+    def big(X: np.ndarray) -> np.ndarray:
+        return np.abs(X).max(axis=(-2, -1))
+
     scale = np.maximum(np.asarray(omega) * big(M), np.sqrt(big(K) * big(M)))
     return (big(C) <= NEGLIGIBLE_RTOL * scale) & (big(G) <= NEGLIGIBLE_RTOL * scale)
 
@@ -588,6 +591,9 @@ def modes(lin: LinearModel | Spacecraft, m: np.ndarray | None = None,
 
     Natural frequencies in cycles per orbit are sqrt(eig(K, M)) / Omega; with the paper's
     notation, ``M phi'' + 3 Omega^2 K_paper phi = 0`` gives (w/Omega)^2 = 3 eig(K_paper, M).
+    Planar damped frequencies, damping ratios and growth come from the two roots of the state
+    matrix each undamped mode is given (:func:`mode_roots`); a mode of zero stiffness to
+    round-off is "neutral" (:func:`planar_kinds`).
 
     Parameters
     ----------
