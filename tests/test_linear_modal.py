@@ -9,6 +9,7 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
+import scipy.optimize
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
@@ -146,10 +147,11 @@ def test_every_damped_planar_mode_gets_two_roots(sc):
     roots = modal.mode_roots(lam[None], V[None], lin.M[None], res.shapes[None],
                              res.eigenvalues[None])[0]
     peer = scipy.linalg.eigvals(A)
-    key = lambda z: (round(z.real, 9), round(z.imag, 9))  # noqa: E731
     scale = max(float(np.abs(peer).max()), lin.omega)
-    np.testing.assert_allclose(sorted(roots.ravel() / scale, key=key),
-                               sorted(peer / scale, key=key), atol=1e-9)
+    # equal multisets: the closest one-to-one matching leaves no root more than round-off away
+    gap = np.abs(roots.ravel()[:, None] - peer[None, :])
+    rows, cols = scipy.optimize.linear_sum_assignment(gap)
+    assert len(rows) == len(peer) and gap[rows, cols].max() <= 1e-9 * scale
     for r0, r1 in roots:  # a pair about zero (a neutral mode) may be either, to round-off
         assert (r0.imag == 0 and r1.imag == 0) or r0 == np.conj(r1) or max(
             abs(r0), abs(r1)) < 1e-6 * scale
