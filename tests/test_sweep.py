@@ -194,6 +194,29 @@ def test_three_dimensional_modal_sweep_matches_linearize_and_the_quartic() -> No
     assert {"stable", "divergence", "flutter"} <= seen
 
 
+def test_modal_sweeps_call_equal_moments_neutral_in_both_routes() -> None:
+    """I22 through I11 = 2 kg m^2 of one body: pitch stiffness 3 Omega^2 (I22 - I11) is
+    negative, zero, positive, so the verdict is divergence, neutral (nothing restores pitch:
+    not a gyroscopic hold) and stable, in the batched planar route and the three-dimensional
+    one (roll-yaw stable throughout: I33 = 2.5 exceeds both)."""
+    grid = {"B0.inertia_kg_m2[1]": [1.5, 2.0, 2.2]}
+    expect = ["divergence", "neutral", "stable"]
+    planar = chainsat.Spacecraft((chainsat.Body("B0", 50.0, (2.0, 2.0, 2.5)),), (),
+                                 chainsat.Orbit("altitude_km", 500.0))
+    for base, route in ((planar, "planar"), (_single_body_3d(2.0, 2.0, 2.5),
+                                             "three-dimensional")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ChainsatWarning)
+            ds = sweep(base, grid=grid, workers=1, progress=False)
+        assert ds.attrs["modes"] == route
+        assert list(ds["stability"].values) == expect, route
+        assert list(ds["stable"].values) == [False, False, True]
+        neutral = ds.sel({"B0.inertia_kg_m2[1]": 2.0})
+        pitch = int(np.argmin(np.abs(neutral["eigenvalue"].values)))
+        assert float(neutral["eigenvalue"][pitch]) == 0.0
+        assert float(neutral["growth_per_rad"][pitch]) == 0.0
+
+
 def test_modal_sweep_of_a_tree_equals_per_sample_linearization() -> None:
     tree = chainsat.load(chainsat.examples.path("two_wing_hub"))
     assert not tree.is_chain
@@ -230,8 +253,9 @@ def test_a_refused_scheduler_port_is_a_one_line_model_error(table1):
 def _verdict(res) -> str:
     """The sweep's name for a ModalResult's verdict."""
     bad = [res.kinds[k] for k in res.unstable_modes]
-    return ("stable" if res.stable else "gyroscopically stable" if not bad
-            else "flutter" if "flutter" in bad else "divergence")
+    return ("stable" if res.stable else "flutter" if "flutter" in bad
+            else "divergence" if bad else "neutral" if "neutral" in res.kinds
+            else "gyroscopically stable")
 
 
 def _assert_sample_equals(got, res) -> None:
@@ -336,11 +360,9 @@ def test_cli_modal_sweep_of_a_damped_hinge_against_the_characteristic_polynomial
                                    [np.sqrt(3 * r), np.abs(s.imag).max()], rtol=1e-9,
                                    atol=1e-12)
         np.testing.assert_allclose(got["damping_ratio"], [0.0, zeta], rtol=1e-9, atol=1e-12)
-        # ModalResult.growth of a decaying mode: -zeta w_n, the real part when underdamped
-        np.testing.assert_allclose(got["growth_per_rad"], [0.0, -zeta * wn / omega],
+        # growth: the leading root (-zeta w_n underdamped, the slower real root overdamped)
+        np.testing.assert_allclose(got["growth_per_rad"], [0.0, s.real.max()],
                                    rtol=1e-9, atol=1e-12)
-        if zeta < 1:
-            np.testing.assert_allclose(got["growth_per_rad"][1], s.real.max(), rtol=1e-9)
         assert str(got["stability"].values) == "stable"
     assert ds["damped_cycles_per_orbit"].values[3, 1] == 0.0  # overdamped: no oscillation
 
