@@ -305,7 +305,7 @@ def test_an_in_plane_three_dimensional_start_runs_planar(tmp_path):
 
 def test_an_eccentric_run_writes_its_hinge_loads(tmp_path):
     """The result's hinge loads use its own sample times (the frame moves on an ellipse)."""
-    sc, m, d = _gimbal_on({"eccentricity": 0.2})
+    sc, _, _ = _gimbal_on({"eccentricity": 0.2})
     res = chainsat.simulate(sc, OutputTimes(0.05, 40))
     res.to_netcdf(tmp_path / "ecc.nc")
     loads = res.hinge_loads()
