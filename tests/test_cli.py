@@ -64,3 +64,11 @@ def test_modes_3d_json_contains_planar_modes():
     assert len(freqs) == len(planar) + 2  # the rigid chain adds whole-body roll and yaw
     for f in planar:
         assert np.min(np.abs(freqs - f)) < 1e-5
+
+
+def test_three_dimensional_modes_report_names_the_base_and_prints_no_negative_zero(capsys):
+    from chainsat.cli import main
+
+    assert main(["modes", str(TABLE1.parent / "hub_gimbal.toml")]) == 0
+    text = capsys.readouterr().out
+    assert "equilibrium: hub pitch/roll/yaw" in text and "-0.0000" not in text

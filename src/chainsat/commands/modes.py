@@ -121,8 +121,9 @@ def report(sc, lin, res) -> str:
         if res.kinds[k] == "neutral":
             out.append(f"{k + 1:>4} {'neutral, no restoring torque':<56}  {shares}")
             continue
+        zeta = round(float(res.damping_ratio[k]), 4) + 0.0  # no "-0.0000" for round-off
         out.append(f"{k + 1:>4} {res.cycles_per_orbit[k]:>10.5f} "
-                   f"{res.damped_cycles_per_orbit[k]:>10.5f} {res.damping_ratio[k]:>8.4f} "
+                   f"{res.damped_cycles_per_orbit[k]:>10.5f} {zeta:>8.4f} "
                    f"{res.rad_per_s[k]:>12.5e} {res.period_s[k]:>10.1f}  {shares}")
     out += ["", "mode shapes, absolute angles phi_0p (columns: modes, largest relative entry 1):"]
     out.append(" " * 8 + "".join(f"{k + 1:>10}" for k in range(lin.n)))
@@ -143,7 +144,8 @@ def spatial_report(sc, lin, res) -> str:
     out = [
         f"three-dimensional modes of {sc.name} ({sc.n_bodies} bodies, {lin.n} degrees of "
         f"freedom; Omega = {sc.orbit.rate:.6e} rad/s, period {sc.orbit.period:.2f} s)",
-        f"equilibrium: B0 pitch/roll/yaw = [{', '.join(f'{x:.4f}' for x in att)}] deg"
+        f"equilibrium: {sc.body_names[0]} pitch/roll/yaw = "
+        f"[{', '.join(f'{x + 0.0:.4f}' for x in att)}] deg"
         + (f", hinge coordinates = [{', '.join(f'{x:.4f}' for x in np.degrees(lin.phi_eq))}] "
            "deg" if lin.n > 3 else ""),
         "coordinates: " + ", ".join(lin.dof_names),
@@ -154,7 +156,8 @@ def spatial_report(sc, lin, res) -> str:
     ]
     for k in range(lin.n):
         shares = " ".join(f"{100 * s:5.1f}%" for s in res.energy_share[k])
-        zeta = "" if np.isnan(res.damping_ratio[k]) else f"{res.damping_ratio[k]:.4f}"
+        zeta = ("" if np.isnan(res.damping_ratio[k])
+                else f"{round(res.damping_ratio[k], 4) + 0.0:.4f}")  # no "-0.0000"
         out.append(f"{k + 1:>4} {res.damped_cycles_per_orbit[k]:>10.5f} {zeta:>8} "
                    f"{res.growth[k]:>10.3g} {res.kinds[k]:>12} {res.labels[k]:>9}  {shares}")
     out += ["", "mode shapes (magnitude of each complex entry, largest entry 1):"]
