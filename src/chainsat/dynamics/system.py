@@ -568,9 +568,12 @@ class PlanarDynamics(Dynamics):
         if self.model in ("exact", "paper"):
             from . import recursive
 
-            return np.atleast_1d(np.asarray(
-                recursive.jacobi_integral(self.spacecraft.arrays, y[:, :n], y[:, n:]),
-                dtype=float))
+            # a failed run's last states may be huge: h is then inf or NaN, which the results
+            # treat as the end of the valid samples, not as a warning
+            with np.errstate(over="ignore", invalid="ignore"):
+                return np.atleast_1d(np.asarray(
+                    recursive.jacobi_integral(self.spacecraft.arrays, y[:, :n], y[:, n:]),
+                    dtype=float))
         return np.array([self.system.jacobi(yy[:n], yy[n:]) for yy in y])
 
     def energy_reference(self) -> float:
