@@ -35,6 +35,12 @@ from .errors import ModelError
 from .model import ChainArrays
 
 
+def _cycles(eigenvalues: np.ndarray) -> np.ndarray:
+    """Natural frequencies in cycles per orbit from omega^2 / Omega^2, NaN where negative."""
+    with np.errstate(invalid="ignore"):
+        return np.where(eigenvalues >= 0, np.sqrt(np.abs(eigenvalues)), np.nan)
+
+
 @dataclass(frozen=True)
 class BatchArrays:
     """A batch of B chains of n bodies as stacked arrays (SI units).
@@ -242,8 +248,7 @@ class BatchModes:
     @property
     def cycles_per_orbit(self) -> np.ndarray:
         """sqrt(eigenvalues), NaN where unstable."""
-        with np.errstate(invalid="ignore"):
-            return np.where(self.eigenvalues >= 0, np.sqrt(np.abs(self.eigenvalues)), np.nan)
+        return _cycles(self.eigenvalues)
 
     @property
     def stable(self) -> np.ndarray:
@@ -312,8 +317,7 @@ class BatchModalResult:
     @property
     def cycles_per_orbit(self) -> np.ndarray:
         """sqrt(eigenvalues), NaN where divergent."""
-        with np.errstate(invalid="ignore"):
-            return np.where(self.eigenvalues >= 0, np.sqrt(np.abs(self.eigenvalues)), np.nan)
+        return _cycles(self.eigenvalues)
 
     @property
     def stable(self) -> np.ndarray:
