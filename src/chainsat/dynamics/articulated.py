@@ -27,6 +27,18 @@ with CasADi's math for ``np``, it also runs on symbols (object arrays), which is
 model (:mod:`chainsat.control.casadi_spatial`); the one branch on state values lives in
 :func:`_rotvec_factor`, which has a branch-free symbolic twin there.
 
+Applied loads. ``body_torque`` is (n, 3): a couple on each body (body components, N m), or
+(n, 9): a wrench per body, the couple, then a force (body components, N) and the point where
+it acts (body frame, m, from the body's reference point: B0's mass centre, another body's
+inboard hinge). A force f_k at P_k enters body k's spatial force at O as (P_k x f_k, f_k).
+The net applied force F = sum f_k would accelerate the composite mass centre off its orbit;
+the chain is the paper's (Eqs. 5, 14: the composite mass centre on its orbit, what perturbs
+the orbit being the orbit model's part), so each body also gets ``-(m_k / m) F`` at its mass
+centre G_k. These shares sum to no force and, the G_k averaging to O, to no moment about
+O: the attitude sees the applied moments about the composite mass centre and the relative
+distribution of the forces, exactly as the paper's F_E^n with sum F_E^n = 0 (Eqs. 15, 37,
+39).
+
 Packed model (built by :class:`chainsat.dynamics.spatial_model.SpatialModel`):
 ``ints`` (n, 6): kind code, parent, q_start, q_count, v_start, v_count;
 ``props`` (n, 34): m, I (9, body frame), l (3), c (3), axes a (3) and b (3), stiffness (3),
@@ -73,7 +85,9 @@ W_A = 81       # 6: spatial acceleration
 W_PA = 87      # 6: articulated bias force
 W_VH = 93      # 3: velocity of the reference point relative to F_t (before the shift)
 W_IC = 96      # 9: central inertia in F_t
-NW = 105
+W_FE = 105     # 3: applied external force (F_t), before its mass-weighted share is removed
+W_PE = 108     # 3: its point of application, from O (F_t)
+NW = 111
 NTMP = 120
 # articulated inertias, separate array (n, 36)
 
@@ -373,7 +387,9 @@ def rhs(ints, props, omega, y, body_torque, hinge_torque, ws, IA, tmp, out):
         Orbital rate Omega, rad/s.
     y : (nq + nv,) state (:mod:`chainsat.dynamics.coordinates`).
     body_torque : (n, 3) external torque on each body about its mass centre, body
-        components, N m.
+        components, N m; or (n, 9), a wrench per body: that couple, a force (body
+        components, N) and its point of application (body frame from the body's reference
+        point, m), the net force's mass-weighted share removed (module docstring).
     hinge_torque : (nv - 3,) applied torque per hinge degree of freedom (on B_n, reaction on
         B_(n-1)), N m; the springs and dampers of the model are added here.
     ws, IA, tmp : workspace (n, NW), articulated inertias (n, 36) and scratch (NTMP,), all
@@ -438,6 +454,24 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
     x6 = tmp[66:72]
     L = tmp[72:108]
     D = tmp[108:117]
+    # --- applied forces (a wrench per body): in F_t, their points from O, and their sum
+    wrench = body_torque.shape[1] >= 9
+    mtot = 0.0
+    fn0 = 0.0 * y[0]
+    fn1 = 0.0 * y[0]
+    fn2 = 0.0 * y[0]
+    if wrench:
+        for k in range(n):
+            mtot += props[k, P_M]
+            _mat_vec(ws[k], W_C, body_torque[k, 3], body_torque[k, 4], body_torque[k, 5],
+                     ws[k], W_FE)
+            _mat_vec(ws[k], W_C, body_torque[k, 6], body_torque[k, 7], body_torque[k, 8],
+                     ws[k], W_PE)
+            for i in range(3):
+                ws[k, W_PE + i] += ws[k, W_H + i]
+            fn0 += ws[k, W_FE]
+            fn1 += ws[k, W_FE + 1]
+            fn2 += ws[k, W_FE + 2]
     # --- per-body spatial inertia, bias force and bias acceleration
     for k in range(n):
         m = props[k, P_M]
@@ -505,6 +539,17 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
             f2 += a_r * g2 - 3.0 * inv5 * Ir2
         _mat_vec(ws[k], W_C, body_torque[k, 0], body_torque[k, 1], body_torque[k, 2],
                  scratch, 0)
+        if wrench:
+            # the applied force at its point, less the body's share of the net force at G
+            share = m / mtot
+            f0 += ws[k, W_FE] - share * fn0
+            f1 += ws[k, W_FE + 1] - share * fn1
+            f2 += ws[k, W_FE + 2] - share * fn2
+            P0, P1, P2 = ws[k, W_PE] - G0, ws[k, W_PE + 1] - G1, ws[k, W_PE + 2] - G2
+            F0, F1, F2 = ws[k, W_FE], ws[k, W_FE + 1], ws[k, W_FE + 2]
+            scratch[0] += P1 * F2 - P2 * F1
+            scratch[1] += P2 * F0 - P0 * F2
+            scratch[2] += P0 * F1 - P1 * F0
         fext[0] = G1 * f2 - G2 * f1 + tq0 + scratch[0]
         fext[1] = G2 * f0 - G0 * f2 + tq1 + scratch[1]
         fext[2] = G0 * f1 - G1 * f0 + tq2 + scratch[2]

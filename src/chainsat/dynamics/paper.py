@@ -280,6 +280,50 @@ def inertia_12_0q_double_prime(arrays: ChainArrays, g: Geometry, phi: np.ndarray
     return inertia_12_0q(arrays, g, phi) + g.M[0, 0][0] * g.M[0, :, 1] / m
 
 
+def total_external_loads(arrays: ChainArrays, theta: np.ndarray, torque: np.ndarray,
+                         force: np.ndarray) -> np.ndarray:
+    """G_ET (Eq. 37) and G_ET^m (Eq. 39) with the external forces F_E^n.
+
+    G_ET^m = sum_n H1(n-m) G_E^n + sum_n l_mn x F_E^n, with l_mn = sum_i H1(i-m) H2(i-n) l_i
+    (Eq. 23) the vector from O_m (m = 0: the mass centre of B0) to O_n; for m = 0 the first
+    sum runs over every body (Eq. 37). The paper assumes sum F_E^n = 0 (the composite mass
+    centre on its circular orbit): the caller removes the net force first.
+
+    Parameters
+    ----------
+    arrays : ChainArrays
+    theta : (N+1,) array
+        Absolute angles phi_0p of the bodies from the local vertical, rad (they turn l_i into
+        F_t).
+    torque : (N+1,) array
+        G_E^p . t3, N m: about the mass centre of B0 (p = 0) and about the hinge O_n (n >= 1).
+    force : (N+1, 2) array
+        F_E^p in the orbit plane, F_t components (t1, t2), N: at the mass centre of B0 (p = 0;
+        it has no moment arm l_m0 and drops out) and at the hinge O_n (n >= 1).
+
+    Returns
+    -------
+    (N+1,) array
+        [G_ET, G_ET^1, ..., G_ET^N], N m: the generalized forces on the relative angles phi_m.
+    """
+    n_b = len(theta)
+    N = n_b - 1
+    c, s = np.cos(theta), np.sin(theta)
+    # l_i in F_t: body-frame (x, y) turned by theta_i about t3
+    ell = np.stack([c * arrays.l[:, 0] - s * arrays.l[:, 1],
+                    s * arrays.l[:, 0] + c * arrays.l[:, 1]], axis=-1)
+    out = np.zeros(n_b)
+    for m in range(N + 1):
+        acc = sum(H1(n - m) * torque[n] for n in range(N + 1))
+        for n in range(1, N + 1):
+            lmn = sum(H1(i - m) * H2(i - n) * ell[i] for i in range(N))
+            if isinstance(lmn, int):  # empty sum
+                continue
+            acc += lmn[0] * force[n, 1] - lmn[1] * force[n, 0]
+        out[m] = acc
+    return out
+
+
 def total_external_torques(body_torque: np.ndarray) -> np.ndarray:
     """G_ET (Eq. 37) and G_ET^m (Eq. 39) for torques only: sum_n H1(n-m) G_E^n.
 

@@ -157,8 +157,9 @@ def _inputs(model: SpatialModel, body_torque, hinge_torque, dtype):
         body_torque, dtype=dtype)
     ht = np.zeros(nh, dtype=dtype) if hinge_torque is None else np.asarray(
         hinge_torque, dtype=dtype)
-    if bt.shape != (n, 3):
-        raise ValueError(f"body_torque must have shape ({n}, 3), got {bt.shape}")
+    if bt.shape not in ((n, 3), (n, 9)):
+        raise ValueError(f"body_torque must have shape ({n}, 3) or, a wrench per body, "
+                         f"({n}, 9), got {bt.shape}")
     if ht.shape != (nh,):
         raise ValueError(f"hinge_torque must have shape ({nh},), got {ht.shape}")
     return bt, ht
@@ -173,8 +174,10 @@ def rhs(model: SpatialModel, y: np.ndarray, body_torque: np.ndarray | None = Non
     model : SpatialModel
     y : (nq + nv,) array
         State in the layout of :mod:`chainsat.dynamics.coordinates`.
-    body_torque : (n, 3) array, optional
-        External torque G_E^p on each body about its mass centre, body components, N m.
+    body_torque : (n, 3) or (n, 9) array, optional
+        External torque G_E^p on each body about its mass centre, body components, N m; or a
+        wrench per body: that torque, a force (body components, N) and its point (body
+        frame from the body's reference point, m) (:func:`wrench`).
     hinge_torque : (nv - 3,) array, optional
         Applied torque per hinge degree of freedom (conjugate to its speed), N m.
     data : SpatialData, optional

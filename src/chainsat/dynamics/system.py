@@ -153,9 +153,14 @@ class Dynamics(ABC):
     # ---- equations ------------------------------------------------------------------------
     @abstractmethod
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
         """dy/dt at time t (s) and state y, with applied torques (N m) besides the model's
-        springs and dampers; ``None`` is no torque."""
+        springs and dampers, and applied forces: ``body_force`` (n, 3) on each body (body
+        components, N) at ``force_point`` (n, 3) (body frame from the body's reference point:
+        B0's mass centre, another body's inboard hinge, m; default each mass centre), the
+        net force's mass-weighted share removed (:mod:`chainsat.dynamics.loads`); ``None``
+        is none."""
 
     @abstractmethod
     def linearize(self, warn: bool = True) -> LinearModel:
@@ -179,7 +184,8 @@ class Dynamics(ABC):
 
     def hinge_loads(self, y: np.ndarray, body_torque: np.ndarray | None = None,
                     hinge_torque: np.ndarray | None = None,
-                    t: np.ndarray | float | None = None) -> HingeLoads:
+                    t: np.ndarray | float | None = None, body_force: np.ndarray | None = None,
+                    force_point: np.ndarray | None = None) -> HingeLoads:
         """Force and torque of B_(n-1) on B_n at every hinge, along states ``y`` (nt, size).
 
         From the three-dimensional articulated-body recursion: the spatial force across
@@ -197,6 +203,8 @@ class Dynamics(ABC):
         t : float or (nt,) array, optional
             Times of the states, s: needed on an eccentric orbit and in the inverse-square
             field, where the frame and the field change along the orbit.
+        body_force, force_point : arrays, optional
+            Applied forces and their points, as in :meth:`rhs` ((nt, n, 3) or (n, 3)).
 
         Returns
         -------
@@ -206,7 +214,7 @@ class Dynamics(ABC):
 
         y3 = np.atleast_2d(self.spatial_states(np.atleast_2d(self.states(y))))
         nt, n = len(y3), self.spacecraft.n_bodies
-        bt, ht = self._spatial_inputs(nt, body_torque, hinge_torque)
+        bt, ht = self._spatial_inputs(nt, body_torque, hinge_torque, body_force, force_point)
         moving = self.frame(0.0) is not None
         if moving and t is None:
             raise ModelError("t", None, "the times of the states are needed on an eccentric "
@@ -219,9 +227,10 @@ class Dynamics(ABC):
         return HingeLoads(F, T, self.hinge_names)
 
     @abstractmethod
-    def _spatial_inputs(self, nt: int, body_torque, hinge_torque
-                        ) -> tuple[np.ndarray, np.ndarray]:
-        """Applied torques per sample in the three-dimensional layout: (nt, n, 3), (nt, nh)."""
+    def _spatial_inputs(self, nt: int, body_torque, hinge_torque, body_force=None,
+                        force_point=None) -> tuple[np.ndarray, np.ndarray]:
+        """Applied loads per sample in the three-dimensional layout: (nt, n, 3) torques, or
+        (nt, n, 9) wrenches with forces; (nt, nh) hinge torques."""
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -271,23 +280,26 @@ class SpatialDynamics(Dynamics):
         return self._cache["data"]
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
         """dy/dt of the three-dimensional chain (all terms, O(N)); torques (n, 3) in body
-        components and one per hinge degree of freedom, N m. On an eccentric orbit or in the
-        inverse-square field the orbital frame follows the true anomaly at t."""
+        components and one per hinge degree of freedom, N m; forces as in
+        :meth:`Dynamics.rhs`. On an eccentric orbit or in the inverse-square field the
+        orbital frame follows the true anomaly at t."""
         from . import articulated as ab
 
         model, data = self.spatial_model, self._data()
         y = np.ascontiguousarray(self.states(y))
         if y.ndim != 1:
             raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
-        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
+        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque, body_force, force_point)
         frame = self.frame(t)
-        if frame is None:
+        if frame is None and bt.shape[-1] == 3:
             data.body_torque[:] = bt[0]
             data.hinge_torque[:] = ht[0]
             return model.rhs(y, data).copy()
-        rate, accel, tidal, mu, radius = frame
+        w = model.omega
+        rate, accel, tidal, mu, radius = (w, 0.0, w * w, 0.0, 1.0) if frame is None else frame
         ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y,
                      np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
                      data.IA, data.tmp, data.out)
@@ -326,11 +338,22 @@ class SpatialDynamics(Dynamics):
                                                        self.spacecraft.orbit.radius)
         return self._cache["h_eq"]
 
-    def _spatial_inputs(self, nt, body_torque, hinge_torque):
+    def _spatial_inputs(self, nt, body_torque, hinge_torque, body_force=None,
+                        force_point=None):
+        from .loads import mass_centres, pack_wrenches
+
         n, nh = self.spacecraft.n_bodies, self.layout.nv - 3
-        return (_broadcast("body_torque", body_torque, (nt, n, 3), "N m, body components"),
-                _broadcast("hinge_torque", hinge_torque, (nt, nh),
-                           "N m, one per hinge degree of freedom"))
+        bt = _broadcast("body_torque", body_torque, (nt, n, 3), "N m, body components")
+        if body_force is not None:
+            bt = pack_wrenches(
+                bt, _broadcast("body_force", body_force, (nt, n, 3), "N, body components"),
+                None if force_point is None else _broadcast(
+                    "force_point", force_point, (nt, n, 3), "m, body frame"),
+                mass_centres(self.spacecraft))
+        elif force_point is not None:
+            raise ModelError("force_point", "given", "needs body_force (the forces it places)")
+        return bt, _broadcast("hinge_torque", hinge_torque, (nt, nh),
+                              "N m, one per hinge degree of freedom")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -361,6 +384,10 @@ class SpatialLinearDynamics(Dynamics):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ChainsatWarning)
             return self.linearize(warn=False)
+
+    @cached_property
+    def _exact(self) -> SpatialDynamics:
+        return SpatialDynamics(self.spacecraft)
 
     @cached_property
     def _first_order(self) -> tuple[np.ndarray, np.ndarray]:
@@ -396,10 +423,21 @@ class SpatialLinearDynamics(Dynamics):
         return np.concatenate([bt[0].ravel(), ht[0]])
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
-        """z' = A z + B u (Eq. 57's form in three dimensions)."""
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
+        """z' = A z + B u (Eq. 57's form in three dimensions); applied forces enter to first
+        order, as the accelerations they give the exact equations at the equilibrium."""
         A, B = self._first_order
-        return A @ self.states(y) + B @ self.inputs_vector(body_torque, hinge_torque)
+        out = A @ self.states(y) + B @ self.inputs_vector(body_torque, hinge_torque)
+        if body_force is not None:
+            exact = self._exact
+            y_eq = self.lin.state_eq
+            nv = self.lin.n
+            out[nv:] += (exact.rhs(t, y_eq, None, None, body_force, force_point)
+                         - exact.rhs(t, y_eq))[-nv:]
+        elif force_point is not None:
+            raise ModelError("force_point", "given", "needs body_force (the forces it places)")
+        return out
 
     def linearize(self, warn: bool = True) -> LinearModel:
         from ..linear import _linearize_spatial
@@ -421,8 +459,10 @@ class SpatialLinearDynamics(Dynamics):
     def energy_reference(self) -> float:
         return 0.0
 
-    def _spatial_inputs(self, nt, body_torque, hinge_torque):
-        return SpatialDynamics._spatial_inputs(self, nt, body_torque, hinge_torque)
+    def _spatial_inputs(self, nt, body_torque, hinge_torque, body_force=None,
+                        force_point=None):
+        return SpatialDynamics._spatial_inputs(self, nt, body_torque, hinge_torque,
+                                               body_force, force_point)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -529,13 +569,23 @@ class PlanarDynamics(Dynamics):
         return fm, fm.create_data(), rhs
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
-        """[dtheta/dt, d2theta/dt2]; torques (n,) about t3 per body and (N,) per hinge."""
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
+        """[dtheta/dt, d2theta/dt2]; torques (n,) about t3 per body and (N,) per hinge;
+        forces (n, 3) in body components at points (n, 3), their in-plane parts by Eqs. (37)
+        and (39) (:func:`chainsat.dynamics.loads.planar_torques`)."""
         n = self.n
         y = self.states(y)
         if y.ndim != 1:
             raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
         bt, ht = self._torques(body_torque, hinge_torque)
+        if body_force is not None:
+            from .loads import planar_torques
+
+            bt = bt + planar_torques(self.spacecraft.arrays, y[:n], body_force, force_point,
+                                     self.spacecraft.body_names)
+        elif force_point is not None:
+            raise ModelError("force_point", "given", "needs body_force (the forces it places)")
         if self._compiled is not None:  # the same equations, O(N) compiled
             fm, data, kernel = self._compiled
             data.body_torque[:] = bt
@@ -579,11 +629,22 @@ class PlanarDynamics(Dynamics):
     def energy_reference(self) -> float:
         return float(self.system.jacobi_reference)
 
-    def _spatial_inputs(self, nt, body_torque, hinge_torque):
+    def _spatial_inputs(self, nt, body_torque, hinge_torque, body_force=None,
+                        force_point=None):
         n = self.n
         bt, ht = self._torques(body_torque, hinge_torque)
         b3 = np.zeros((nt, n, 3))
         b3[:, :, 2] = np.broadcast_to(bt, (nt, n))
+        if body_force is not None:  # the in-plane parts, as the planar equations take them
+            from .loads import mass_centres, pack_wrenches
+
+            f = np.array(_broadcast("body_force", body_force, (nt, n, 3), "N, body components"))
+            f[..., 2] = 0.0
+            p = None if force_point is None else np.array(
+                _broadcast("force_point", force_point, (nt, n, 3), "m, body frame"))
+            if p is not None:
+                p[..., 2] = 0.0
+            b3 = pack_wrenches(b3, f, p, mass_centres(self.spacecraft))
         return b3, np.broadcast_to(ht, (nt, n))[:, 1:]
 
 
