@@ -1,0 +1,150 @@
+"""The disturbance-torque budget with the chain held at its equilibrium.
+
+References: the holding torques put back into the equations with the loads leave the chain
+at rest (the second route, by the recursion); a force on a wing against its lever arm about
+the hinge (statics, the composite mass centre held); the gravity-gradient torque of a tilted
+rigid body (Eq. 8 in closed form); the momentum of a constant torque over an orbit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import chainsat
+from chainsat import disturbance as dist
+from chainsat.dynamics import spatial_linear as sl
+from chainsat.dynamics.system import SpatialDynamics
+from chainsat.model import Body, Orbit, Spacecraft
+from tests.strategies import ROOT
+
+SPO = 8  # samples per orbit: nothing here depends on the time resolution
+
+
+@pytest.fixture(scope="module")
+def hub():
+    return chainsat.load(ROOT / "examples" / "two_wing_hub.toml")
+
+
+def _random_loads(sc, nt, seed=0):
+    rng = np.random.default_rng(seed)
+    n = sc.n_bodies
+    w = np.zeros((nt, n, 9))
+    w[..., 0:3] = rng.uniform(-1, 1, (nt, n, 3)) * 1e-4
+    w[..., 3:6] = rng.uniform(-1, 1, (nt, n, 3)) * 1e-4
+    w[..., 6:9] = rng.uniform(-3, 3, (nt, n, 3))
+    return w
+
+
+def test_holding_torques_put_back_with_the_loads_keep_the_chain_at_rest(hub):
+    nt = SPO + 1
+    w = _random_loads(hub, nt)
+    budget = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO, loads={"aerodynamic": w})
+    s = budget.sources.index("aerodynamic")
+    dyn = SpatialDynamics(hub)
+    y_eq, _ = sl.equilibrium(dyn.spatial_model)
+    nq = dyn.layout.nq
+    base = dyn.rhs(0.0, y_eq)[nq:]
+    for i in (0, 3, nt - 1):
+        couple = w[i, :, 0:3].copy()
+        # the bus holds B0 with the negative of the torque about the composite mass centre
+        # (B0 is not turned at this equilibrium: F_t and B0 components agree)
+        couple[0] -= budget.torque[s, i]
+        acc = dyn.rhs(0.0, y_eq, couple, budget.hinge_dof_torque[s, i], w[i, :, 3:6],
+                      w[i, :, 6:9])[nq:]
+        np.testing.assert_allclose(acc, base, rtol=0, atol=1e-12 * np.max(np.abs(acc - base)
+                                                                          + 1e-3))
+        free = dyn.rhs(0.0, y_eq, w[i, :, 0:3], None, w[i, :, 3:6], w[i, :, 6:9])[nq:]
+        assert np.max(np.abs(free - base)) > 1e-9  # the loads alone do move it
+
+
+def test_a_force_on_a_wing_is_held_by_its_lever_arm_about_the_hinge(hub):
+    """Q = t3 . [(P - O) x F - (m_sub / m)(G_sub - O) x F]: the force at P less its share at
+    the wing's mass centre (the composite mass centre held)."""
+    nt = SPO + 1
+    n, k = hub.n_bodies, hub.body_names.index("wing_up")
+    w = np.zeros((nt, n, 9))
+    F = np.array([0.0, 2e-3, 0.0])
+    w[:, k, 3:6] = F
+    w[:, k, 6:9] = [3.5, 0.5, 0.0]
+    budget = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO, loads={"aerodynamic": w})
+    s = budget.sources.index("aerodynamic")
+    dyn = SpatialDynamics(hub)
+    y_eq, _ = sl.equilibrium(dyn.spatial_model)
+    _, H, G = dist._frames(dyn.spatial_model, y_eq)
+    m = sum(b.mass for b in hub.bodies)
+    O, P = H[k], H[k] + [3.5, 0.5, 0.0]
+    Q = np.cross(P - O, F)[2] - hub.bodies[k].mass / m * np.cross(G[k] - O, F)[2]
+    np.testing.assert_allclose(budget.hinge_dof_torque[s, :, k - 1], -Q, rtol=1e-12)
+    np.testing.assert_allclose(budget.hinge_torque[s, :, k - 1], abs(Q), rtol=1e-12)
+    # the torque about the composite mass centre is P x F; the other wing carries its share
+    # of the net force at its mass centre, the boom's share lies along its arm
+    np.testing.assert_allclose(budget.torque[s, 0], np.cross(P, F), rtol=1e-12)
+    j = hub.body_names.index("wing_down")
+    Qj = -hub.bodies[j].mass / m * np.cross(G[j] - H[j], F)[2]
+    np.testing.assert_allclose(budget.hinge_dof_torque[s, :, j - 1], -Qj, rtol=1e-12)
+    assert np.all(budget.hinge_torque[s, :, 2] < 1e-15)
+
+
+def test_gravity_gradient_at_the_equilibrium_needs_no_holding(hub):
+    budget = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO)
+    assert budget.sources == ("gravity_gradient",)
+    assert np.max(budget.hinge_torque) < 1e-15
+
+
+def test_gravity_gradient_torque_of_a_tilted_body_is_eq_8():
+    """A rigid body pitched by a about t3: 3 Omega^2 t1 x I t1 = 1.5 Omega^2 (I11 - I22)
+    sin 2a along t3 (restoring the axis of least inertia to the vertical)."""
+    omega, a = 1.1e-3, 0.3
+    sc = Spacecraft((Body("B0", 100.0, (40.0, 90.0, 110.0)),), (), Orbit.from_rate(omega))
+    y = np.zeros(SpatialDynamics(sc).layout.size)
+    y[0], y[3] = np.cos(a / 2), np.sin(a / 2)
+    w = dist.gravity_gradient_loads(sc, y)
+    couple_ft = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0],
+                          [0, 0, 1]]) @ w[0, 0, 0:3]
+    np.testing.assert_allclose(couple_ft, [0, 0, 1.5 * omega**2 * (40 - 90) * np.sin(2 * a)],
+                               rtol=1e-12, atol=1e-20)
+    np.testing.assert_allclose(w[0, 0, 3:6], 0.0, atol=1e-20)
+
+
+def test_momentum_over_an_orbit_of_constant_torques_in_the_orbiting_frame(hub):
+    """A torque fixed in F_t along t3 accumulates T times the period; along t1 it turns with
+    the frame and averages out over the orbit."""
+    nt = 4 * 64 + 1
+    n = hub.n_bodies
+    budgets = []
+    for axis in (2, 0):
+        w = np.zeros((nt, n, 9))
+        w[:, 0, axis] = 1e-3
+        budgets.append(dist.disturbances(hub, orbits=4, samples_per_orbit=64,
+                                         loads={"magnetic": w}))
+    period = 2 * np.pi / hub.orbit.rate
+    along_t3, along_t1 = (b.momentum[b.sources.index("magnetic")] for b in budgets)
+    np.testing.assert_allclose(along_t3, 1e-3 * period, rtol=1e-12)
+    assert along_t1 < 1e-3 * period * 1e-3
+    st = budgets[0].stats("magnetic")
+    assert st["torque_N_m"] == pytest.approx({"peak": 1e-3, "rms": 1e-3, "mean": 1e-3})
+
+
+def test_the_result_views_and_bad_input(hub, tmp_path):
+    b = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO,
+                          loads={"solar_pressure": _random_loads(hub, SPO + 1)})
+    assert repr(b).startswith("DisturbanceBudget(two_wing_hub, held, 1 orbits")
+    assert "<table" in b._repr_html_()
+    ds = b.to_xarray()
+    assert ds["torque"].attrs["units"] == "N m" and list(ds.source) == list(b.sources)
+    df = b.to_pandas()
+    assert len(df) == SPO + 1 and "solar_pressure.hinge[hub-wing_up]_N_m" in df
+    d = b.to_dict()
+    assert set(d["sources"]) == {"gravity_gradient", "solar_pressure"}
+    assert set(d["sources"]["solar_pressure"]["hinges"]) == set(b.hinge_names)
+    b.plot(tmp_path / "budget.png")
+    assert (tmp_path / "budget.png").stat().st_size > 0
+    with pytest.raises(chainsat.ModelError, match="loads"):
+        dist.disturbances(hub, loads={"wind": np.zeros(1)})
+    with pytest.raises(chainsat.ModelError, match=r"loads\[magnetic\]"):
+        dist.disturbances(hub, loads={"magnetic": np.zeros((3, 4, 9))})
+    with pytest.raises(chainsat.ModelError, match="orbits"):
+        dist.disturbances(hub, orbits=0)
+    with pytest.raises(chainsat.ModelError, match="attitude"):
+        dist.disturbances(hub, attitude="tumbling")
