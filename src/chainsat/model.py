@@ -13,11 +13,13 @@ all angles are zero.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import numbers
 import os
 import weakref
 from dataclasses import dataclass, field
+from datetime import UTC, datetime, timedelta
 from functools import cached_property
 from pathlib import Path
 
@@ -51,6 +53,11 @@ MIN_INERTIA_KG_M2 = 1e-12
 #: Hinge springs (N m/rad) and dampers (N m s/rad) beyond this are rigid joints in effect and
 #: overflow the modal analysis.
 MAX_HINGE_COEFFICIENT = 1e15
+#: Largest residual dipole moment, A m^2 (spacecraft have 0.01 to 100; a 1e6 A m^2 dipole is
+#: a superconducting magnet).
+MAX_DIPOLE_A_M2 = 1e6
+#: Largest plate area, m^2 (a square kilometre of sail).
+MAX_AREA_M2 = 1e6
 #: Longest name, characters (names label table columns and NetCDF variables).
 MAX_NAME_CHARS = 80
 #: Orbit radius range, in planet radii: inside 1e-3 R is no orbit; the upper end still admits
@@ -83,7 +90,7 @@ def check_name(field_name: str, value: object) -> str:
     return value
 
 
-def _vector3(name: str, value: object) -> Vector3:
+def _vector3(name: str, value: object, bound: float = MAX_LENGTH_M, unit: str = "m") -> Vector3:
     try:
         items = list(value)  # type: ignore[call-overload]
     except TypeError:
@@ -92,8 +99,8 @@ def _vector3(name: str, value: object) -> Vector3:
         raise ModelError(name, value, "must be a list of 3 numbers")
     out = tuple(_finite(f"{name}[{k}]", v) for k, v in enumerate(items))
     for k, v in enumerate(out):
-        if abs(v) > MAX_LENGTH_M:
-            raise ModelError(f"{name}[{k}]", v, f"must be within +-{MAX_LENGTH_M:g} m")
+        if abs(v) > bound:
+            raise ModelError(f"{name}[{k}]", v, f"must be within +-{bound:g} {unit}")
     return out  # type: ignore[return-value]
 
 
@@ -177,6 +184,9 @@ class Body:
     parent : str, optional
         Name of the inboard body this one hangs from (trees: a hub carrying several chains).
         None: the previous body of the list (a chain, the paper's topology).
+    residual_dipole : tuple of float
+        Residual magnetic dipole moment, A m^2, body frame (zero: none); the magnetic field
+        turns it with the torque m x B.
     """
 
     name: str
@@ -185,6 +195,7 @@ class Body:
     l: Vector3 = (0.0, 0.0, 0.0)
     c: Vector3 = (0.0, 0.0, 0.0)
     parent: str | None = None
+    residual_dipole: Vector3 = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         check_name("name", self.name)
@@ -200,6 +211,9 @@ class Body:
         object.__setattr__(self, "c", _vector3(f"{self.name}.c_m", self.c))
         if self.parent is not None and (not isinstance(self.parent, str) or not self.parent):
             raise ModelError(f"{self.name}.parent", self.parent, "must be a body name")
+        dipole = _vector3(f"{self.name}.residual_dipole_A_m2", self.residual_dipole,
+                          MAX_DIPOLE_A_M2, "A m^2")
+        object.__setattr__(self, "residual_dipole", dipole)
 
     @property
     def principal_moments(self) -> np.ndarray:
@@ -245,14 +259,15 @@ HINGE_NQ = {"revolute": 1, "universal": 2, "spherical": 4, "fixed": 0}
 T3_AXIS: Vector3 = (0.0, 0.0, 1.0)
 
 
-def _unit_axis(name: str, value: object) -> Vector3:
-    """A unit hinge axis; within 1e-6 of unit it is normalised with a warning."""
+def _unit_axis(name: str, value: object, what: str = "axis") -> Vector3:
+    """A unit hinge axis (or other direction, ``what``); within 1e-6 of unit it is normalised
+    with a warning."""
     axis = np.array(_vector3(name, value))
     norm = float(np.linalg.norm(axis))
     if norm == 0.0:
-        raise ModelError(name, value, "axis must be a nonzero unit vector")
+        raise ModelError(name, value, f"{what} must be a nonzero unit vector")
     if abs(norm - 1.0) > 1e-6:
-        raise ModelError(name, value, f"axis must be a unit vector (its norm is {norm:.6g})")
+        raise ModelError(name, value, f"{what} must be a unit vector (its norm is {norm:.6g})")
     if abs(norm - 1.0) > 1e-12:
         warn(f"{name} = {list(axis)} has norm {norm:.9f}; normalised to unit length",
              ChainsatWarning)
@@ -367,6 +382,134 @@ class Hinge:
 
 ORBIT_KINDS = ("rate_rad_s", "period_s", "radius_km", "altitude_km")
 
+#: J2000.0 as a UTC instant (2000-01-01 12:00 UTC; the TT epoch is 64.184 s earlier in UTC,
+#: below the accuracy of the analytic sun and field models that use it).
+J2000 = datetime(2000, 1, 1, 12, 0, 0, tzinfo=UTC)
+
+
+def parse_epoch(field_name: str, value: object) -> datetime:
+    """A UTC instant from an ISO 8601 text (``"2027-03-20T12:00:00Z"``) or a datetime.
+
+    A time without offset is read as UTC; one with an offset is converted to UTC.
+
+    Parameters
+    ----------
+    field_name : str
+        Field for the error message.
+    value : str or datetime.datetime
+
+    Returns
+    -------
+    datetime.datetime
+        Timezone-aware, in UTC.
+    """
+    if isinstance(value, str):
+        try:
+            value = datetime.fromisoformat(value.strip())
+        except ValueError:
+            raise ModelError(field_name, value, "must be a UTC time in ISO 8601, e.g. "
+                                                "\"2027-03-20T12:00:00Z\"") from None
+    if not isinstance(value, datetime):
+        raise ModelError(field_name, value, "must be a UTC time in ISO 8601, e.g. "
+                                            "\"2027-03-20T12:00:00Z\"")
+    if value.tzinfo is None:
+        value = value.replace(tzinfo=UTC)
+    return value.astimezone(UTC)
+
+
+def format_epoch(epoch: datetime) -> str:
+    """ISO 8601 text of a UTC instant, ``Z`` suffix (inverse of :func:`parse_epoch`)."""
+    return epoch.astimezone(UTC).replace(tzinfo=None).isoformat() + "Z"
+
+
+def _tle_checksum(line: str) -> int:
+    return sum(int(ch) if ch.isdigit() else (1 if ch == "-" else 0) for ch in line[:68]) % 10
+
+
+def tle_elements(lines: object) -> dict:
+    """The mean elements of a two-line element set, checked (layout, checksums).
+
+    Parameters
+    ----------
+    lines : sequence of two str
+        Line 1 and line 2, 69 characters each (trailing blanks ignored).
+
+    Returns
+    -------
+    dict
+        ``epoch`` (UTC datetime), ``inclination``, ``raan``, ``arg_perigee``,
+        ``mean_anomaly`` (rad), ``eccentricity``, ``mean_motion`` (rad/s, the TLE's Kozai
+        mean motion) and ``lines`` (the two lines, stripped).
+    """
+    rule = "must be the two lines of a NORAD two-line element set [line1, line2]"
+    if isinstance(lines, str) or not isinstance(lines, list | tuple) or len(lines) != 2 or \
+            not all(isinstance(x, str) for x in lines):
+        raise ModelError("orbit.tle", lines, rule)
+    l1, l2 = (x.rstrip() for x in lines)
+    for k, (line, tag) in enumerate(((l1, "1"), (l2, "2"))):
+        if len(line) != 69 or line[0] != tag or line[1] != " ":
+            raise ModelError(f"orbit.tle[{k}]", line,
+                             f"must be TLE line {tag}: 69 characters starting '{tag} '")
+        if not line[68].isdigit() or _tle_checksum(line) != int(line[68]):
+            raise ModelError(f"orbit.tle[{k}]", line,
+                             f"checksum fails (the last digit should be {_tle_checksum(line)})")
+    if l1[2:7] != l2[2:7]:
+        raise ModelError("orbit.tle", [l1, l2], "the two lines name different satellites")
+    try:
+        yy = int(l1[18:20])
+        day = float(l1[20:32])
+        incl, raan = float(l2[8:16]), float(l2[17:25])
+        ecc = float("0." + l2[26:33].strip())
+        argp, mean_anom, revs = float(l2[34:42]), float(l2[43:51]), float(l2[52:63])
+    except ValueError:
+        raise ModelError("orbit.tle", [l1, l2], "has a field that is not a number") from None
+    if not 1.0 <= day < 367.0 or not 0.0 <= ecc < 1.0 or revs <= 0.0:
+        raise ModelError("orbit.tle", [l1, l2], "has an epoch day, eccentricity or mean "
+                                                "motion out of range")
+    year = 1900 + yy if yy >= 57 else 2000 + yy
+    epoch = datetime(year, 1, 1, tzinfo=UTC) + timedelta(days=day - 1.0)
+    return {"epoch": epoch, "inclination": math.radians(incl), "raan": math.radians(raan),
+            "arg_perigee": math.radians(argp), "mean_anomaly": math.radians(mean_anom),
+            "eccentricity": ecc, "mean_motion": revs * 2.0 * math.pi / 86400.0,
+            "lines": (l1, l2)}
+
+
+def true_from_mean_anomaly(mean_anomaly: float, e: float) -> float:
+    """True anomaly, rad, of mean anomaly ``mean_anomaly`` (rad) at eccentricity ``e``:
+    Kepler's equation M = E - e sin E by Newton's method, in [0, 2 pi)."""
+    M = math.fmod(mean_anomaly, 2.0 * math.pi)
+    E = M + e * math.sin(M)
+    for _ in range(50):
+        dE = (E - e * math.sin(E) - M) / (1.0 - e * math.cos(E))
+        E -= dE
+        if abs(dE) < 1e-15:
+            break
+    nu = 2.0 * math.atan2(math.sqrt(1.0 + e) * math.sin(E / 2.0),
+                          math.sqrt(1.0 - e) * math.cos(E / 2.0))
+    return nu % (2.0 * math.pi)
+
+
+def extra_available(module: str) -> bool:
+    """Whether an optional dependency can be imported (found on the path, not imported)."""
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+#: The optional packages of the environment models: module -> what needs it.
+ENVIRONMENT_EXTRAS = {"sgp4": "an orbit from a TLE (orbit.tle)",
+                      "pymsis": "the NRLMSIS atmosphere (environment.atmosphere = 'nrlmsis')",
+                      "ppigrf": "the IGRF field (environment.magnetic_field = 'igrf')"}
+
+
+def _need_extra(field_name: str, value: object, module: str) -> None:
+    if not extra_available(module):
+        raise ModelError(field_name, value, f"needs the optional dependency {module!r}: "
+                                            "pip install 'chainsat[environment]'")
+
+
+
 
 @dataclass(frozen=True)
 class Orbit:
@@ -386,6 +529,20 @@ class Orbit:
         0 <= e < 1; 0 (default) is the paper's circular orbit.
     true_anomaly : float
         True anomaly at t = 0, rad (0: perigee).
+    inclination, raan, arg_perigee : float
+        The orbit's orientation in the planet-centred inertial frame (equator and equinox of
+        J2000), rad: inclination, right ascension of the ascending node, argument of perigee.
+        Used by the environment (sun, field, atmosphere); the chain's own analyses need none.
+    epoch : datetime.datetime, optional
+        The UTC instant of t = 0 (an ISO 8601 text is accepted). Needed by the sun, the
+        magnetic field and NRLMSIS.
+    j2 : bool
+        Whether the composite mass centre's orbit includes the planet's J2 (node and perigee
+        drift); False: two-body Keplerian motion.
+    tle : tuple of two str, optional
+        A NORAD two-line element set: the orbit then follows SGP4 (which includes J2-J4 and
+        drag), and the size, shape and orientation above are the TLE's mean elements. Build it
+        with :meth:`from_tle`.
     """
 
     kind: str
@@ -393,6 +550,38 @@ class Orbit:
     planet: Planet = EARTH
     eccentricity: float = 0.0
     true_anomaly: float = 0.0
+    inclination: float = 0.0
+    raan: float = 0.0
+    arg_perigee: float = 0.0
+    epoch: datetime | None = None
+    j2: bool = False
+    tle: tuple[str, str] | None = None
+
+    @classmethod
+    def from_tle(cls, lines: tuple[str, str] | list[str], epoch: datetime | str | None = None,
+                 planet: Planet = EARTH) -> Orbit:
+        """The orbit of a two-line element set, propagated by SGP4.
+
+        Parameters
+        ----------
+        lines : two str
+            TLE line 1 and line 2.
+        epoch : datetime or str, optional
+            UTC instant of t = 0; default the TLE's own epoch.
+        planet : Planet
+            Must be Earth (SGP4 is an Earth model).
+
+        Returns
+        -------
+        Orbit
+            Mean motion, eccentricity, orientation and true anomaly at the TLE epoch from the
+            TLE's mean elements.
+        """
+        el = tle_elements(lines)
+        return cls("rate_rad_s", el["mean_motion"], planet, el["eccentricity"],
+                   true_from_mean_anomaly(el["mean_anomaly"], el["eccentricity"]),
+                   el["inclination"], el["raan"], el["arg_perigee"],
+                   el["epoch"] if epoch is None else epoch, False, el["lines"])
 
     def __post_init__(self) -> None:
         if self.kind not in ORBIT_KINDS:
@@ -429,6 +618,58 @@ class Orbit:
                              f"gives an orbit radius of {math.exp(min(log_r, 700.0)):.3g} m; "
                              f"it must be between {lo:g} and {hi:g} {p.name} radii "
                              f"({lo * p.radius:.3g} to {hi * p.radius:.3g} m)")
+        self._check_orientation()
+
+    def _check_orientation(self) -> None:
+        for attr, key in (("inclination", "inclination_deg"), ("raan", "raan_deg"),
+                          ("arg_perigee", "arg_perigee_deg")):
+            object.__setattr__(self, attr, _finite(f"orbit.{key}", getattr(self, attr)))
+        if not 0.0 <= self.inclination <= math.pi:
+            raise ModelError("orbit.inclination_deg", math.degrees(self.inclination),
+                             "must be between 0 and 180 deg")
+        if self.epoch is not None:
+            object.__setattr__(self, "epoch", parse_epoch("orbit.epoch", self.epoch))
+        if not isinstance(self.j2, bool | np.bool_):
+            raise ModelError("orbit.j2", self.j2, "must be true or false")
+        object.__setattr__(self, "j2", bool(self.j2))
+        if self.tle is None:
+            return
+        el = tle_elements(self.tle)
+        object.__setattr__(self, "tle", el["lines"])
+        if self.planet.name != "earth":
+            raise ModelError("orbit.planet", self.planet.name, "a TLE (SGP4) orbits the earth")
+        if self.j2:
+            raise ModelError("orbit.j2", True, "a TLE orbit follows SGP4, which includes J2 "
+                                               "already; omit j2")
+        mine = (self.kind, self.value, self.eccentricity, self.true_anomaly, self.inclination,
+                self.raan, self.arg_perigee)
+        tle = ("rate_rad_s", el["mean_motion"], el["eccentricity"],
+               true_from_mean_anomaly(el["mean_anomaly"], el["eccentricity"]),
+               el["inclination"], el["raan"], el["arg_perigee"])
+        if mine != tle:
+            raise ModelError("orbit.tle", list(el["lines"]),
+                             "the TLE gives the orbit's size, shape and orientation: give none "
+                             "of them with it (Orbit.from_tle)")
+        _need_extra("orbit.tle", list(el["lines"]), "sgp4")
+
+    @property
+    def epoch_j2000_s(self) -> float:
+        """The epoch as seconds since J2000.0 (2000-01-01 12:00 UTC, leap seconds ignored).
+
+        Raises
+        ------
+        ModelError
+            If the orbit has no epoch.
+        """
+        if self.epoch is None:
+            raise ModelError("orbit.epoch", NO_VALUE, "missing: the environment needs the "
+                                                      "UTC time of t = 0")
+        return (self.epoch - J2000).total_seconds()
+
+    @property
+    def tle_epoch(self) -> datetime | None:
+        """The TLE's own epoch (None without a TLE)."""
+        return None if self.tle is None else tle_elements(self.tle)["epoch"]
 
     @classmethod
     def from_rate(cls, rate: float, planet: Planet = EARTH) -> Orbit:
@@ -630,6 +871,154 @@ class ChainArrays:
         return int(self.m.shape[0])
 
 
+ATMOSPHERES = ("none", "exponential", "nrlmsis")
+SHADOWS = ("cylindrical", "conical")
+MAGNETIC_FIELDS = ("none", "dipole", "igrf")
+#: Tolerance on absorbed + specular + diffuse = 1.
+FRACTION_SUM_TOLERANCE = 1e-9
+
+
+def _flag(name: str, value: object) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise ModelError(name, value, "must be true or false")
+    return bool(value)
+
+
+def _choice(name: str, value: object, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ModelError(name, value, f"must be one of {', '.join(choices)}")
+    return value
+
+
+@dataclass(frozen=True)
+class Environment:
+    """Which environment models act on the spacecraft (all off by default).
+
+    Parameters
+    ----------
+    atmosphere : {"none", "exponential", "nrlmsis"}
+        Density model for aerodynamic drag: none, the exponential table (Vallado, Table 8-4),
+        or NRLMSIS 2.1 through ``pymsis`` (``pip install 'chainsat[environment]'``).
+    f107 : float
+        Solar radio flux F10.7, solar flux units (1e-22 W m^-2 Hz^-1), daily and 81-day mean,
+        for NRLMSIS (default 150, moderate activity).
+    ap : float
+        Daily geomagnetic index Ap for NRLMSIS (default 15).
+    atmosphere_rotates : bool
+        The atmosphere co-rotates with the planet (wind = planet rate x r); default True.
+    solar_pressure : bool
+        Solar radiation pressure on the surfaces (needs the orbit's epoch).
+    shadow : {"cylindrical", "conical"}
+        The planet's shadow: a cylinder (umbra only) or the umbra and penumbra cones.
+    magnetic_field : {"none", "dipole", "igrf"}
+        The planet's field for the residual dipoles: none, IGRF's tilted centred dipole, or
+        the full IGRF through ``ppigrf``.
+    """
+
+    atmosphere: str = "none"
+    f107: float = 150.0
+    ap: float = 15.0
+    atmosphere_rotates: bool = True
+    solar_pressure: bool = False
+    shadow: str = "conical"
+    magnetic_field: str = "none"
+
+    def __post_init__(self) -> None:
+        _choice("environment.atmosphere", self.atmosphere, ATMOSPHERES)
+        _choice("environment.shadow", self.shadow, SHADOWS)
+        _choice("environment.magnetic_field", self.magnetic_field, MAGNETIC_FIELDS)
+        for attr in ("f107", "ap"):
+            x = _finite(f"environment.{attr}", getattr(self, attr))
+            if x < 0.0 or (attr == "f107" and x == 0.0):
+                raise ModelError(f"environment.{attr}", getattr(self, attr),
+                                 "must be > 0" if attr == "f107" else "must be >= 0")
+            object.__setattr__(self, attr, x)
+        for attr in ("atmosphere_rotates", "solar_pressure"):
+            object.__setattr__(self, attr, _flag(f"environment.{attr}", getattr(self, attr)))
+        if self.atmosphere == "nrlmsis":
+            _need_extra("environment.atmosphere", self.atmosphere, "pymsis")
+        if self.magnetic_field == "igrf":
+            _need_extra("environment.magnetic_field", self.magnetic_field, "ppigrf")
+
+    @property
+    def is_off(self) -> bool:
+        """No environment model besides gravity: no atmosphere, no sun, no field."""
+        return (self.atmosphere == "none" and not self.solar_pressure
+                and self.magnetic_field == "none")
+
+    @property
+    def needs_epoch(self) -> list[str]:
+        """The settings that need the orbit's epoch (the sun, the field, NRLMSIS)."""
+        return [name for name, on in (("environment.solar_pressure", self.solar_pressure),
+                                      ("environment.magnetic_field",
+                                       self.magnetic_field != "none"),
+                                      ("environment.atmosphere", self.atmosphere == "nrlmsis"))
+                if on]
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A flat plate fixed in a body, exposed to the flow and the sunlight.
+
+    Parameters
+    ----------
+    body : str
+        Name of the body carrying it.
+    area : float
+        Area, m^2 (> 0).
+    normal : tuple of float
+        Outward unit normal, body frame.
+    center : tuple of float
+        Centre of the plate from the body's reference point (B0: its mass centre; the others:
+        their inboard hinge), m, body frame.
+    two_sided : bool
+        Both faces exposed (a solar panel): the loads use |n . u| and the lit face.
+    drag_coefficient : float
+        C_D of the free-molecular flat-plate drag (>= 0; 2.2 typical).
+    absorbed, specular, diffuse : float
+        Fractions of the incident sunlight absorbed, reflected specularly and reflected
+        diffusely (each >= 0, summing to 1).
+    """
+
+    body: str
+    area: float
+    normal: Vector3
+    center: Vector3 = (0.0, 0.0, 0.0)
+    two_sided: bool = False
+    drag_coefficient: float = 2.2
+    absorbed: float = 1.0
+    specular: float = 0.0
+    diffuse: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_name("surface.body", self.body)
+        area = _finite("surface.area_m2", self.area)
+        if area <= 0.0:
+            raise ModelError("surface.area_m2", self.area, "must be > 0 m^2")
+        if area > MAX_AREA_M2:
+            raise ModelError("surface.area_m2", self.area, f"must be at most {MAX_AREA_M2:g} m^2")
+        object.__setattr__(self, "area", area)
+        object.__setattr__(self, "normal", _unit_axis("surface.normal", self.normal, "normal"))
+        object.__setattr__(self, "center", _vector3("surface.center_m", self.center))
+        object.__setattr__(self, "two_sided", _flag("surface.two_sided", self.two_sided))
+        for attr in ("drag_coefficient", "absorbed", "specular", "diffuse"):
+            x = _finite(f"surface.{attr}", getattr(self, attr))
+            if x < 0.0:
+                raise ModelError(f"surface.{attr}", getattr(self, attr), "must be >= 0")
+            if attr != "drag_coefficient" and x > 1.0:
+                raise ModelError(f"surface.{attr}", getattr(self, attr), "must be <= 1 (a "
+                                 "fraction of the incident light)")
+            object.__setattr__(self, attr, x)
+        if self.drag_coefficient > 10.0:
+            raise ModelError("surface.drag_coefficient", self.drag_coefficient,
+                             "must be at most 10 (free-molecular plates have 2 to 4)")
+        total = self.absorbed + self.specular + self.diffuse
+        if abs(total - 1.0) > FRACTION_SUM_TOLERANCE:
+            raise ModelError("surface", {"absorbed": self.absorbed, "specular": self.specular,
+                                         "diffuse": self.diffuse},
+                             f"absorbed + specular + diffuse must be 1 (they sum to {total:.9g})")
+
+
 @dataclass(frozen=True)
 class Spacecraft:
     """A chain of N+1 rigid bodies B0..BN joined by N revolute hinges, in a circular orbit.
@@ -646,6 +1035,10 @@ class Spacecraft:
         Initial condition (defaults to rest at phi = 0).
     name : str
         A label for reports.
+    environment : Environment
+        The environment models switched on (default: none, gravity gradient only).
+    surfaces : tuple of Surface
+        Flat plates for drag and solar pressure, each on a body named in ``bodies``.
     """
 
     bodies: tuple[Body, ...]
@@ -653,6 +1046,8 @@ class Spacecraft:
     orbit: Orbit
     initial: InitialState | SpatialInitialState | None = None
     name: str = "spacecraft"
+    environment: Environment = Environment()
+    surfaces: tuple[Surface, ...] = ()
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -690,6 +1085,7 @@ class Spacecraft:
                 if len(values) != len(self.bodies):
                     raise ModelError(f"initial.{attr}", list(values),
                                      f"need one value per body ({len(self.bodies)})")
+        self._check_environment(names)
         # Once per model: a copy made for a run (new initial state, new orbit) shares the
         # bodies, and the warnings about them were given when they were first assembled.
         # Marked only once checked: a warning turned into an error must stay an error.
@@ -697,6 +1093,30 @@ class Spacecraft:
         self._check(fresh, not _checked(self.orbit))
         for item in (*fresh, self.orbit):
             _CHECKED[id(item)] = item
+
+    def _check_environment(self, names: list[str]) -> None:
+        if not isinstance(self.environment, Environment):
+            raise ModelError("environment", self.environment, "must be an Environment")
+        object.__setattr__(self, "surfaces", tuple(self.surfaces))
+        for k, surface in enumerate(self.surfaces):
+            if not isinstance(surface, Surface):
+                raise ModelError(f"surface[{k}]", surface, "must be a Surface")
+            if surface.body not in names:
+                raise ModelError(f"surface[{k}].body", surface.body,
+                                 f"unknown body; the bodies are {', '.join(names)}")
+        env = self.environment
+        need = env.needs_epoch
+        if need and self.orbit.epoch is None:
+            raise ModelError("orbit.epoch", NO_VALUE, f"missing: {need[0]} needs the UTC time "
+                             "of t = 0 (the sun's direction and the field follow from it)")
+        planet = self.orbit.planet.name
+        for key, on in (("atmosphere", env.atmosphere != "none"),
+                        ("solar_pressure", env.solar_pressure),
+                        ("magnetic_field", env.magnetic_field != "none")):
+            if on and planet != "earth":
+                raise ModelError(f"environment.{key}", getattr(env, key),
+                                 f"the environment models are the earth's (orbit.planet is "
+                                 f"{planet})")
 
     @property
     def parents(self) -> list[int]:
@@ -805,11 +1225,13 @@ class Spacecraft:
 
     def with_orbit(self, orbit: Orbit) -> Spacecraft:
         """Copy with another orbit."""
-        return Spacecraft(self.bodies, self.hinges, orbit, self.initial, self.name)
+        return Spacecraft(self.bodies, self.hinges, orbit, self.initial, self.name,
+                          self.environment, self.surfaces)
 
     def with_initial(self, initial: InitialState | None) -> Spacecraft:
         """Copy with another initial state."""
-        return Spacecraft(self.bodies, self.hinges, self.orbit, initial, self.name)
+        return Spacecraft(self.bodies, self.hinges, self.orbit, initial, self.name,
+                          self.environment, self.surfaces)
 
     def to_html(self, path: str | os.PathLike | None = None) -> str:
         """Interactive report of the model (drawn to scale, its numbers, its modes) as one

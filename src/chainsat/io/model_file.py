@@ -49,19 +49,29 @@ from ..model import (
     HINGE_KINDS,
     ORBIT_KINDS,
     Body,
+    Environment,
     Hinge,
     InitialState,
     Orbit,
     Spacecraft,
     SpatialInitialState,
+    Surface,
     check_name,
+    format_epoch,
 )
 from ..planets import PLANETS
 from .atomic import atomic_write_bytes
 
-_TOP = {"name", "orbit", "body", "hinge", "initial"}
-_ORBIT = set(ORBIT_KINDS) | {"planet", "eccentricity", "true_anomaly_deg"}
-_BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m", "parent"}
+_TOP = {"name", "orbit", "body", "hinge", "initial", "environment", "surface"}
+_ORIENTATION = ("inclination_deg", "raan_deg", "arg_perigee_deg")
+_ORBIT = (set(ORBIT_KINDS) | {"planet", "eccentricity", "true_anomaly_deg", "epoch", "j2",
+                              "tle"} | set(_ORIENTATION))
+_BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m", "parent", "residual_dipole_A_m2"}
+_ENVIRONMENT = {"atmosphere", "f107", "ap", "atmosphere_rotates", "solar_pressure", "shadow",
+                "magnetic_field"}
+_SURFACE = {"body": "body", "area_m2": "area", "normal": "normal", "center_m": "center",
+            "two_sided": "two_sided", "drag_coefficient": "drag_coefficient",
+            "absorbed": "absorbed", "specular": "specular", "diffuse": "diffuse"}
 _HINGE = {"stiffness_N_m_per_rad", "damping_N_m_s_per_rad", "kind", "axis", "axes", "at_m"}
 _INITIAL_PLANAR = {"phi_deg", "phi_rad", "dphi_dtheta", "dphi_rad_s", "angles"}
 _INITIAL_QUAT = {"quaternion", "omega_rad_s", "omega_dtheta"}
@@ -208,11 +218,23 @@ def _coord_count(kind: str) -> int:
     return HINGE_DOF[kind]
 
 
-def from_dict(data: dict) -> Spacecraft:
-    """Build a :class:`Spacecraft` from the parsed TOML document (raises ModelError)."""
-    _check_keys(data, _TOP, "")
-    orbit_t = _table(_require(data, "orbit", ""), "orbit", "an [orbit] table")
-    _check_keys(orbit_t, _ORBIT, "orbit.")
+def _tle_orbit(orbit_t: dict) -> Orbit:
+    """An [orbit] table given by a TLE: only the planet (earth) and the epoch may join it."""
+    for key, value in orbit_t.items():
+        if key in ("tle", "epoch", "planet"):
+            continue
+        what = ("orientation" if key in _ORIENTATION or key == "true_anomaly_deg"
+                else "J2 (SGP4 includes it)" if key == "j2" else "size and shape")
+        raise ModelError(f"orbit.{key}", value, f"an orbit given by a TLE takes its {what} "
+                                                "from the TLE; omit it")
+    if orbit_t.get("planet", "earth") != "earth":
+        raise ModelError("orbit.planet", orbit_t["planet"], "a TLE (SGP4) orbits the earth")
+    return Orbit.from_tle(orbit_t["tle"], orbit_t.get("epoch"))
+
+
+def _orbit(orbit_t: dict) -> Orbit:
+    if "tle" in orbit_t:
+        return _tle_orbit(orbit_t)
     given = [k for k in ORBIT_KINDS if k in orbit_t]
     if len(given) != 1:
         raise ModelError("orbit", {k: orbit_t[k] for k in given} or NO_VALUE,
@@ -224,14 +246,64 @@ def from_dict(data: dict) -> Spacecraft:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ModelError(f"orbit.{given[0]}", value, "must be a number")
     extra = {}
-    for key in ("eccentricity", "true_anomaly_deg"):
+    for key in ("eccentricity", "true_anomaly_deg", *_ORIENTATION):
         if key in orbit_t:
             v = orbit_t[key]
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
                 raise ModelError(f"orbit.{key}", v, "must be a finite number")
             extra[key] = float(v)
-    orbit = Orbit(given[0], value, PLANETS[planet_name], extra.get("eccentricity", 0.0),
-                  math.radians(extra.get("true_anomaly_deg", 0.0)))
+    j2 = orbit_t.get("j2", False)
+    if not isinstance(j2, bool):
+        raise ModelError("orbit.j2", j2, "must be true or false")
+    return Orbit(given[0], value, PLANETS[planet_name], extra.get("eccentricity", 0.0),
+                 math.radians(extra.get("true_anomaly_deg", 0.0)),
+                 math.radians(extra.get("inclination_deg", 0.0)),
+                 math.radians(extra.get("raan_deg", 0.0)),
+                 math.radians(extra.get("arg_perigee_deg", 0.0)),
+                 orbit_t.get("epoch"), j2)
+
+
+def _environment(data: dict) -> Environment:
+    if "environment" not in data:
+        return Environment()
+    et = _table(data["environment"], "environment", "an [environment] table")
+    _check_keys(et, _ENVIRONMENT, "environment.")
+    return Environment(**et)
+
+
+def _surfaces(data: dict) -> tuple[Surface, ...]:
+    tables = data.get("surface", [])
+    if not isinstance(tables, list):
+        raise ModelError("surface", tables, "must be an array of [[surface]] tables")
+    out = []
+    for k, st in enumerate(tables):
+        where = f"surface[{k}]."
+        _table(st, f"surface[{k}]", "a [[surface]] table")
+        _check_keys(st, set(_SURFACE), where)
+        for key in ("body", "area_m2", "normal", "center_m"):
+            _require(st, key, where)
+        args = {_SURFACE[key]: value for key, value in st.items()}
+        reflected = [st.get(key, 0.0) for key in ("specular", "diffuse")]
+        if "absorbed" not in st and all(isinstance(x, int | float) and not isinstance(x, bool)
+                                        for x in reflected):
+            args["absorbed"] = max(0.0, 1.0 - sum(reflected))  # the light not reflected
+        try:
+            out.append(Surface(**args))
+        except ModelError as err:
+            field = err.field.split(".", 1)[-1] if "." in err.field else ""
+            raise ModelError(f"surface[{k}]" + (f".{field}" if field else ""), err.value,
+                             err.rule) from None
+    return tuple(out)
+
+
+def from_dict(data: dict) -> Spacecraft:
+    """Build a :class:`Spacecraft` from the parsed TOML document (raises ModelError)."""
+    _check_keys(data, _TOP, "")
+    orbit_t = _table(_require(data, "orbit", ""), "orbit", "an [orbit] table")
+    _check_keys(orbit_t, _ORBIT, "orbit.")
+    orbit = _orbit(orbit_t)
+    environment = _environment(data)
+    surfaces = _surfaces(data)
 
     bodies_t = _require(data, "body", "")
     if not isinstance(bodies_t, list) or not bodies_t:
@@ -256,7 +328,9 @@ def from_dict(data: dict) -> Spacecraft:
             raise ModelError(f"{where}c_m", NO_VALUE, "missing required field (outboard body)")
         try:
             bodies.append(Body(name, mass, inertia, l=bt.get("l_m", (0.0, 0.0, 0.0)),
-                               c=bt.get("c_m", (0.0, 0.0, 0.0)), parent=bt.get("parent")))
+                               c=bt.get("c_m", (0.0, 0.0, 0.0)), parent=bt.get("parent"),
+                               residual_dipole=bt.get("residual_dipole_A_m2",
+                                                      (0.0, 0.0, 0.0))))
         except ModelError as err:
             # Name the field by its place in the file: body[k].mass_kg, body[k].l_m[1], ...
             prefix = f"{name}." if isinstance(name, str) else ""
@@ -322,7 +396,8 @@ def from_dict(data: dict) -> Spacecraft:
             raise ModelError("initial.angles", angles, "must be 'relative' or 'absolute'")
         initial = InitialState(tuple(phi_rad), tuple(rate), angles == "absolute")
     name = check_name("name", data.get("name", "spacecraft"))
-    return Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name)
+    return Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name, environment,
+                      surfaces)
 
 
 def loads(text: str, source: str = "<string>") -> Spacecraft:
@@ -401,14 +476,7 @@ def _inertia_out(inertia: tuple) -> list:
 def to_dict(sc: Spacecraft) -> dict:
     """The TOML document of a spacecraft (inverse of :func:`from_dict`)."""
     doc: dict[str, Any] = {"name": sc.name}
-    orbit: dict[str, Any] = {sc.orbit.kind: sc.orbit.value}
-    if sc.orbit.planet.name != "earth":
-        orbit["planet"] = sc.orbit.planet.name
-    if sc.orbit.eccentricity:
-        orbit["eccentricity"] = sc.orbit.eccentricity
-    if sc.orbit.true_anomaly:
-        orbit["true_anomaly_deg"] = math.degrees(sc.orbit.true_anomaly)
-    doc["orbit"] = orbit
+    doc["orbit"] = _orbit_out(sc.orbit)
     bodies = []
     for k, b in enumerate(sc.bodies):
         bt: dict[str, Any] = {"name": b.name, "mass_kg": b.mass,
@@ -419,6 +487,8 @@ def to_dict(sc: Spacecraft) -> dict:
             bt["c_m"] = list(b.c)
         if b.parent is not None:
             bt["parent"] = b.parent
+        if any(b.residual_dipole):
+            bt["residual_dipole_A_m2"] = list(b.residual_dipole)
         bodies.append(bt)
     doc["body"] = bodies
     if sc.hinges:
@@ -435,7 +505,50 @@ def to_dict(sc: Spacecraft) -> dict:
             "dphi_dtheta": list(sc.initial.dphi_dtheta),
             "angles": "absolute" if sc.initial.absolute else "relative",
         }
+    if sc.environment != Environment():
+        env = sc.environment
+        doc["environment"] = {"atmosphere": env.atmosphere, "f107": env.f107, "ap": env.ap,
+                              "atmosphere_rotates": env.atmosphere_rotates,
+                              "solar_pressure": env.solar_pressure, "shadow": env.shadow,
+                              "magnetic_field": env.magnetic_field}
+    if sc.surfaces:
+        doc["surface"] = [{key: (list(v) if isinstance(v := getattr(s, attr), tuple) else v)
+                           for key, attr in _SURFACE.items()} for s in sc.surfaces]
     return doc
+
+
+def _deg_out(angle: float) -> float:
+    """``angle`` (rad) in degrees: the shortest decimal that math.radians turns back into
+    ``angle`` exactly (30.0, not 29.999999999999996), when there is one."""
+    deg = math.degrees(angle)
+    for candidate in (*(round(deg, k) for k in range(16)), deg,
+                      math.nextafter(deg, math.inf), math.nextafter(deg, -math.inf)):
+        if math.radians(candidate) == angle:
+            return candidate
+    return deg
+
+
+def _orbit_out(o: Orbit) -> dict:
+    if o.tle is not None:
+        out: dict[str, Any] = {"tle": list(o.tle)}
+        if o.epoch != o.tle_epoch:
+            out["epoch"] = format_epoch(o.epoch)
+        return out
+    out = {o.kind: o.value}
+    if o.planet.name != "earth":
+        out["planet"] = o.planet.name
+    if o.eccentricity:
+        out["eccentricity"] = o.eccentricity
+    if o.true_anomaly:
+        out["true_anomaly_deg"] = _deg_out(o.true_anomaly)
+    for key, attr in zip(_ORIENTATION, ("inclination", "raan", "arg_perigee"), strict=True):
+        if getattr(o, attr):
+            out[key] = _deg_out(getattr(o, attr))
+    if o.epoch is not None:
+        out["epoch"] = format_epoch(o.epoch)
+    if o.j2:
+        out["j2"] = True
+    return out
 
 
 def _hinge_out(h: Hinge) -> dict:
