@@ -8,6 +8,7 @@ Quick start::
     print(lin.modes().to_pandas())
 """
 
+from .disturbances import disturbances  # eager, as sweep
 from .errors import (
     ChainsatWarning,
     ModelError,
@@ -30,7 +31,7 @@ _LAZY = {
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
-    "DisturbanceBudget": "disturbance", "disturbances": "disturbance",
+    "DisturbanceBudget": "disturbances",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",

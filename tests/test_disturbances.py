@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import chainsat
-from chainsat import disturbance as dist
+from chainsat import disturbances as dist
 from chainsat.dynamics import spatial_linear as sl
 from chainsat.dynamics.system import SpatialDynamics
 from chainsat.model import Body, Orbit, Spacecraft
