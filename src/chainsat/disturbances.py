@@ -22,8 +22,12 @@ loads along the orbit are wrenches on the bodies (a force at a point plus a coup
   rate about t3), the largest over the run's whole orbits (what a wheel set must absorb
   per orbit, cyclic parts cancelled).
 
-The gravity gradient is the dynamics' own field (the paper's Eqs. 4 and 8); the other
-sources' loads are given by the caller (``loads``) on the sample times.
+The gravity gradient is the dynamics' own field (the paper's Eqs. 4 and 8); the
+aerodynamic, solar-pressure and magnetic loads come from the model's environment
+(``[environment]``, ``[[surface]]`` plates, residual dipoles) through the same compiled load
+field the simulation uses (:mod:`chainsat.dynamics.load_field`), evaluated at the held
+state on the environment sampled along the orbit (:func:`chainsat.environment.
+environment_samples`); a caller may give any source's loads instead (``loads``).
 """
 
 from __future__ import annotations
@@ -37,8 +41,8 @@ import numpy as np
 from .errors import ModelError
 from .model import Spacecraft
 
-__all__ = ["SOURCES", "DisturbanceBudget", "disturbances", "generalized_forces",
-           "gravity_gradient_loads"]
+__all__ = ["SOURCES", "DisturbanceBudget", "active_sources", "disturbances",
+           "environment_loads", "generalized_forces", "gravity_gradient_loads"]
 
 #: The sources of the budget, in report order.
 SOURCES = ("gravity_gradient", "aerodynamic", "solar_pressure", "magnetic")
@@ -336,6 +340,39 @@ def _residual_holding_torques(dyn, y: np.ndarray) -> np.ndarray:
     return -np.linalg.solve(np.array(cols).T, base)
 
 
+def active_sources(sc: Spacecraft) -> list[str]:
+    """The environment's sources that act on ``sc``: ``aerodynamic`` (an atmosphere and
+    plates), ``solar_pressure`` (on, and plates), ``magnetic`` (a field and a residual
+    dipole)."""
+    env = sc.environment
+    plates = bool(sc.surfaces)
+    dipole = any(any(x != 0.0 for x in getattr(b, "residual_dipole", (0.0,) * 3))
+                 for b in sc.bodies)
+    return [name for name, on in (("aerodynamic", env.atmosphere != "none" and plates),
+                                  ("solar_pressure", env.solar_pressure and plates),
+                                  ("magnetic", env.magnetic_field != "none" and dipole)) if on]
+
+
+def environment_loads(sc: Spacecraft, model, y: np.ndarray, t: np.ndarray,
+                      skip: set[str] = frozenset()) -> dict[str, np.ndarray]:
+    """Each active source's (nt, n, 9) wrenches at the held state ``y`` along times ``t``:
+    the load field's kernel (:func:`chainsat.dynamics.load_field.wrenches_at`) on the
+    environment sampled at ``t``."""
+    from .dynamics import load_field as lf
+
+    wanted = [s for s in active_sources(sc) if s not in skip]
+    if not wanted:
+        return {}
+    from .environment import environment_samples
+
+    table = lf.pack_environment(environment_samples(sc, t))
+    plates, dipoles = lf.pack_plates(sc), lf.pack_dipoles(sc)
+    masks = {"aerodynamic": (1.0, 0.0, 0.0), "solar_pressure": (0.0, 1.0, 0.0),
+             "magnetic": (0.0, 0.0, 1.0)}
+    return {s: np.array([lf.wrenches_at(model, y, plates, dipoles, row, np.array(masks[s]))
+                         for row in table]) for s in wanted}
+
+
 def disturbances(sc: Spacecraft, orbits: float = 1.0, attitude: str = "held",
                  samples_per_orbit: int = 180,
                  loads: Mapping[str, np.ndarray] | None = None) -> DisturbanceBudget:
@@ -352,10 +389,11 @@ def disturbances(sc: Spacecraft, orbits: float = 1.0, attitude: str = "held",
     samples_per_orbit : int
         Samples per orbit (>= 8).
     loads : mapping, optional
-        Loads of the other sources, {source: (nt, n, 9) wrenches} (couple, force, point per
-        body as in :mod:`chainsat.dynamics.loads`) on the times
+        Loads of any source in place of the environment's, {source: (nt, n, 9) wrenches}
+        (couple, force, point per body as in :mod:`chainsat.dynamics.loads`) on the times
         ``t = arange(nt) * period / samples_per_orbit``, nt = round(orbits *
-        samples_per_orbit) + 1. The gravity gradient is always computed.
+        samples_per_orbit) + 1. The gravity gradient is always computed; the other sources
+        when the model's environment makes them act (:func:`active_sources`).
 
     Returns
     -------
@@ -385,6 +423,7 @@ def disturbances(sc: Spacecraft, orbits: float = 1.0, attitude: str = "held",
     if unknown:
         raise ModelError("loads", unknown[0], f"must be one of {', '.join(SOURCES)}")
     wrenches = {"gravity_gradient": gravity_gradient_loads(sc, y_eq, nt)}
+    wrenches.update(environment_loads(sc, model, y_eq, t, skip=set(given)))
     n = lay.n
     for s, w in given.items():
         arr = np.asarray(w, dtype=float)

@@ -53,7 +53,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                      solver: Solver | None = None, *, field: str = "gravity-gradient",
                      y0: np.ndarray | None = None,
                      body_torque: SpatialTorque = None, hinge_torque: SpatialTorque = None,
-                     progress: bool | None = None) -> SpatialSimulationResult:
+                     progress: bool | None = None,
+                     environment: bool = False) -> SpatialSimulationResult:
     """Integrate the three-dimensional chain (roll, pitch and yaw of every body).
 
     Parameters
@@ -76,6 +77,13 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Applied torque per hinge degree of freedom, N m (springs and dampers act besides).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
+    environment : bool
+        The environment's loads in the loop: plate drag and solar pressure of the model's
+        ``[[surface]]`` plates and the residual dipoles' torques, computed inside the
+        compiled right-hand side from the kinematics and the environment sampled along the
+        orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
+        gravity-gradient field, compiled backend, constant torques. The result's recorded
+        hinge loads leave the environment's loads out.
 
     Returns
     -------
@@ -117,9 +125,18 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         raise ModelError("backend", "compiled", "applies to constant torques; use "
                          "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
+    env = None
+    if environment:
+        if not (compiled_ok and solver.backend != "scipy"):
+            raise ModelError("environment", True, "runs on the compiled backend (DOP853, "
+                             "constant torques)")
+        if not orbit.is_circular or mu != 0.0:
+            raise ModelError("environment", True, "the environment's loads run on a "
+                             "circular orbit in the gravity-gradient field")
+        env = environment_table(sc, float(t_eval[-1]))
     if backend == "compiled":
         t, y, status, message = _run_compiled_spatial(model, data, bt, ht, y_init, t_eval,
-                                                      solver, atol, progress, sc, mu)
+                                                      solver, atol, progress, sc, mu, env)
     else:
         t, y, status, message = _run_scipy(fun, y_init, t_eval, solver.method, solver.rtol,
                                            atol, np.inf, progress, sc, solver.max_steps)
@@ -131,7 +148,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                 "body_torque": "none" if body_torque is None else (
                     "constant" if bt_const else "callable"),
                 "hinge_torque": "none" if hinge_torque is None else (
-                    "constant" if ht_const else "callable")}
+                    "constant" if ht_const else "callable"),
+                "environment": bool(environment)}
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=sampled(body_at, bt_const, t, y),
@@ -190,10 +208,28 @@ def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.nda
             int(model.layout.size))
 
 
-def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc, mu):
+#: Environment samples per orbit of the table the load field interpolates (0.5 deg).
+ENVIRONMENT_SAMPLES_PER_ORBIT = 720
+
+
+def environment_table(sc: Spacecraft, t_end: float) -> tuple:
+    """(plates, dipoles, table, t0, dt) of :mod:`chainsat.dynamics.load_field` covering
+    [0, t_end] s: the environment sampled every 1/720 orbit."""
+    from ..dynamics import load_field as lf
+    from ..environment import environment_samples
+
+    dt = 2.0 * np.pi / sc.orbit.rate / ENVIRONMENT_SAMPLES_PER_ORBIT
+    grid = np.arange(int(np.ceil(t_end / dt)) + 2) * dt
+    table = lf.pack_environment(environment_samples(sc, grid))
+    return lf.pack_plates(sc), lf.pack_dipoles(sc), table, 0.0, dt
+
+
+def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc, mu,
+                          env=None):
     """The compiled DOP853 loop over the three-dimensional kernel: on a circular orbit in the
     gravity-gradient field the plain kernel, otherwise the true anomaly as one more state
-    (its tolerance that of the angles)."""
+    (its tolerance that of the angles); with ``env`` (:func:`environment_table`) the load
+    field's kernel, the time as one more state."""
     from ..fast import integrator as fi
     from .integrate import _format_state, _progress_bar
 
@@ -207,7 +243,20 @@ def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progres
         shown[0] = done
 
     size = model.layout.size
-    if sc.orbit.is_circular and mu == 0.0:
+    if env is not None:
+        from ..dynamics import load_field as lf
+
+        rhs = lf.rhs_environment_args
+        plates, dipoles, table, t0, dt = env
+        n = model.n
+        args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
+                np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp,
+                np.ascontiguousarray(plates, dtype=float).reshape(-1, lf.NPLATE),
+                np.ascontiguousarray(dipoles, dtype=float), table, float(t0), float(dt),
+                np.ones(3), np.zeros(lf.NENV), np.zeros((n, 9)))
+        y_start = np.append(y0, 0.0)
+        atol = np.append(atol, 1.0)  # the time is integrated exactly
+    elif sc.orbit.is_circular and mu == 0.0:
         rhs = ab.rhs_args
         args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
                 np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp)
@@ -227,7 +276,7 @@ def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progres
     finally:
         if bar is not None:
             bar.close()
-    if rhs is not ab.rhs_args:  # drop the true anomaly
+    if rhs is not ab.rhs_args:  # drop the true anomaly or the time
         res = fi.RunResult(res.y[:, :size], res.status, res.message, res.t,
                            res.y_last[:size], res.nfev, res.nsteps)
     y = np.asarray(res.y, dtype=float)[shift:]
