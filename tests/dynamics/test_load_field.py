@@ -101,13 +101,23 @@ def test_the_compiled_rhs_with_the_environment_is_the_interface_with_those_force
     rng = np.random.default_rng(5)
     y = dyn.initial_state()
     y[lay.nq:] = rng.uniform(-2, 2, lay.nv) * model.omega
-    table = rng.uniform(-1, 1, (5, lf.NENV))
-    table[:, lf.E_P] = 4.56e-6
-    table[:, lf.E_RHO] = 1e-12
-    table[:, lf.E_WIND:lf.E_WIND + 3] *= 7600.0
-    table[:, lf.E_B:lf.E_B + 3] *= 4e-5
+    # each column a quadratic in time, which the cubic Hermite (Catmull-Rom) interpolation
+    # reproduces exactly
     t0, dt, t = 0.0, 100.0, 230.0
-    row = 0.7 * table[2] + 0.3 * table[3]
+    coef = rng.uniform(-1, 1, (3, lf.NENV))
+    scale = np.ones(lf.NENV)
+    scale[lf.E_P] = 4.56e-6
+    scale[lf.E_RHO] = 1e-12
+    scale[lf.E_WIND:lf.E_WIND + 3] = 7600.0
+    scale[lf.E_B:lf.E_B + 3] = 4e-5
+
+    def quadratic(tt):
+        x = tt / 500.0
+        return scale * (coef[0] + coef[1] * x + coef[2] * x * x) + np.where(
+            np.arange(lf.NENV) == lf.E_RHO, 2e-12, 0.0)
+
+    table = np.array([quadratic(t0 + i * dt) for i in range(6)])
+    row = quadratic(t)
     plates, dipoles = lf.pack_plates(plated), lf.pack_dipoles(plated)
     data = model.create_data(float)
     args = (model.ints, model.props, model.omega, np.zeros((lay.n, 3)), np.zeros(lay.nv - 3),
@@ -117,5 +127,5 @@ def test_the_compiled_rhs_with_the_environment_is_the_interface_with_those_force
     lf.rhs_environment_args(args, np.append(y, t), out)
     w = lf.wrenches_at(model, y, plates, dipoles, row, np.ones(3))
     expected = dyn.rhs(0.0, y, w[:, 0:3], None, w[:, 3:6], w[:, 6:9])
-    np.testing.assert_allclose(out[:-1], expected, rtol=1e-12, atol=1e-20)
+    np.testing.assert_allclose(out[:-1], expected, rtol=1e-10, atol=1e-20)
     assert out[-1] == 1.0

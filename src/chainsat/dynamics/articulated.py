@@ -444,9 +444,18 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
     own gravity-gradient torque there (MacCullagh). The part of the force proportional to
     mass (the field at O) is removed: it moves only the mass centre, which the paper holds on
     its orbit (Eq. 5)."""
+    kinematics(ints, props, rate, y, ws, tmp)
+    rhs_known(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge_torque, ws,
+              IA, tmp, out)
+
+
+@njit(cache=True, nogil=True)
+def rhs_known(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge_torque, ws,
+              IA, tmp, out):
+    """:func:`rhs_field` on kinematics already in ``ws`` (:func:`kinematics` at this ``y``
+    and ``rate``): for a caller that needed them first, such as the load field."""
     omega = rate
     n = ints.shape[0]
-    kinematics(ints, props, omega, y, ws, tmp)
     w2 = tidal
     scratch = tmp[18:54]
     fext = tmp[54:60]

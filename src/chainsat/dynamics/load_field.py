@@ -3,7 +3,7 @@
 Every evaluation places each plate from the kinematics the recursion computes anyway (its
 outward normal and centre from the body's attitude and position, its velocity from the
 body's motion in F_t and F_t's rotation), reads the environment at the current time from a
-table sampled along the orbit (linear interpolation on a uniform grid), applies the plate
+table sampled along the orbit (cubic Hermite interpolation on a uniform grid), applies the plate
 force laws and the dipole torque of :mod:`chainsat.environment.surface_forces`, and hands
 the resulting wrench per body to the recursion (:mod:`chainsat.dynamics.articulated`, which
 removes the net force's mass-weighted share: the composite mass centre keeps its orbit).
@@ -82,19 +82,37 @@ def pack_environment(samples) -> np.ndarray:
 
 @njit(cache=True, nogil=True)
 def environment_at(table, t0, dt, t, row):
-    """Linear interpolation of the table's row at time t (clamped to its ends) into ``row``."""
+    """The table's row at time t (clamped to its ends) into ``row``: cubic Hermite
+    interpolation with central-difference slopes (Catmull-Rom), continuous with its first
+    derivative, so that the integrator's error control sees no kinks at the grid points."""
     nt = table.shape[0]
+    if nt == 1:
+        for c in range(table.shape[1]):
+            row[c] = table[0, c]
+        return
     x = (t - t0) / dt
     if x <= 0.0:
         i, f = 0, 0.0
     elif x >= nt - 1:
-        i, f = nt - 2 if nt > 1 else 0, 1.0 if nt > 1 else 0.0
+        i, f = nt - 2, 1.0
     else:
         i = int(x)
         f = x - i
-    j = i + 1 if nt > 1 else i
+    a = i - 1 if i > 0 else 0
+    b = i + 2 if i + 2 < nt else nt - 1
+    f2 = f * f
+    f3 = f2 * f
+    h00 = 2.0 * f3 - 3.0 * f2 + 1.0
+    h10 = f3 - 2.0 * f2 + f
+    h01 = -2.0 * f3 + 3.0 * f2
+    h11 = f3 - f2
+    sa = 1.0 / (i + 1 - a)  # one-sided slopes at the ends
+    sb = 1.0 / (b - i)
     for c in range(table.shape[1]):
-        row[c] = (1.0 - f) * table[i, c] + f * table[j, c]
+        p0, p1 = table[i, c], table[i + 1, c]
+        m0 = (p1 - table[a, c]) * sa
+        m1 = (table[b, c] - p0) * sb
+        row[c] = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
 
 
 @njit(cache=True, nogil=True)
@@ -199,7 +217,7 @@ def rhs_environment_args(args, y, out):
     environment_at(table, t0, dt, y[last], row)
     ab.kinematics(ints, props, omega, y[:last], ws, tmp)
     plate_wrenches(ints, props, omega, ws, plates, dipoles, row, mask, couple, wrench)
-    ab.rhs_field(ints, props, omega, 0.0, omega * omega, 0.0, 1.0, y[:last], wrench,
+    ab.rhs_known(ints, props, omega, 0.0, omega * omega, 0.0, 1.0, y[:last], wrench,
                  hinge_torque, ws, IA, tmp, out[:last])
     out[last] = 1.0
 
