@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 import chainsat
-from chainsat import disturbances as dist
+from chainsat.disturbances import disturbances, gravity_gradient_loads
 from chainsat.dynamics import spatial_linear as sl
+from chainsat.dynamics import spatial_model as sm
 from chainsat.dynamics.system import SpatialDynamics
 from chainsat.model import Body, Orbit, Spacecraft
 from tests.strategies import ROOT
@@ -39,7 +40,7 @@ def _random_loads(sc, nt, seed=0):
 def test_holding_torques_put_back_with_the_loads_keep_the_chain_at_rest(hub):
     nt = SPO + 1
     w = _random_loads(hub, nt)
-    budget = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO, loads={"aerodynamic": w})
+    budget = disturbances(hub, orbits=1, samples_per_orbit=SPO, loads={"aerodynamic": w})
     s = budget.sources.index("aerodynamic")
     dyn = SpatialDynamics(hub)
     y_eq, _ = sl.equilibrium(dyn.spatial_model)
@@ -67,11 +68,11 @@ def test_a_force_on_a_wing_is_held_by_its_lever_arm_about_the_hinge(hub):
     F = np.array([0.0, 2e-3, 0.0])
     w[:, k, 3:6] = F
     w[:, k, 6:9] = [3.5, 0.5, 0.0]
-    budget = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO, loads={"aerodynamic": w})
+    budget = disturbances(hub, orbits=1, samples_per_orbit=SPO, loads={"aerodynamic": w})
     s = budget.sources.index("aerodynamic")
     dyn = SpatialDynamics(hub)
     y_eq, _ = sl.equilibrium(dyn.spatial_model)
-    _, H, G = dist._frames(dyn.spatial_model, y_eq)
+    _, H, G = sm.positions(dyn.spatial_model, y_eq)
     m = sum(b.mass for b in hub.bodies)
     O, P = H[k], H[k] + [3.5, 0.5, 0.0]
     Q = np.cross(P - O, F)[2] - hub.bodies[k].mass / m * np.cross(G[k] - O, F)[2]
@@ -87,7 +88,7 @@ def test_a_force_on_a_wing_is_held_by_its_lever_arm_about_the_hinge(hub):
 
 
 def test_gravity_gradient_at_the_equilibrium_needs_no_holding(hub):
-    budget = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO)
+    budget = disturbances(hub, orbits=1, samples_per_orbit=SPO)
     assert budget.sources == ("gravity_gradient",)
     assert np.max(budget.hinge_torque) < 1e-15
 
@@ -99,7 +100,7 @@ def test_gravity_gradient_torque_of_a_tilted_body_is_eq_8():
     sc = Spacecraft((Body("B0", 100.0, (40.0, 90.0, 110.0)),), (), Orbit.from_rate(omega))
     y = np.zeros(SpatialDynamics(sc).layout.size)
     y[0], y[3] = np.cos(a / 2), np.sin(a / 2)
-    w = dist.gravity_gradient_loads(sc, y)
+    w = gravity_gradient_loads(sc, y)
     couple_ft = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0],
                           [0, 0, 1]]) @ w[0, 0, 0:3]
     np.testing.assert_allclose(couple_ft, [0, 0, 1.5 * omega**2 * (40 - 90) * np.sin(2 * a)],
@@ -116,7 +117,7 @@ def test_momentum_over_an_orbit_of_constant_torques_in_the_orbiting_frame(hub):
     for axis in (2, 0):
         w = np.zeros((nt, n, 9))
         w[:, 0, axis] = 1e-3
-        budgets.append(dist.disturbances(hub, orbits=4, samples_per_orbit=64,
+        budgets.append(disturbances(hub, orbits=4, samples_per_orbit=64,
                                          loads={"magnetic": w}))
     period = 2 * np.pi / hub.orbit.rate
     along_t3, along_t1 = (b.momentum[b.sources.index("magnetic")] for b in budgets)
@@ -127,7 +128,7 @@ def test_momentum_over_an_orbit_of_constant_torques_in_the_orbiting_frame(hub):
 
 
 def test_the_result_views_and_bad_input(hub, tmp_path):
-    b = dist.disturbances(hub, orbits=1, samples_per_orbit=SPO,
+    b = disturbances(hub, orbits=1, samples_per_orbit=SPO,
                           loads={"solar_pressure": _random_loads(hub, SPO + 1)})
     assert repr(b).startswith("DisturbanceBudget(two_wing_hub, held, 1 orbits")
     assert "<table" in b._repr_html_()
@@ -141,10 +142,70 @@ def test_the_result_views_and_bad_input(hub, tmp_path):
     b.plot(tmp_path / "budget.png")
     assert (tmp_path / "budget.png").stat().st_size > 0
     with pytest.raises(chainsat.ModelError, match="loads"):
-        dist.disturbances(hub, loads={"wind": np.zeros(1)})
+        disturbances(hub, loads={"wind": np.zeros(1)})
     with pytest.raises(chainsat.ModelError, match=r"loads\[magnetic\]"):
-        dist.disturbances(hub, loads={"magnetic": np.zeros((3, 4, 9))})
+        disturbances(hub, loads={"magnetic": np.zeros((3, 4, 9))})
     with pytest.raises(chainsat.ModelError, match="orbits"):
-        dist.disturbances(hub, orbits=0)
+        disturbances(hub, orbits=0)
     with pytest.raises(chainsat.ModelError, match="attitude"):
-        dist.disturbances(hub, attitude="tumbling")
+        disturbances(hub, attitude="tumbling")
+
+
+def test_the_drag_torque_of_one_offset_ram_plate_is_the_closed_form(tmp_path):
+    """One rigid body, one ram-facing plate at d along t1: with a non-rotating atmosphere on
+    a circular orbit the plate meets the air at the orbital speed v plus Omega d (the body
+    turns with F_t), so the drag is 0.5 rho u^2 C_D A against t2, u = v + Omega d, and its
+    torque -d 0.5 rho u^2 C_D A about t3."""
+    from chainsat.environment import environment_samples
+
+    text = """name = "plate"
+[orbit]
+altitude_km = 450.0
+epoch = "2027-03-20T12:00:00Z"
+[environment]
+atmosphere = "exponential"
+atmosphere_rotates = false
+[[body]]
+name = "B0"
+mass_kg = 50.0
+inertia_kg_m2 = [5.0, 6.0, 7.0]
+[[surface]]
+body = "B0"
+area_m2 = 2.0
+normal = [0.0, 1.0, 0.0]
+center_m = [0.3, 0.0, 0.0]
+drag_coefficient = 2.2
+"""
+    sc = chainsat.loads(text)
+    b = disturbances(sc, orbits=1, samples_per_orbit=SPO)
+    assert b.sources == ("gravity_gradient", "aerodynamic")
+    samples = environment_samples(sc, b.t)
+    v = np.linalg.norm(samples.wind, axis=1)
+    np.testing.assert_allclose(v, np.sqrt(sc.orbit.planet.mu / sc.orbit.radius), rtol=1e-9)
+    u = v + sc.orbit.rate * 0.3
+    expected = -0.3 * 0.5 * samples.density * u**2 * 2.2 * 2.0
+    s = b.sources.index("aerodynamic")
+    np.testing.assert_allclose(b.torque[s, :, 2], expected, rtol=1e-9)
+    np.testing.assert_allclose(b.torque[s, :, :2], 0.0, atol=1e-15 * np.max(np.abs(expected)))
+
+
+def test_the_command_prints_writes_and_refuses(tmp_path, capsys):
+    import json
+
+    from chainsat.cli import main
+
+    out, png = tmp_path / "b.nc", tmp_path / "b.png"
+    assert main(["disturbances", "smallsat_arrays", "--orbits", "0.25",
+                 "--samples-per-orbit", "16", "--json", "--out", str(out),
+                 "--plot", str(png)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert set(doc["sources"]) == {"gravity_gradient", "aerodynamic", "solar_pressure",
+                                   "magnetic"}
+    aero = doc["sources"]["aerodynamic"]
+    assert set(aero) == {"torque_N_m", "bodies", "hinges", "momentum_N_m_s"}
+    assert set(aero["torque_N_m"]) == {"peak", "rms", "mean"}
+    assert aero["momentum_N_m_s"] is None  # a quarter orbit has no whole orbit
+    assert out.stat().st_size > 0 and png.stat().st_size > 0
+    assert main(["disturbances", "smallsat_arrays", "--plot", str(tmp_path / "x.nope")]) == 2
+    assert "--plot" in capsys.readouterr().err
+    assert main(["disturbances", "smallsat_arrays", "--orbits", "0"]) == 2
