@@ -275,7 +275,8 @@ class DisturbanceBudget:
 
     def plot(self, path: str | os.PathLike | None = None, ax=None):
         """Torque magnitude about the composite mass centre of each source over the run
-        (log scale); written to ``path`` if given."""
+        (log scale; a source below 1e-9 of the largest is listed, not drawn); written to
+        ``path`` if given."""
         if ax is None:
             from matplotlib.backends.backend_agg import FigureCanvasAgg
             from matplotlib.figure import Figure
@@ -284,10 +285,14 @@ class DisturbanceBudget:
             FigureCanvasAgg(fig)
             ax = fig.add_subplot()
         orbits = self.t / self.period
+        mags = np.linalg.norm(self.torque, axis=-1)
+        floor = 1e-9 * float(np.max(mags, initial=0.0))  # below: round-off, not a torque
         for i, s in enumerate(self.sources):
-            mag = np.linalg.norm(self.torque[i], axis=-1)
-            if np.any(mag > 0):
-                ax.semilogy(orbits, np.where(mag > 0, mag, np.nan), label=s.replace("_", " "))
+            label = s.replace("_", " ")
+            if np.max(mags[i]) > floor:
+                ax.semilogy(orbits, np.where(mags[i] > 0, mags[i], np.nan), label=label)
+            else:
+                ax.plot([], [], " ", label=f"{label}: below {floor:.1g}")
         ax.set_xlabel("time (orbits)")
         ax.set_ylabel("torque about the mass centre (N m)")
         ax.legend(fontsize="small")
