@@ -149,6 +149,8 @@ def test_the_result_views_and_bad_input(hub, tmp_path):
         disturbances(hub, orbits=0)
     with pytest.raises(chainsat.ModelError, match="attitude"):
         disturbances(hub, attitude="tumbling")
+    with pytest.raises(chainsat.ModelError, match="loads"):
+        disturbances(hub, attitude="free", loads={"magnetic": np.zeros((3, 4, 9))})
 
 
 def test_the_drag_torque_of_one_offset_ram_plate_is_the_closed_form(tmp_path):
@@ -209,3 +211,37 @@ def test_the_command_prints_writes_and_refuses(tmp_path, capsys):
     assert main(["disturbances", "smallsat_arrays", "--plot", str(tmp_path / "x.nope")]) == 2
     assert "--plot" in capsys.readouterr().err
     assert main(["disturbances", "smallsat_arrays", "--orbits", "0"]) == 2
+
+
+def test_free_budget_torques_are_the_rate_of_the_angular_momentum():
+    """Moving freely with the loads in the loop, the sum of the sources' torques about the
+    composite mass centre is the inertial rate of the system's angular momentum about it
+    (Euler's law for the whole), the momentum from the sampled states and differenced in
+    time."""
+    from chainsat.dynamics import articulated as ab
+
+    sc = chainsat.load(chainsat.examples.path("smallsat_arrays"))
+    free = disturbances(sc, orbits=0.05, samples_per_orbit=2000, attitude="free")
+    assert free.attitude == "free" and len(free.sources) == 4
+    dyn = SpatialDynamics(sc)
+    model = dyn.spatial_model
+    res = chainsat.simulation.spatial.simulate_spatial(
+        sc, chainsat.OutputTimes(0.05, 2000), progress=False, environment=True)
+    W = model.omega
+    t3 = np.array([0.0, 0.0, 1.0])
+    m = model.props[:, ab.P_M]
+    data = model.create_data(float)
+    H = []
+    for y in res.y:
+        ab.kinematics(model.ints, model.props, W, y, data.ws, data.tmp)
+        ws = data.ws
+        Ic = ws[:, ab.W_IC:ab.W_IC + 9].reshape(-1, 3, 3)
+        w_in = ws[:, ab.W_W:ab.W_W + 3] + W * t3
+        G = ws[:, ab.W_G:ab.W_G + 3]
+        u = ws[:, ab.W_VG:ab.W_VG + 3] + W * np.cross(t3, G)
+        H.append(np.einsum("kab,kb->a", Ic, w_in) + np.sum(m[:, None] * np.cross(G, u), 0))
+    H = np.array(H)
+    dt = res.t[1] - res.t[0]
+    dH = (H[2:] - H[:-2]) / (2 * dt) + W * np.cross(t3, H[1:-1])
+    total = free.torque.sum(axis=0)[1:-1]
+    np.testing.assert_allclose(dH, total, rtol=0, atol=1e-3 * np.max(np.abs(total)))

@@ -157,7 +157,7 @@ class DisturbanceBudget:
         Angular momentum accumulated over an orbit (module docstring), N m s; NaN if the
         run is shorter than an orbit.
     attitude : str
-        ``held`` (the chain at its equilibrium).
+        ``held`` (the chain at its equilibrium) or ``free`` (moving, the loads in the loop).
     """
 
     name: str
@@ -345,6 +345,39 @@ def _residual_holding_torques(dyn, y: np.ndarray) -> np.ndarray:
     return -np.linalg.solve(np.array(cols).T, base)
 
 
+def _free_run(sc: Spacecraft, model, orbits: float, samples_per_orbit: int):
+    """(t, states, wrenches) of a simulation from the model's initial state with the
+    environment's loads in the loop; each source's loads along it by the load field's kernel
+    at each sampled state and interpolated environment."""
+    from .dynamics import load_field as lf
+    from .errors import SimulationError
+    from .simulation.options import OutputTimes
+    from .simulation.spatial import environment_table, simulate_spatial
+
+    wanted = active_sources(sc)
+    res = simulate_spatial(sc, OutputTimes(orbits, int(samples_per_orbit)), progress=False,
+                           environment=bool(wanted))
+    if res.status != "complete":
+        raise SimulationError(f"the free run stopped: {res.message}")
+    t, states = np.asarray(res.t, dtype=float), np.asarray(res.y, dtype=float)
+    wrenches = {"gravity_gradient": np.array([gravity_gradient_loads(sc, y)[0]
+                                              for y in states])}
+    if wanted:
+        plates, dipoles, table, t0, dt = environment_table(sc, float(t[-1]))
+        row = np.zeros(lf.NENV)
+        rows = []
+        for ti in t:
+            lf.environment_at(table, t0, dt, float(ti), row)
+            rows.append(row.copy())
+        masks = {"aerodynamic": (1.0, 0.0, 0.0), "solar_pressure": (0.0, 1.0, 0.0),
+                 "magnetic": (0.0, 0.0, 1.0)}
+        for s in wanted:
+            wrenches[s] = np.array([lf.wrenches_at(model, y, plates, dipoles, r,
+                                                   np.array(masks[s]))
+                                    for y, r in zip(states, rows, strict=True)])
+    return t, states, wrenches
+
+
 def active_sources(sc: Spacecraft) -> list[str]:
     """The environment's sources that act on ``sc``: ``aerodynamic`` (an atmosphere and
     plates), ``solar_pressure`` (on, and plates), ``magnetic`` (a field and a residual
@@ -389,8 +422,13 @@ def disturbances(sc: Spacecraft, orbits: float = 1.0, attitude: str = "held",
         A circular orbit (the held equilibrium is one of F_t).
     orbits : float
         Length of the run, orbits (> 0).
-    attitude : {"held"}
-        ``held``: the chain at its equilibrium (the torques needed to hold it).
+    attitude : {"held", "free"}
+        ``held``: the chain at its equilibrium (the torques needed to hold it). ``free``: a
+        simulation from the model's initial state with the environment's loads in the loop
+        (:func:`chainsat.simulation.spatial.simulate_spatial`, ``environment=True``); the
+        torques are those of each source along that motion, and a hinge's the generalized
+        force it puts on the hinge at each state (for the gravity gradient the field's own,
+        the frame's inertial terms apart), negated: what a drive would supply to cancel it.
     samples_per_orbit : int
         Samples per orbit (>= 8).
     loads : mapping, optional
@@ -407,57 +445,72 @@ def disturbances(sc: Spacecraft, orbits: float = 1.0, attitude: str = "held",
     from .dynamics import spatial_linear as sl
     from .dynamics.system import SpatialDynamics
 
-    if attitude != "held":
-        raise ModelError("attitude", attitude, "the budget of a freely moving chain needs "
-                         "the environment's loads in the simulation; use 'held'")
+    if attitude not in ("held", "free"):
+        raise ModelError("attitude", attitude, "must be 'held' (at the equilibrium) or "
+                         "'free' (a simulation with the loads in the loop)")
     if not (isinstance(orbits, int | float) and np.isfinite(orbits) and orbits > 0):
         raise ModelError("orbits", orbits, "must be a positive number of orbits")
     if int(samples_per_orbit) < 8:
         raise ModelError("samples_per_orbit", samples_per_orbit, "must be at least 8")
     if not sc.orbit.is_circular:
-        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity, "the held budget is "
-                         "about the equilibrium of a circular orbit (eccentricity 0)")
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity, "the budget runs on a "
+                         "circular orbit (eccentricity 0)")
+    if attitude == "free" and loads:
+        raise ModelError("loads", sorted(loads)[0], "are for the held budget; the free one "
+                         "computes the environment's loads along its own motion")
     period = 2.0 * np.pi / sc.orbit.rate
-    nt = round(orbits * samples_per_orbit) + 1
-    t = np.arange(nt) * period / samples_per_orbit
     dyn = SpatialDynamics(sc)
     model, lay = dyn.spatial_model, dyn.layout
-    y_eq, _ = sl.equilibrium(model)
-    given = dict(loads or {})
-    unknown = sorted(set(given) - set(SOURCES))
-    if unknown:
-        raise ModelError("loads", unknown[0], f"must be one of {', '.join(SOURCES)}")
-    wrenches = {"gravity_gradient": gravity_gradient_loads(sc, y_eq, nt)}
-    wrenches.update(environment_loads(sc, model, y_eq, t, skip=set(given)))
     n = lay.n
-    for s, w in given.items():
-        arr = np.asarray(w, dtype=float)
-        if arr.shape != (nt, n, 9) or not np.all(np.isfinite(arr)):
-            raise ModelError(f"loads[{s}]", f"shape {arr.shape}", f"must be finite, shape "
-                             f"({nt}, {n}, 9): a wrench per body at each sample")
-        wrenches[s] = arr
+    if attitude == "held":
+        nt = round(orbits * samples_per_orbit) + 1
+        t = np.arange(nt) * period / samples_per_orbit
+        y_eq, _ = sl.equilibrium(model)
+        states = np.broadcast_to(y_eq, (nt, lay.size))
+        given = dict(loads or {})
+        unknown = sorted(set(given) - set(SOURCES))
+        if unknown:
+            raise ModelError("loads", unknown[0], f"must be one of {', '.join(SOURCES)}")
+        wrenches = {"gravity_gradient": gravity_gradient_loads(sc, y_eq, nt)}
+        wrenches.update(environment_loads(sc, model, y_eq, t, skip=set(given)))
+        for s, w in given.items():
+            arr = np.asarray(w, dtype=float)
+            if arr.shape != (nt, n, 9) or not np.all(np.isfinite(arr)):
+                raise ModelError(f"loads[{s}]", f"shape {arr.shape}", f"must be finite, "
+                                 f"shape ({nt}, {n}, 9): a wrench per body at each sample")
+            wrenches[s] = arr
+    else:
+        t, states, wrenches = _free_run(sc, model, orbits, samples_per_orbit)
+        nt = len(t)
     sources = tuple(s for s in SOURCES if s in wrenches)
-    C, H, G = _frames(model, y_eq)
+    frames = [_frames(model, y) for y in (states[:1] if attitude == "held" else states)]
+    C = np.array([f[0] for f in frames])
+    H = np.array([f[1] for f in frames])
+    G = np.array([f[2] for f in frames])
     hinge_dofs = [list(range(lay.v_start[k] - lay.nq - 3,
                              lay.v_start[k] - lay.nq - 3 + lay.v_count[k]))
                   for k in range(1, n)]
     torque, body_torque, hinge_mag, hinge_dof, momentum = [], [], [], [], []
-    residual_hold = _residual_holding_torques(dyn, y_eq)
+    residual_hold = _residual_holding_torques(dyn, states[0]) if attitude == "held" else None
     for s in sources:
         w = wrenches[s]
-        couple = np.einsum("kab,tkb->tka", C, w[..., 0:3])
-        force = np.einsum("kab,tkb->tka", C, w[..., 3:6])
-        P = H + np.einsum("kab,tkb->tka", C, w[..., 6:9])
+        couple = np.einsum("tkab,tkb->tka", C, w[..., 0:3])
+        force = np.einsum("tkab,tkb->tka", C, w[..., 3:6])
+        P = H + np.einsum("tkab,tkb->tka", C, w[..., 6:9])
         body_torque.append(couple + np.cross(P - G, force))
         torque.append(np.sum(couple + np.cross(P, force), axis=1))
-        if s == "gravity_gradient":  # the field with the frame's inertial terms
+        if attitude == "free":
+            hold = -np.array([generalized_forces(sc, states[i], w[i:i + 1])[0]
+                              for i in range(nt)])[:, 3:]
+        elif s == "gravity_gradient":  # the field with the frame's inertial terms
             hold = np.broadcast_to(residual_hold[3:], (nt, lay.nv - 3))
         else:
-            hold = -generalized_forces(sc, y_eq, w)[:, 3:]
+            hold = -generalized_forces(sc, states[0], w)[:, 3:]
         hinge_dof.append(hold)
         hinge_mag.append(np.stack([np.linalg.norm(hold[:, d], axis=-1) for d in hinge_dofs],
                                   axis=-1) if hinge_dofs else np.zeros((nt, 0)))
         momentum.append(_orbit_momentum(t, torque[-1], period, sc.orbit.rate))
     return DisturbanceBudget(sc.name, t, period, sources, list(sc.body_names),
                              dyn.hinge_names, np.array(torque), np.array(body_torque),
-                             np.array(hinge_mag), np.array(hinge_dof), np.array(momentum))
+                             np.array(hinge_mag), np.array(hinge_dof), np.array(momentum),
+                             attitude)

@@ -26,7 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--orbits", type=orbits, default=1.0, metavar="N",
                    help="length of the run, orbits (default 1)")
     p.add_argument("--attitude", choices=("held", "free"), default="held",
-                   help="held at the equilibrium (default; the torques needed to hold it)")
+                   help="held at the equilibrium (default; the torques needed to hold it) "
+                        "or free (a simulation with the loads in the loop)")
     p.add_argument("--samples-per-orbit", type=positive_int, default=180, metavar="K",
                    help="samples per orbit (default 180)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
@@ -55,8 +56,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"model": sc.name, **budget.to_dict()}, indent=2))
     else:
-        print(f"{sc.name}: disturbance torques over {args.orbits:g} orbits, chain held at "
-              f"its equilibrium (N m; momentum per orbit in N m s, non-rotating axes)")
+        how = ("chain held at its equilibrium" if args.attitude == "held" else
+               "chain moving freely from its initial state, the loads in the loop")
+        print(f"{sc.name}: disturbance torques over {args.orbits:g} orbits, {how} (N m; "
+              f"momentum per orbit in N m s, non-rotating axes)")
         for s in budget.sources:
             st = budget.stats(s)
             mom = st["momentum_N_m_s"]
