@@ -213,20 +213,26 @@ def test_the_command_prints_writes_and_refuses(tmp_path, capsys):
     assert main(["disturbances", "smallsat_arrays", "--orbits", "0"]) == 2
 
 
-def test_free_budget_torques_are_the_rate_of_the_angular_momentum():
+@pytest.fixture(scope="module")
+def free_run():
+    """The free budget of smallsat_arrays over 0.05 orbit, and the same run's states."""
+    sc = chainsat.load(chainsat.examples.path("smallsat_arrays"))
+    free = disturbances(sc, orbits=0.05, samples_per_orbit=2000, attitude="free")
+    res = chainsat.simulation.spatial.simulate_spatial(
+        sc, chainsat.OutputTimes(0.05, 2000), progress=False, environment=True)
+    return sc, free, res
+
+
+def test_free_budget_torques_are_the_rate_of_the_angular_momentum(free_run):
     """Moving freely with the loads in the loop, the sum of the sources' torques about the
     composite mass centre is the inertial rate of the system's angular momentum about it
     (Euler's law for the whole), the momentum from the sampled states and differenced in
     time."""
     from chainsat.dynamics import articulated as ab
 
-    sc = chainsat.load(chainsat.examples.path("smallsat_arrays"))
-    free = disturbances(sc, orbits=0.05, samples_per_orbit=2000, attitude="free")
+    sc, free, res = free_run
     assert free.attitude == "free" and len(free.sources) == 4
-    dyn = SpatialDynamics(sc)
-    model = dyn.spatial_model
-    res = chainsat.simulation.spatial.simulate_spatial(
-        sc, chainsat.OutputTimes(0.05, 2000), progress=False, environment=True)
+    model = SpatialDynamics(sc).spatial_model
     W = model.omega
     t3 = np.array([0.0, 0.0, 1.0])
     m = model.props[:, ab.P_M]
@@ -245,3 +251,24 @@ def test_free_budget_torques_are_the_rate_of_the_angular_momentum():
     dH = (H[2:] - H[:-2]) / (2 * dt) + W * np.cross(t3, H[1:-1])
     total = free.torque.sum(axis=0)[1:-1]
     np.testing.assert_allclose(dH, total, rtol=0, atol=1e-3 * np.max(np.abs(total)))
+
+
+def test_the_jacobi_integral_changes_by_the_work_of_the_environment(free_run):
+    """h (conserved under gravity gradient and springs alone) changes at the power of the
+    environment's loads, sum_j Q_j v_j: B0's generalized force is the loads' moment about
+    the composite mass centre (B0 components), the hinges' the negated holding torques."""
+    sc, free, res = free_run
+    dyn = SpatialDynamics(sc)
+    lay = dyn.layout
+    h = dyn.energy(res.y)
+    v = res.y[:, lay.nq:]
+    power = np.zeros(len(res.t))
+    C0 = np.array([sm.positions(dyn.spatial_model, y)[0][0] for y in res.y])
+    for s in ("aerodynamic", "solar_pressure", "magnetic"):
+        i = free.sources.index(s)
+        q0 = np.einsum("tba,tb->ta", C0, free.torque[i])
+        power += np.sum(q0 * v[:, :3], axis=1) - np.sum(free.hinge_dof_torque[i] * v[:, 3:],
+                                                        axis=1)
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(res.t))])
+    assert abs(work[-1]) > 1e3 * 1e-10 * abs(h[0])  # well above the integrator's error
+    np.testing.assert_allclose(h - h[0], work, rtol=0, atol=2e-3 * np.max(np.abs(work)))
