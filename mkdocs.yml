@@ -10,6 +10,7 @@ nav:
   - Three dimensions: three-dimensional.md
   - Eccentric orbits: eccentric-orbits.md
   - Control: control.md
+  - Environment loads and budget: disturbances.md
   - Interactive report: view.md
   - Conventions: conventions.md
   - Performance: performance.md
