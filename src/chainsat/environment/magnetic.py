@@ -54,9 +54,10 @@ def dipole_field(r_fixed: np.ndarray, year: float) -> np.ndarray:
 
     From the degree-1 potential V = a (a/r)^2 (g10 cos theta + (g11 cos phi + h11 sin phi)
     sin theta) = a^3 (g . r) / r^3 with g = (g11, h11, g10): B = -grad V = (a/r)^3 (3 (g .
-    r_hat) r_hat - g). Accuracy against the full IGRF: the dipole carries about 90 % of the
-    surface field; in LEO the difference is up to about 20 % in magnitude and 10-20 deg in
-    direction (the South Atlantic anomaly worst), less higher up as (a/r)^(n+2).
+    r_hat) r_hat - g). Accuracy against the full IGRF-14 (2027, a 5-deg grid): at 500 km
+    the vector difference is 20 % of |B| (median), up to 74 % over the South Atlantic
+    anomaly, the direction 8 deg (median), up to 35 deg; in GEO 3 % and 1 deg (up to 6 % and
+    3 deg), the higher degrees falling off as (a/r)^(n+2).
 
     Parameters
     ----------
