@@ -9,6 +9,7 @@ nav:
   - Simulation: simulation.md
   - Three dimensions: three-dimensional.md
   - Eccentric orbits: eccentric-orbits.md
+  - Environment: environment.md
   - Control: control.md
   - Interactive report: view.md
   - Conventions: conventions.md

@@ -17,7 +17,16 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import Body, Hinge, InitialState, Orbit, Spacecraft, SpatialInitialState
+from .model import (
+    Body,
+    Environment,
+    Hinge,
+    InitialState,
+    Orbit,
+    Spacecraft,
+    SpatialInitialState,
+    Surface,
+)
 from .planets import EARTH, Planet
 from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
 
@@ -35,10 +44,11 @@ _LAZY = {
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
     "Inputs": "simulation.options", "OutputTimes": "simulation.options",
     "Solver": "simulation.options",
+    "EnvironmentSamples": "environment", "environment_samples": "environment",
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-_SUBMODULES = ("batch", "control", "examples", "fast", "plotting")
+_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "plotting")
 
 
 def __getattr__(name: str):
@@ -62,6 +72,8 @@ __all__ = [
     "Body",
     "ChainsatWarning",
     "Dynamics",
+    "Environment",
+    "EnvironmentSamples",
     "Hinge",
     "InitialState",
     "Inputs",
@@ -81,11 +93,14 @@ __all__ = [
     "Spacecraft",
     "SpatialInitialState",
     "SpatialSimulationResult",
+    "Surface",
     "UnstableConfigurationWarning",
     "control",
     "controllability",
     "dumps",
     "dynamics_of",
+    "environment",
+    "environment_samples",
     "equilibrium",
     "estimate",
     "examples",

@@ -1,7 +1,7 @@
 """The composite mass centre's orbit in space and the orbiting frame F_t.
 
 Positions and velocities are planet-centred inertial (ECI: the planet's equator and the
-equinox, J2000-like; precession since J2000, 0.36 deg by 2027, and nutation are not modelled,
+equinox, J2000-like; precession since J2000, 0.38 deg by 2027, and nutation are not modelled,
 and SGP4's TEME frame is taken as this frame). Three orbit models:
 
 - two-body Keplerian motion from the orbit's elements (exact for a point-mass planet);
