@@ -947,6 +947,19 @@ class Environment:
                 and self.magnetic_field == "none")
 
     @property
+    def summary(self) -> str:
+        """The models switched on, in words ("exponential atmosphere, solar pressure")."""
+        parts = []
+        if self.atmosphere != "none":
+            parts.append(f"{self.atmosphere} atmosphere"
+                         + ("" if self.atmosphere_rotates else " (at rest)"))
+        if self.solar_pressure:
+            parts.append(f"solar pressure ({self.shadow} shadow)")
+        if self.magnetic_field != "none":
+            parts.append(f"{self.magnetic_field} field")
+        return ", ".join(parts) or "none"
+
+    @property
     def needs_epoch(self) -> list[str]:
         """The settings that need the orbit's epoch (the sun, the field, NRLMSIS)."""
         return [name for name, on in (("environment.solar_pressure", self.solar_pressure),
@@ -1256,7 +1269,10 @@ class Spacecraft:
                 + (f" ({', '.join(kinds)})" if kinds else "") + f", {springs} with springs; "
                 f"orbit {self.orbit.kind} = {self.orbit.value:g}, period "
                 f"{self.orbit.period / 60.0:.4g} min"
-                + ("; initial state given" if self.initial is not None else "") + ")")
+                + ("; initial state given" if self.initial is not None else "")
+                + (f"; environment: {self.environment.summary}" if not self.environment.is_off
+                   else "")
+                + (f"; {len(self.surfaces)} plates" if self.surfaces else "") + ")")
 
     def _repr_html_(self) -> str:
         from . import display as d

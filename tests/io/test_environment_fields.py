@@ -91,6 +91,8 @@ def test_fields_read_in_si_and_round_trip_exactly():
     assert sc.bodies[1].residual_dipole == (0.0, 0.0, 0.0)
     again = loads(dumps(sc))
     assert again == sc
+    assert repr(sc).endswith("; environment: exponential atmosphere (at rest), solar pressure "
+                             "(cylindrical shadow), dipole field; 1 plates)")
     assert "raan_deg = 30.0\n" in dumps(sc)  # degrees written as given, not 29.999999999999996
 
 
