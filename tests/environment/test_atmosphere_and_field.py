@@ -88,6 +88,26 @@ def test_dipole_is_igrfs_first_degree():
     np.testing.assert_allclose([b @ e_r, b @ e_t, b @ e_p], [Br, Bt, Bp], rtol=2e-3)
 
 
+def test_igrf_synthesis_is_ppigrfs_field_everywhere():
+    """Random points from LEO to GEO, the poles included, against ppigrf.igrf_gc."""
+    ppigrf = pytest.importorskip("ppigrf")
+    rng = np.random.default_rng(7)
+    u = rng.normal(size=(60, 3))
+    u[0], u[1] = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0)
+    r = u / np.linalg.norm(u, axis=1)[:, None] * rng.uniform(6.6e6, 4.3e7, (60, 1))
+    b = igrf_field(r, datetime(2027, 3, 20, tzinfo=UTC))
+    rn = np.linalg.norm(r, axis=1)
+    th = np.clip(np.arccos(r[:, 2] / rn), 1e-9, np.pi - 1e-9)
+    ph = np.arctan2(r[:, 1], r[:, 0])
+    Br, Bt, Bp = (x[0] * 1e-9 for x in ppigrf.igrf_gc(rn / 1e3, np.degrees(th),
+                                                        np.degrees(ph), datetime(2027, 3, 20)))
+    e_r = r / rn[:, None]
+    e_t = np.stack([np.cos(th) * np.cos(ph), np.cos(th) * np.sin(ph), -np.sin(th)], axis=-1)
+    e_p = np.stack([-np.sin(ph), np.cos(ph), 0 * ph], axis=-1)
+    ref = Br[:, None] * e_r + Bt[:, None] * e_t + Bp[:, None] * e_p
+    np.testing.assert_allclose(b, ref, rtol=0, atol=1e-8 * np.max(np.abs(ref)))
+
+
 def test_igrf_field_matches_ppigrf_in_local_axes():
     """Our planet-fixed IGRF vector, projected on east, north and up at a geocentric point,
     against ppigrf's own geocentric components."""
