@@ -7,6 +7,8 @@ import math
 from datetime import UTC, datetime
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import chainsat.model as model
 from chainsat.errors import ModelError
@@ -233,3 +235,27 @@ def test_copies_keep_the_environment():
     sc = loads(text())
     assert sc.with_initial(None).surfaces == sc.surfaces
     assert sc.with_orbit(sc.orbit).environment == sc.environment
+
+
+_angle = st.floats(0.0, 360.0, allow_nan=False)
+_fraction = st.floats(0.0, 1.0, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(incl=st.floats(0.0, 180.0, allow_nan=False), raan=_angle, argp=_angle, nu=_angle,
+       micro=st.integers(0, 999_999), spec=_fraction, diff=_fraction,
+       normal=st.tuples(*[st.floats(-1.0, 1.0, allow_nan=False)] * 3).filter(
+           lambda v: 0.1 < math.sqrt(sum(x * x for x in v))))
+def test_random_orientations_epochs_and_plates_round_trip_exactly(incl, raan, argp, nu, micro,
+                                                                 spec, diff, normal):
+    norm = math.sqrt(sum(x * x for x in normal))
+    orbit = model.Orbit("altitude_km", 500.0, inclination=math.radians(incl),
+                        raan=math.radians(raan), arg_perigee=math.radians(argp),
+                        true_anomaly=math.radians(nu),
+                        epoch=datetime(2027, 3, 20, 12, 0, 0, micro, tzinfo=UTC), j2=True)
+    plate = model.Surface("hub", 2.5, tuple(x / norm for x in normal), (0.1, 0.2, 0.3),
+                          absorbed=max(0.0, 1.0 - spec * 0.5 - diff * 0.5),
+                          specular=spec * 0.5, diffuse=diff * 0.5)
+    sc = model.Spacecraft((model.Body("hub", 10.0, (1.0, 1.0, 1.0)),), (), orbit,
+                          surfaces=(plate,))
+    assert loads(dumps(sc)) == sc
