@@ -259,3 +259,14 @@ def test_random_orientations_epochs_and_plates_round_trip_exactly(incl, raan, ar
     sc = model.Spacecraft((model.Body("hub", 10.0, (1.0, 1.0, 1.0)),), (), orbit,
                           surfaces=(plate,))
     assert loads(dumps(sc)) == sc
+
+
+def test_the_model_report_lists_the_environment():
+    pytest.importorskip("plotly")
+    page = loads(text()).to_html()
+    for row in ("<td>97.4°, 30°, 10°</td>", "<td>2027-03-20 12:00:00 UTC</td>",
+                "<td>two-body + J2</td>", "<td>1, 12 m² in all</td>",
+                "<td>residual dipoles</td><td>hub</td>"):
+        assert row in page
+    assert "epoch (t = 0)" not in loads(text(orbit="", environment="", dipole="",
+                                             surface="")).to_html()

@@ -10,6 +10,7 @@ all go through :func:`motion_section`.
 from __future__ import annotations
 
 import html
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -190,6 +191,7 @@ def model_section(sc: Spacecraft, pose: ChainPose, attitude: str,
         ["orbital rate Ω", f"{orbit.rate:.6e} rad/s"],
         ["period", f"{orbit.period:.2f} s ({orbit.period / 60:.3f} min)"],
         ["radius", f"{orbit.radius / 1e3:.1f} km"],
+        *_environment_facts(sc),
         ["drawn at", attitude],
     ])
     note_html = (f'<p class="note">{_esc(", ".join(notes))}: the principal moments violate the '
@@ -206,6 +208,31 @@ hinges; hinge axes in red. Click a legend entry to hide it; drag to turn the vie
 <div class="tables">{facts}{bodies}{hinges}</div></div>
 </section>"""
     return Section("model", key, body, payload)
+
+
+def _environment_facts(sc: Spacecraft) -> list[list[str]]:
+    """Rows for the orbit's placement in space and the environment, when the model has
+    them (none for a gravity-gradient-only model)."""
+    orbit, rows = sc.orbit, []
+    if orbit.tle is not None:
+        rows.append(["orbit from", "a TLE (SGP4)"])
+    if orbit.inclination or orbit.raan or orbit.arg_perigee:
+        rows.append(["inclination, RAAN, arg. of perigee",
+                     ", ".join(f"{math.degrees(x):.4g}°" for x in
+                               (orbit.inclination, orbit.raan, orbit.arg_perigee))])
+    if orbit.epoch is not None:
+        rows.append(["epoch (t = 0)", orbit.epoch.strftime("%Y-%m-%d %H:%M:%S UTC")])
+    if orbit.j2:
+        rows.append(["orbit model", "two-body + J2"])
+    if not sc.environment.is_off:
+        rows.append(["environment", sc.environment.summary])
+    if sc.surfaces:
+        rows.append(["plates", f"{len(sc.surfaces)}, "
+                     f"{sum(p.area for p in sc.surfaces):.4g} m² in all"])
+    dipoles = [b.name for b in sc.bodies if any(b.residual_dipole)]
+    if dipoles:
+        rows.append(["residual dipoles", ", ".join(dipoles)])
+    return rows
 
 
 def _mode_waves(shapes: np.ndarray) -> np.ndarray:
