@@ -489,6 +489,17 @@ def true_from_mean_anomaly(mean_anomaly: float, e: float) -> float:
     return nu % (2.0 * math.pi)
 
 
+def _tle_keplerian(el: dict, epoch: datetime) -> tuple[float, ...]:
+    """(n, e, nu, i, raan, arg_perigee) of a TLE's mean elements at ``epoch``: the mean
+    anomaly advanced from the TLE's epoch at its mean motion (node and perigee left as in
+    the TLE; SGP4 gives the trajectory itself)."""
+    shift = (epoch - el["epoch"]).total_seconds()
+    mean = el["mean_anomaly"] + el["mean_motion"] * shift
+    return (el["mean_motion"], el["eccentricity"],
+            true_from_mean_anomaly(mean, el["eccentricity"]), el["inclination"], el["raan"],
+            el["arg_perigee"])
+
+
 def extra_available(module: str) -> bool:
     """Whether an optional dependency can be imported (found on the path, not imported)."""
     try:
@@ -574,14 +585,13 @@ class Orbit:
         Returns
         -------
         Orbit
-            Mean motion, eccentricity, orientation and true anomaly at the TLE epoch from the
-            TLE's mean elements.
+            Mean motion, eccentricity and orientation from the TLE's mean elements, and the
+            true anomaly at ``epoch`` of the mean anomaly advanced at that mean motion.
         """
         el = tle_elements(lines)
-        return cls("rate_rad_s", el["mean_motion"], planet, el["eccentricity"],
-                   true_from_mean_anomaly(el["mean_anomaly"], el["eccentricity"]),
-                   el["inclination"], el["raan"], el["arg_perigee"],
-                   el["epoch"] if epoch is None else epoch, False, el["lines"])
+        when = el["epoch"] if epoch is None else parse_epoch("orbit.epoch", epoch)
+        n, e, nu, i, raan, argp = _tle_keplerian(el, when)
+        return cls("rate_rad_s", n, planet, e, nu, i, raan, argp, when, False, el["lines"])
 
     def __post_init__(self) -> None:
         if self.kind not in ORBIT_KINDS:
@@ -641,12 +651,11 @@ class Orbit:
         if self.j2:
             raise ModelError("orbit.j2", True, "a TLE orbit follows SGP4, which includes J2 "
                                                "already; omit j2")
+        if self.epoch is None:
+            object.__setattr__(self, "epoch", el["epoch"])
         mine = (self.kind, self.value, self.eccentricity, self.true_anomaly, self.inclination,
                 self.raan, self.arg_perigee)
-        tle = ("rate_rad_s", el["mean_motion"], el["eccentricity"],
-               true_from_mean_anomaly(el["mean_anomaly"], el["eccentricity"]),
-               el["inclination"], el["raan"], el["arg_perigee"])
-        if mine != tle:
+        if mine != ("rate_rad_s", *_tle_keplerian(el, self.epoch)):
             raise ModelError("orbit.tle", list(el["lines"]),
                              "the TLE gives the orbit's size, shape and orientation: give none "
                              "of them with it (Orbit.from_tle)")

@@ -137,3 +137,25 @@ def test_sgp4_reproduces_its_reference_vectors():
 def test_times_must_run_forward_from_the_epoch():
     with pytest.raises(ModelError, match="non-decreasing"):
         orbit_states(_orbit(), np.array([0.0, 2.0, 1.0]))
+
+
+def test_a_tle_given_a_later_epoch_starts_the_chain_where_sgp4_does():
+    """The Orbit's anomaly at t = 0 is the TLE's mean anomaly advanced to the epoch: the
+    argument of latitude of its Kepler state agrees with SGP4's there, to J2's drift over the
+    7.2 hours (about a degree)."""
+    tle, _ = _reference("00005")
+    tle_epoch = Orbit.from_tle(tle).epoch
+    orbit = Orbit.from_tle(tle, datetime(2000, 6, 28, 2, 0, tzinfo=UTC))
+    # day 179.78495062 of 2000 is 27 June 18:50:19.73 UTC, 7 h 9 min 40.27 s before
+    assert (orbit.epoch - tle_epoch).total_seconds() == pytest.approx(25780.27, abs=0.01)
+    r_k, v_k = kepler_states(orbit, np.zeros(1))
+    r_s, v_s = sgp4_states(orbit, np.zeros(1))
+
+    def latitude_argument(r, v):
+        h = np.cross(r, v)
+        node = np.cross([0.0, 0.0, 1.0], h)
+        u = math.atan2(np.dot(np.cross(node, r), h) / np.linalg.norm(h), np.dot(node, r))
+        return math.degrees(u)
+
+    diff = latitude_argument(r_k[0], v_k[0]) - latitude_argument(r_s[0], v_s[0])
+    assert abs((diff + 180.0) % 360.0 - 180.0) < 3.0
