@@ -159,3 +159,24 @@ def test_a_tle_given_a_later_epoch_starts_the_chain_where_sgp4_does():
 
     diff = latitude_argument(r_k[0], v_k[0]) - latitude_argument(r_s[0], v_s[0])
     assert abs((diff + 180.0) % 360.0 - 180.0) < 3.0
+
+
+def test_drag_lowers_a_circular_orbit_by_2_pi_rho_a2_b_per_orbit():
+    """Without J2 (a planet with J2 = 0) and with the air at rest, a circular equatorial orbit
+    at constant density loses da = -2 pi rho a^2 (C_D A / m) per orbit (first order, from
+    da/dt = -rho B sqrt(mu a))."""
+    from dataclasses import replace
+
+    from chainsat.environment import exponential_density
+
+    planet = replace(EARTH, j2=0.0)
+    orbit = Orbit("altitude_km", 400.0, planet, j2=True)
+    ballistic = 0.044  # 2.2 * 10 m^2 / 500 kg
+    t = np.linspace(0.0, orbit.period, 201)
+    r, v = j2_states(orbit, t, ballistic=ballistic)
+    energy = 0.5 * np.sum(v * v, -1) - planet.mu / np.linalg.norm(r, axis=-1)
+    a = -planet.mu / (2.0 * energy)
+    rho = exponential_density(400e3)
+    expected = -2.0 * math.pi * rho * orbit.radius**2 * ballistic
+    assert a[-1] - a[0] == pytest.approx(expected, rel=2e-3)  # about 50 m
+    assert -60.0 < expected < -40.0

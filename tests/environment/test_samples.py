@@ -78,3 +78,17 @@ def test_nrlmsis_and_igrf_run_through_the_samples():
     assert np.all((s.density > 1e-13) & (s.density < 1e-11))
     b = np.linalg.norm(s.magnetic_field, axis=-1)
     assert np.all((b > 1.5e-5) & (b < 6e-5))  # LEO field strengths, 15-60 microtesla
+
+
+def test_ballistic_coefficient_counts_the_area_facing_the_flow():
+    from chainsat.environment import ballistic_coefficient
+
+    hub = Body("hub", 100.0, (10.0, 10.0, 10.0))
+    c = math.sqrt(0.5)
+    plates = (Surface("hub", 2.0, (0.0, 1.0, 0.0)),                     # faces the flow
+              Surface("hub", 2.0, (0.0, -1.0, 0.0)),                    # its back: nothing
+              Surface("hub", 4.0, (c, -c, 0.0), two_sided=True),        # both faces: cos 45
+              Surface("hub", 9.0, (1.0, 0.0, 0.0), drag_coefficient=3.0))  # edge-on
+    sc = Spacecraft((hub,), (), Orbit("altitude_km", 400.0), surfaces=plates)
+    assert ballistic_coefficient(sc) == pytest.approx(2.2 * (2.0 + 4.0 * c) / 100.0,
+                                                      rel=1e-14)

@@ -11,6 +11,7 @@ from .atmosphere import EXPONENTIAL_TABLE, corotating_wind, exponential_density,
 from .earth_rotation import fixed_to_inertial, geodetic, gmst, inertial_to_fixed
 from .magnetic import IGRF_DIPOLE, dipole_coefficients, dipole_field, igrf_field
 from .orbit import (
+    drag_acceleration,
     gravity_acceleration,
     j2_acceleration,
     j2_secular_rates,
@@ -20,7 +21,7 @@ from .orbit import (
     orbiting_frame,
     sgp4_states,
 )
-from .samples import EnvironmentSamples, environment_samples
+from .samples import EnvironmentSamples, ballistic_coefficient, environment_samples
 from .sun import (
     AU_M,
     SOLAR_PRESSURE_1AU,
@@ -33,7 +34,8 @@ from .surface_forces import magnetic_torque, plate_drag, plate_solar_pressure
 
 __all__ = [
     "AU_M", "EXPONENTIAL_TABLE", "IGRF_DIPOLE", "SOLAR_PRESSURE_1AU", "EnvironmentSamples",
-    "corotating_wind", "dipole_coefficients", "dipole_field", "environment_samples",
+    "ballistic_coefficient", "corotating_wind", "dipole_coefficients", "dipole_field",
+    "drag_acceleration", "environment_samples",
     "exponential_density", "fixed_to_inertial", "geodetic", "gmst", "gravity_acceleration",
     "igrf_field", "inertial_to_fixed", "j2_acceleration", "j2_secular_rates", "j2_states",
     "kepler_states", "magnetic_torque", "nrlmsis_density", "orbit_states", "orbiting_frame",

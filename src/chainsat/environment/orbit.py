@@ -7,7 +7,8 @@ and SGP4's TEME frame is taken as this frame). Three orbit models:
 - two-body Keplerian motion from the orbit's elements (exact for a point-mass planet);
 - two-body + J2, integrated numerically (DOP853, relative tolerance 1e-11) on the requested
   time grid from the osculating elements at t = 0 (the node and perigee then drift at the
-  secular rates of :func:`j2_secular_rates`, plus J2's short-period terms);
+  secular rates of :func:`j2_secular_rates`, plus J2's short-period terms), with the drag on
+  the composite when an atmosphere is on (the exponential table, a constant C_D A / m);
 - SGP4 through the ``sgp4`` package for a TLE (its accuracy is the TLE's: about 1 km at epoch,
   growing by 1-3 km per day).
 
@@ -17,6 +18,7 @@ the orbit normal (r x v / |r x v|), t2 = t3 x t1 (along the velocity on a circul
 
 from __future__ import annotations
 
+import bisect
 import math
 from datetime import timedelta
 
@@ -26,6 +28,8 @@ from scipy.integrate import solve_ivp
 from ..errors import ModelError, require
 from ..model import Orbit
 from ..planets import Planet
+from .atmosphere import EXPONENTIAL_TABLE, corotating_wind, exponential_density
+from .earth_rotation import WGS84_FLATTENING
 
 
 def perifocal_to_inertial(raan: float, inclination: float, arg_perigee: float) -> np.ndarray:
@@ -107,12 +111,45 @@ def j2_secular_rates(orbit: Orbit) -> tuple[float, float, float]:
             0.75 * k * math.sqrt(1.0 - e * e) * (3.0 * ci * ci - 1.0))
 
 
-def j2_states(orbit: Orbit, t: np.ndarray, rtol: float = 1e-11) -> tuple[np.ndarray, np.ndarray]:
-    """Two-body + J2 position and velocity, ECI, integrated on the grid ``t``.
+def _altitude(r: float, z: float, radius: float) -> float:
+    """Altitude above the WGS-84 ellipsoid to first order in the flattening (the ellipsoid's
+    radius R (1 - f sin^2 latitude)): within 30 m of the geodetic altitude in LEO."""
+    return r - radius * (1.0 - WGS84_FLATTENING * (z / r) ** 2)
+
+
+def drag_acceleration(r: np.ndarray, v: np.ndarray, ballistic: float,
+                      rotation_rate: float, radius: float) -> np.ndarray:
+    """Drag on the composite, m/s^2: -1/2 rho (C_D A / m) |v_rel| v_rel, v_rel = v -
+    rotation_rate z x r, rho of the exponential atmosphere (:func:`exponential_density`).
+
+    Parameters
+    ----------
+    r, v : (..., 3) arrays
+        ECI position and velocity.
+    ballistic : float
+        C_D A / m of the composite, m^2/kg.
+    rotation_rate : float
+        The atmosphere's rotation rate, rad/s (0: at rest).
+    radius : float
+        The planet's equatorial radius, m.
+    """
+    r = np.asarray(r, dtype=float)
+    rn = np.linalg.norm(r, axis=-1)
+    rho = exponential_density(rn - radius * (1.0 - WGS84_FLATTENING * (r[..., 2] / rn) ** 2))
+    v_rel = np.asarray(v, dtype=float) - corotating_wind(r, rotation_rate)
+    speed = np.linalg.norm(v_rel, axis=-1)
+    return (-0.5 * ballistic * rho * speed)[..., None] * v_rel
+
+
+def j2_states(orbit: Orbit, t: np.ndarray, rtol: float = 1e-11, ballistic: float = 0.0,
+              rotation_rate: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Two-body + J2 (+ drag) position and velocity, ECI, integrated on the grid ``t``.
 
     The initial state is the Keplerian state of the orbit's elements at t = 0 (osculating
     elements); DOP853 with relative tolerance ``rtol`` and absolute tolerance 1e-6 m (1e-9
-    m/s), evaluated at the grid points by the integrator's dense output.
+    m/s), evaluated at the grid points by the integrator's dense output. With
+    ``ballistic`` > 0 the composite also feels drag (:func:`drag_acceleration`: the
+    exponential atmosphere, a constant C_D A / m).
 
     Parameters
     ----------
@@ -120,6 +157,10 @@ def j2_states(orbit: Orbit, t: np.ndarray, rtol: float = 1e-11) -> tuple[np.ndar
     t : (n,) array
         Non-decreasing seconds from the epoch, t[0] >= 0.
     rtol : float
+    ballistic : float
+        C_D A / m of the composite, m^2/kg (0: no drag).
+    rotation_rate : float
+        The atmosphere's rotation rate, rad/s (0: at rest in ECI).
 
     Returns
     -------
@@ -129,16 +170,27 @@ def j2_states(orbit: Orbit, t: np.ndarray, rtol: float = 1e-11) -> tuple[np.ndar
     r0, v0 = kepler_states(orbit, np.zeros(1))
     mu, R, J2 = orbit.planet.mu, orbit.planet.radius, orbit.planet.j2
     k = -1.5 * J2 * mu * R * R
+    table_h = (EXPONENTIAL_TABLE[:, 0] * 1e3).tolist()
+    table = [(h0 * 1e3, rho0, scale * 1e3) for h0, rho0, scale in EXPONENTIAL_TABLE]
+    half_b = 0.5 * ballistic
+    we = rotation_rate
 
     def rhs(_t: float, y: np.ndarray) -> list[float]:
-        x, yy, z = y[0], y[1], y[2]
+        x, yy, z, vx, vy, vz = y
         r2 = x * x + yy * yy + z * z
         r1 = math.sqrt(r2)
         g = -mu / (r2 * r1)
         q = k / (r2 * r2 * r1)
         w = 5.0 * z * z / r2
-        return [y[3], y[4], y[5], x * (g + q * (1.0 - w)), yy * (g + q * (1.0 - w)),
-                z * (g + q * (3.0 - w))]
+        ax, ay, az = x * (g + q * (1.0 - w)), yy * (g + q * (1.0 - w)), z * (g + q * (3.0 - w))
+        if half_b:
+            h = max(_altitude(r1, z, R), 0.0)
+            h0, rho0, scale = table[max(bisect.bisect_right(table_h, h) - 1, 0)]
+            ux, uy = vx + we * yy, vy - we * x
+            f = -half_b * rho0 * math.exp(-(h - h0) / scale) * math.sqrt(ux * ux + uy * uy
+                                                                         + vz * vz)
+            ax, ay, az = ax + f * ux, ay + f * uy, az + f * vz
+        return [vx, vy, vz, ax, ay, az]
 
     if t.size == 0:
         return np.zeros((0, 3)), np.zeros((0, 3))
@@ -189,18 +241,24 @@ def sgp4_states(orbit: Orbit, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return r * 1e3, v * 1e3
 
 
-def orbit_states(orbit: Orbit, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Position, velocity and gravitational acceleration of the composite mass centre, ECI.
+def orbit_states(orbit: Orbit, t: np.ndarray, ballistic: float = 0.0,
+                 rotation_rate: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity and acceleration of the composite mass centre, ECI.
 
-    The model follows the orbit: SGP4 for a TLE, two-body + J2 if ``orbit.j2``, two-body
-    otherwise. The acceleration is point-mass gravity, plus J2 for the J2 and TLE orbits (for
-    SGP4 an approximation of its full force model).
+    The model follows the orbit: SGP4 for a TLE, two-body + J2 if ``orbit.j2`` (with drag
+    on the composite if ``ballistic`` > 0), two-body otherwise. The acceleration is
+    point-mass gravity, plus J2 for the J2 and TLE orbits (for SGP4 an approximation of its
+    full force model), plus the drag that was integrated.
 
     Parameters
     ----------
     orbit : Orbit
     t : (n,) array
         Non-decreasing seconds from the epoch, >= 0.
+    ballistic : float
+        C_D A / m of the composite, m^2/kg, for the J2 orbit's drag (0: none).
+    rotation_rate : float
+        The atmosphere's rotation rate for that drag, rad/s.
 
     Returns
     -------
@@ -213,10 +271,13 @@ def orbit_states(orbit: Orbit, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     if orbit.tle is not None:
         r, v = sgp4_states(orbit, t)
     elif orbit.j2:
-        r, v = j2_states(orbit, t)
+        r, v = j2_states(orbit, t, ballistic=ballistic, rotation_rate=rotation_rate)
     else:
         r, v = kepler_states(orbit, t)
-    return r, v, gravity_acceleration(r, orbit.planet, orbit.j2 or orbit.tle is not None)
+    a = gravity_acceleration(r, orbit.planet, orbit.j2 or orbit.tle is not None)
+    if orbit.j2 and orbit.tle is None and ballistic > 0.0:
+        a = a + drag_acceleration(r, v, ballistic, rotation_rate, orbit.planet.radius)
+    return r, v, a
 
 
 def j2_jerk(r: np.ndarray, v: np.ndarray, planet: Planet) -> np.ndarray:

@@ -115,10 +115,22 @@ def _to_frame(frame: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     return np.einsum("nji,nj->ni", frame, vectors)
 
 
+def ballistic_coefficient(sc: Spacecraft) -> float:
+    """C_D A / m of the composite, m^2/kg, in its reference attitude (every body frame along
+    F_t, the flow along -t2): sum over the plates of C_D A max(0, n . t2) (two-sided:
+    |n . t2|), over the total mass. The J2 orbit's drag uses it."""
+    total = 0.0
+    for p in sc.surfaces:
+        facing = abs(p.normal[1]) if p.two_sided else max(p.normal[1], 0.0)
+        total += p.drag_coefficient * p.area * facing
+    return total / sc.total_mass
+
+
 def environment_samples(sc: Spacecraft, t: np.ndarray) -> EnvironmentSamples:
     """Sample the orbit, the sun, the shadow, the atmosphere and the field along ``t``.
 
-    The orbit follows ``sc.orbit`` (Keplerian, two-body + J2 integrated on ``t``, or SGP4);
+    The orbit follows ``sc.orbit`` (Keplerian, two-body + J2 integrated on ``t`` with the
+    composite's drag (:func:`ballistic_coefficient`) when an atmosphere is on, or SGP4);
     the sun (Astronomical Almanac, ~0.01 deg), the shadow (``environment.shadow``), the
     density (``environment.atmosphere``), the co-rotating wind (if
     ``environment.atmosphere_rotates``) and the field (``environment.magnetic_field``) are
@@ -137,7 +149,9 @@ def environment_samples(sc: Spacecraft, t: np.ndarray) -> EnvironmentSamples:
     orbit, env = sc.orbit, sc.environment
     planet = orbit.planet
     t = np.array(t, dtype=float).reshape(-1)
-    r, v, a = orbit_states(orbit, t)
+    drag = orbit.j2 and env.atmosphere != "none"
+    r, v, a = orbit_states(orbit, t, ballistic_coefficient(sc) if drag else 0.0,
+                           planet.rotation_rate if env.atmosphere_rotates else 0.0)
     jerk = j2_jerk(r, v, planet) if (orbit.j2 or orbit.tle is not None) else None
     frame, omega, alpha = orbiting_frame(r, v, a, jerk)
     rn = np.linalg.norm(r, axis=-1)
