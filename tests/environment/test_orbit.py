@@ -178,5 +178,5 @@ def test_drag_lowers_a_circular_orbit_by_2_pi_rho_a2_b_per_orbit():
     a = -planet.mu / (2.0 * energy)
     rho = exponential_density(400e3)
     expected = -2.0 * math.pi * rho * orbit.radius**2 * ballistic
-    assert a[-1] - a[0] == pytest.approx(expected, rel=2e-3)  # about 50 m
+    assert a[-1] - a[0] == pytest.approx(expected, rel=2e-3)  # 47 m
     assert -60.0 < expected < -40.0
