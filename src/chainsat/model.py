@@ -418,7 +418,17 @@ def parse_epoch(field_name: str, value: object) -> datetime:
 
 
 def format_epoch(epoch: datetime) -> str:
-    """ISO 8601 text of a UTC instant, ``Z`` suffix (inverse of :func:`parse_epoch`)."""
+    """ISO 8601 text of a UTC instant, ``Z`` suffix (inverse of :func:`parse_epoch`).
+
+    Parameters
+    ----------
+    epoch : datetime.datetime
+        Timezone-aware.
+
+    Returns
+    -------
+    str
+    """
     return epoch.astimezone(UTC).replace(tzinfo=None).isoformat() + "Z"
 
 
@@ -475,8 +485,20 @@ def tle_elements(lines: object) -> dict:
 
 
 def true_from_mean_anomaly(mean_anomaly: float, e: float) -> float:
-    """True anomaly, rad, of mean anomaly ``mean_anomaly`` (rad) at eccentricity ``e``:
-    Kepler's equation M = E - e sin E by Newton's method, in [0, 2 pi)."""
+    """True anomaly, rad, in [0, 2 pi), of mean anomaly ``mean_anomaly`` (rad) at
+    eccentricity ``e``: Kepler's equation M = E - e sin E by Newton's method.
+
+    Parameters
+    ----------
+    mean_anomaly : float
+        rad.
+    e : float
+        0 <= e < 1.
+
+    Returns
+    -------
+    float
+    """
     M = math.fmod(mean_anomaly, 2.0 * math.pi)
     E = M + e * math.sin(M)
     for _ in range(50):
@@ -501,7 +523,16 @@ def _tle_keplerian(el: dict, epoch: datetime) -> tuple[float, ...]:
 
 
 def extra_available(module: str) -> bool:
-    """Whether an optional dependency can be imported (found on the path, not imported)."""
+    """Whether an optional dependency can be imported (found on the path, not imported).
+
+    Parameters
+    ----------
+    module : str
+
+    Returns
+    -------
+    bool
+    """
     try:
         return importlib.util.find_spec(module) is not None
     except (ImportError, ValueError):

@@ -92,3 +92,22 @@ def test_ballistic_coefficient_counts_the_area_facing_the_flow():
     sc = Spacecraft((hub,), (), Orbit("altitude_km", 400.0), surfaces=plates)
     assert ballistic_coefficient(sc) == pytest.approx(2.2 * (2.0 + 4.0 * c) / 100.0,
                                                       rel=1e-14)
+
+
+def test_samples_table_plot_and_notebook_view():
+    sc = _sc(Environment(atmosphere="exponential", magnetic_field="dipole",
+                         solar_pressure=True))
+    s = environment_samples(sc, np.linspace(0.0, sc.orbit.period, 50))
+    df = s.to_pandas()
+    assert df.shape == (50, 8 + 7 * 3) and df.index.name == "t"
+    np.testing.assert_array_equal(df["wind_2"].to_numpy(), s.wind[:, 1])
+    html = s._repr_html_()
+    assert "EnvironmentSamples" in html and "kg/m^3" in html and "<img" in html
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ax = s.plot()
+    assert len(ax.get_lines()) == 3
+    plt.close(ax.figure)

@@ -40,8 +40,18 @@ def gmst(t_j2000_s: np.ndarray | float) -> np.ndarray:
 
 
 def rotation_z(angle: np.ndarray | float) -> np.ndarray:
-    """Frame rotation about z by ``angle``: R3(angle) (..., 3, 3), components in the new frame
-    = R3 @ components in the old frame."""
+    """Frame rotation about z by ``angle``: components in the new frame = R3 @ components in
+    the old frame.
+
+    Parameters
+    ----------
+    angle : array_like
+        rad.
+
+    Returns
+    -------
+    (..., 3, 3) ndarray
+    """
     a = np.asarray(angle, dtype=float)
     c, s = np.cos(a), np.sin(a)
     out = np.zeros((*a.shape, 3, 3))
@@ -54,13 +64,35 @@ def rotation_z(angle: np.ndarray | float) -> np.ndarray:
 
 
 def inertial_to_fixed(vectors: np.ndarray, t_j2000_s: np.ndarray | float) -> np.ndarray:
-    """Planet-fixed (ECEF) components of inertial (ECI) ``vectors`` (..., 3): a rotation by
-    GMST about the pole (polar motion and the equinox equation neglected)."""
+    """Planet-fixed (ECEF) components of inertial (ECI) ``vectors``: a rotation by GMST
+    about the pole (polar motion and the equation of the equinoxes neglected).
+
+    Parameters
+    ----------
+    vectors : (..., 3) array
+    t_j2000_s : array_like
+        UTC seconds since J2000.0, broadcast against ``vectors[..., 0]``.
+
+    Returns
+    -------
+    (..., 3) ndarray
+    """
     return np.einsum("...ij,...j->...i", rotation_z(gmst(t_j2000_s)), vectors)
 
 
 def fixed_to_inertial(vectors: np.ndarray, t_j2000_s: np.ndarray | float) -> np.ndarray:
-    """Inverse of :func:`inertial_to_fixed`."""
+    """Inverse of :func:`inertial_to_fixed`: ECI components of planet-fixed ``vectors``.
+
+    Parameters
+    ----------
+    vectors : (..., 3) array
+    t_j2000_s : array_like
+        UTC seconds since J2000.0.
+
+    Returns
+    -------
+    (..., 3) ndarray
+    """
     return np.einsum("...ji,...j->...i", rotation_z(gmst(t_j2000_s)), vectors)
 
 

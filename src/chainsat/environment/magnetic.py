@@ -27,7 +27,16 @@ IGRF_RADIUS_M = 6371.2e3
 
 
 def decimal_year(when: datetime) -> float:
-    """The year with its fraction (2027.21...) of a UTC instant."""
+    """The year with its fraction (2027.21...) of a UTC instant.
+
+    Parameters
+    ----------
+    when : datetime
+
+    Returns
+    -------
+    float
+    """
     start = datetime(when.year, 1, 1, tzinfo=when.tzinfo)
     end = datetime(when.year + 1, 1, 1, tzinfo=when.tzinfo)
     return when.year + (when - start).total_seconds() / (end - start).total_seconds()
@@ -36,6 +45,15 @@ def decimal_year(when: datetime) -> float:
 def dipole_coefficients(year: float) -> np.ndarray:
     """IGRF's (g11, h11, g10), nT, at decimal ``year``: linear between the five-yearly values
     (2000-2030).
+
+    Parameters
+    ----------
+    year : float
+        Decimal year.
+
+    Returns
+    -------
+    (3,) ndarray
 
     Raises
     ------

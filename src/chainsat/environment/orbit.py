@@ -34,7 +34,17 @@ from .earth_rotation import WGS84_FLATTENING
 
 def perifocal_to_inertial(raan: float, inclination: float, arg_perigee: float) -> np.ndarray:
     """The rotation matrix R3(-raan) R1(-i) R3(-arg_perigee): inertial components of
-    perifocal (P toward perigee, Q, W the orbit normal) components."""
+    perifocal (P toward perigee, Q, W the orbit normal) components.
+
+    Parameters
+    ----------
+    raan, inclination, arg_perigee : float
+        rad.
+
+    Returns
+    -------
+    (3, 3) ndarray
+    """
     cO, sO = math.cos(raan), math.sin(raan)
     ci, si = math.cos(inclination), math.sin(inclination)
     cw, sw = math.cos(arg_perigee), math.sin(arg_perigee)
@@ -75,7 +85,20 @@ def kepler_states(orbit: Orbit, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def gravity_acceleration(r: np.ndarray, planet: Planet, j2: bool = True) -> np.ndarray:
     """Point-mass plus (if ``j2``) J2 gravitational acceleration, m/s^2, ECI (the planet's
-    pole along z). Vallado Eq. 8-30 for J2."""
+    pole along z; Vallado Eq. 8-30 for J2).
+
+    Parameters
+    ----------
+    r : (..., 3) array
+        Position, m.
+    planet : Planet
+    j2 : bool
+        Include the J2 term.
+
+    Returns
+    -------
+    (..., 3) ndarray
+    """
     r = np.asarray(r, dtype=float)
     rn = np.linalg.norm(r, axis=-1, keepdims=True)
     a = -planet.mu * r / rn**3
@@ -86,7 +109,18 @@ def gravity_acceleration(r: np.ndarray, planet: Planet, j2: bool = True) -> np.n
 
 def j2_acceleration(r: np.ndarray, planet: Planet) -> np.ndarray:
     """The J2 part of gravity, m/s^2: -3/2 J2 mu R^2 / r^5 [x (1 - 5 z^2/r^2), y (1 - 5
-    z^2/r^2), z (3 - 5 z^2/r^2)] (Vallado Eq. 8-30)."""
+    z^2/r^2), z (3 - 5 z^2/r^2)] (Vallado Eq. 8-30).
+
+    Parameters
+    ----------
+    r : (..., 3) array
+        ECI position, m.
+    planet : Planet
+
+    Returns
+    -------
+    (..., 3) ndarray
+    """
     r = np.asarray(r, dtype=float)
     rn2 = np.sum(r * r, axis=-1, keepdims=True)
     z2 = r[..., 2:3] ** 2 / rn2
@@ -101,6 +135,14 @@ def j2_secular_rates(orbit: Orbit) -> tuple[float, float, float]:
     dRAAN/dt = -3/2 n J2 (R/p)^2 cos i; d omega/dt = 3/4 n J2 (R/p)^2 (5 cos^2 i - 1);
     dM/dt - n = 3/4 n J2 (R/p)^2 sqrt(1 - e^2) (3 cos^2 i - 1) (Vallado Eqs. 9-41), first
     order in J2, the orbit's elements taken as mean elements.
+
+    Parameters
+    ----------
+    orbit : Orbit
+
+    Returns
+    -------
+    raan_rate, arg_perigee_rate, mean_anomaly_rate_change : float
     """
     n = orbit.rate
     e = orbit.eccentricity
@@ -283,7 +325,18 @@ def orbit_states(orbit: Orbit, t: np.ndarray, ballistic: float = 0.0,
 def j2_jerk(r: np.ndarray, v: np.ndarray, planet: Planet) -> np.ndarray:
     """d/dt of the J2 acceleration along the motion, m/s^3: the directional derivative of
     :func:`j2_acceleration` along ``v`` by a central difference over 1 m (relative error
-    about 1e-9)."""
+    about 1e-9).
+
+    Parameters
+    ----------
+    r, v : (n, 3) arrays
+        ECI position (m) and velocity (m/s).
+    planet : Planet
+
+    Returns
+    -------
+    (n, 3) ndarray
+    """
     r = np.asarray(r, dtype=float)
     v = np.asarray(v, dtype=float)
     speed = np.linalg.norm(v, axis=-1, keepdims=True)

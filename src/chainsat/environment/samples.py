@@ -16,7 +16,9 @@ from .orbit import j2_jerk, orbit_states, orbiting_frame
 from .sun import shadow_conical, shadow_cylindrical, solar_pressure, sun_position
 
 if TYPE_CHECKING:
+    import pandas as pd
     import xarray as xr
+    from matplotlib.axes import Axes
 
 
 def _readonly(*arrays: np.ndarray) -> None:
@@ -90,6 +92,61 @@ class EnvironmentSamples:
                 f"{np.max(self.altitude, initial=-np.inf) / 1e3:.1f} km, sunlit {lit:.0%}, "
                 f"density max {np.max(self.density, initial=0.0):.3g} kg/m^3, |B| max "
                 f"{np.max(np.linalg.norm(self.magnetic_field, axis=-1), initial=0.0):.3g} T)")
+
+    _SCALARS = ("mu_over_r3", "latitude", "longitude", "altitude", "sun_distance",
+                "illumination", "solar_pressure", "density")
+    _VECTORS = ("position", "velocity", "omega", "alpha", "sun", "wind", "magnetic_field")
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per time ``t`` (s); scalars as columns, vectors as ``name_1..name_3``
+        (the frame matrix is left out; see :meth:`to_xarray`)."""
+        import pandas as pd
+
+        columns = {name: getattr(self, name) for name in self._SCALARS}
+        for name in self._VECTORS:
+            for k in range(3):
+                columns[f"{name}_{k + 1}"] = getattr(self, name)[:, k]
+        return pd.DataFrame(columns, index=pd.Index(self.t, name="t"))
+
+    def plot(self, ax: Axes | None = None) -> Axes:
+        """Illumination, density and field strength over time, each scaled to its largest
+        value (the shape of the orbit's environment at a glance)."""
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=(7, 3))
+        for values, label in ((self.illumination, "illumination"),
+                              (self.density, "density"),
+                              (np.linalg.norm(self.magnetic_field, axis=-1), "|B|")):
+            top = np.nanmax(values, initial=0.0) if np.any(np.isfinite(values)) else 0.0
+            if top > 0.0:
+                ax.plot(self.t, values / top, label=f"{label} / {top:.3g}")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("scaled to its maximum (1)")
+        ax.legend(fontsize="small")
+        return ax
+
+    def _repr_html_(self) -> str:
+        from .. import display as d
+
+        def span(values: np.ndarray, spec: str = ".4g") -> tuple[str, str]:
+            if not values.size or not np.any(np.isfinite(values)):
+                return "\u2014", "\u2014"
+            return d.number(float(np.nanmin(values)), spec), d.number(float(np.nanmax(values)),
+                                                                       spec)
+
+        rows = [(name, unit, *span(values)) for name, unit, values in (
+            ("altitude", "km", self.altitude / 1e3),
+            ("illumination", "1", self.illumination),
+            ("solar pressure", "N/m^2", self.solar_pressure),
+            ("density", "kg/m^3", self.density),
+            ("|wind|", "m/s", np.linalg.norm(self.wind, axis=-1)),
+            ("|B|", "T", np.linalg.norm(self.magnetic_field, axis=-1)),
+            ("omega_1 (F_t about t1)", "rad/s", self.omega[:, 0]),
+            ("omega_3 (F_t about t3)", "rad/s", self.omega[:, 2]))]
+        return d.block("EnvironmentSamples", d.text(repr(self)),
+                       d.table(["quantity", "unit", "min", "max"], rows),
+                       d.figure(lambda ax: self.plot(ax=ax), size=(5.0, 2.4)))
 
     def to_xarray(self) -> xr.Dataset:
         """The samples as an :class:`xarray.Dataset` (SI units in ``attrs``), time ``t``."""

@@ -47,8 +47,18 @@ def sun_position(t_j2000_s: np.ndarray | float) -> np.ndarray:
 
 
 def solar_pressure(distance: np.ndarray | float) -> np.ndarray:
-    """Solar radiation pressure at ``distance`` (m) from the sun, N/m^2: 4.56e-6 (1 AU /
-    d)^2."""
+    """Solar radiation pressure on a black surface facing the sun, N/m^2: 4.56e-6 (1 AU /
+    d)^2.
+
+    Parameters
+    ----------
+    distance : array_like
+        Distance from the sun, m.
+
+    Returns
+    -------
+    ndarray
+    """
     return SOLAR_PRESSURE_1AU * (AU_M / np.asarray(distance, dtype=float)) ** 2
 
 

@@ -102,5 +102,17 @@ def plate_solar_pressure(pressure: float, sx: float, sy: float, sz: float, nx: f
 @njit(nogil=True)
 def magnetic_torque(mx: float, my: float, mz: float, bx: float, by: float,
                     bz: float) -> tuple[float, float, float]:
-    """Torque of a magnetic dipole m (A m^2) in a field B (T): m x B, N m."""
+    """Torque of a magnetic dipole m (A m^2) in a field B (T): m x B, N m.
+
+    Parameters
+    ----------
+    mx, my, mz : float
+        Dipole moment, A m^2.
+    bx, by, bz : float
+        Field, T, in the same axes.
+
+    Returns
+    -------
+    (tx, ty, tz) : floats, N m
+    """
     return my * bz - mz * by, mz * bx - mx * bz, mx * by - my * bx
