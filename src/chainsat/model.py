@@ -539,12 +539,6 @@ def extra_available(module: str) -> bool:
         return False
 
 
-#: The optional packages of the environment models: module -> what needs it.
-ENVIRONMENT_EXTRAS = {"sgp4": "an orbit from a TLE (orbit.tle)",
-                      "pymsis": "the NRLMSIS atmosphere (environment.atmosphere = 'nrlmsis')",
-                      "ppigrf": "the IGRF field (environment.magnetic_field = 'igrf')"}
-
-
 def _need_extra(field_name: str, value: object, module: str) -> None:
     if not extra_available(module):
         raise ModelError(field_name, value, f"needs the optional dependency {module!r}: "
