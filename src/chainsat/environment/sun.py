@@ -66,8 +66,10 @@ def shadow_cylindrical(r: np.ndarray, sun: np.ndarray, radius: float) -> np.ndar
     """Illumination 0 or 1 behind a cylindrical shadow of the planet (the sun at infinity).
 
     In shadow when r . s_hat < 0 and the distance from the sun line |r - (r . s_hat) s_hat|
-    < R (Vallado Algorithm 34, cylindrical case); it has no penumbra, and its umbra is
-    slightly longer than the true one (by about 1 s per entry in LEO).
+    < R (Vallado Algorithm 34, cylindrical case). It has no penumbra: its edge lies in the
+    middle of the true penumbra (where the conical model has half the disc lit), which lasts
+    about 8 s per crossing at 500 km with the sun in the orbit plane (angular width
+    2 asin(R_sun / 1 AU) along the orbit).
 
     Parameters
     ----------
