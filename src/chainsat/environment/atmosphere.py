@@ -29,9 +29,9 @@ def exponential_density(altitude: np.ndarray | float) -> np.ndarray:
     """Density, kg/m^3, of the piecewise exponential atmosphere (Vallado Table 8-4).
 
     rho = rho0 exp(-(h - h0) / H) in the band h0 <= h < h1 of the table; above 1000 km the
-    last band continues. A static, mean-activity model: real densities at 400-600 km vary
-    about tenfold with solar activity and by a factor 2-3 from day to night (use NRLMSIS for
-    those). Below 0 km the sea-level value.
+    last band continues. A static, mean-activity model: NRLMSIS varies 15 to 60 times
+    between low and high solar activity at 400-600 km and 2 to 4 times from night to day
+    (docs/environment.md); use it for those. Below 0 km the sea-level value.
 
     Parameters
     ----------
@@ -50,8 +50,8 @@ def nrlmsis_density(epoch: datetime, t: np.ndarray, latitude: np.ndarray,
                     ap: float) -> np.ndarray:
     """Total mass density, kg/m^3, of NRLMSIS 2.1 (``pymsis``), at fixed F10.7 and Ap.
 
-    NRLMSIS 2.1 (Emmert et al. 2021) is an empirical model of the thermosphere: its density
-    scatter against accelerometer data is about 10-20 % (1 sigma) at 400-500 km. Here the
+    NRLMSIS 2.1 (Emmert et al. 2021) is an empirical model of the thermosphere (its
+    authors give a density scatter of about 10-20 % against data at 400-500 km). Here the
     daily and 81-day mean F10.7 are both ``f107`` and the daily Ap is ``ap`` (the model's
     storm-time Ap history taken constant).
 

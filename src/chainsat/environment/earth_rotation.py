@@ -20,8 +20,7 @@ def gmst(t_j2000_s: np.ndarray | float) -> np.ndarray:
 
     theta = 67310.54841 s + (876600 h + 8640184.812866 s) T + 0.093104 s T^2 - 6.2e-6 s T^3,
     T in Julian centuries of UT1 from J2000 (Vallado, Fundamentals of Astrodynamics, 4th ed.,
-    Eq. 3-47). Accuracy: the IAU-1982 model, about 0.1 arcsec against the Earth rotation
-    angle, plus the UT1 = UTC approximation (< 4e-3 deg).
+    Eq. 3-47). Its error here is dominated by the UT1 = UTC approximation (under 4e-3 deg).
 
     Parameters
     ----------
