@@ -76,6 +76,14 @@ def test_nrlmsis_and_igrf_run_through_the_samples():
     sc = _sc(env, inclination=math.radians(51.6), j2=True)
     s = environment_samples(sc, np.linspace(0.0, 600.0, 7))
     assert np.all((s.density > 1e-13) & (s.density < 1e-11))
+    # on a fine grid NRLMSIS runs every minute and is interpolated in between
+    from chainsat.environment import nrlmsis_density
+
+    t = np.arange(0.0, 1200.0, 5.0)
+    fine = environment_samples(sc, t)
+    direct = nrlmsis_density(sc.orbit.epoch, t, fine.latitude, fine.longitude, fine.altitude,
+                             env.f107, env.ap)
+    np.testing.assert_allclose(fine.density, direct, rtol=1e-4)
     b = np.linalg.norm(s.magnetic_field, axis=-1)
     assert np.all((b > 1.5e-5) & (b < 6e-5))  # LEO field strengths, 15-60 microtesla
 

@@ -4,9 +4,11 @@ orbiting frame's axes."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import datetime
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from ..model import Spacecraft
 from .atmosphere import corotating_wind, exponential_density, nrlmsis_density
@@ -172,6 +174,30 @@ def _to_frame(frame: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     return np.einsum("nji,nj->ni", frame, vectors)
 
 
+#: NRLMSIS is evaluated at most this often (s) along a finer grid, and its log density
+#: interpolated by a cubic spline in between: over ten orbits at 500 km on a 5 s grid, 1e-5
+#: relative error (99th percentile), 2e-3 at most where NRLMSIS itself steps by that much at
+#: UTC midnight (its day of year changes), for a twelfth of the cost.
+NRLMSIS_STEP_S = 60.0
+
+
+def _nrlmsis_on(t: np.ndarray, epoch: datetime, latitude: np.ndarray, longitude: np.ndarray,
+                altitude: np.ndarray, f107: float, ap: float) -> np.ndarray:
+    """NRLMSIS density on the grid ``t``, evaluated every NRLMSIS_STEP_S or so."""
+    nodes = [0] if t.size else []
+    for k in range(1, t.size):
+        if t[k] - t[nodes[-1]] >= NRLMSIS_STEP_S:
+            nodes.append(k)
+    if t.size and nodes[-1] != t.size - 1:
+        nodes.append(t.size - 1)
+    if len(nodes) < 4 or len(nodes) == t.size or np.any(np.diff(t[nodes]) <= 0.0):
+        return nrlmsis_density(epoch, t, latitude, longitude, altitude, f107, ap)
+    idx = np.array(nodes)
+    rho = nrlmsis_density(epoch, t[idx], latitude[idx], longitude[idx], altitude[idx], f107,
+                          ap)
+    return np.exp(CubicSpline(t[idx], np.log(rho))(t))
+
+
 def ballistic_coefficient(sc: Spacecraft) -> float:
     """C_D A / m of the composite, m^2/kg, in its reference attitude (every body frame along
     F_t, the flow along -t2): sum over the plates of C_D A max(0, n . t2) (two-sided:
@@ -242,8 +268,7 @@ def environment_samples(sc: Spacecraft, t: np.ndarray) -> EnvironmentSamples:
     if env.atmosphere == "exponential":
         density = exponential_density(altitude)
     elif env.atmosphere == "nrlmsis":
-        density = nrlmsis_density(orbit.epoch, t, latitude, longitude, altitude, env.f107,
-                                  env.ap)
+        density = _nrlmsis_on(t, orbit.epoch, latitude, longitude, altitude, env.f107, env.ap)
     else:
         density = np.zeros(n)
     air = corotating_wind(r, planet.rotation_rate) if env.atmosphere_rotates else zeros3
