@@ -13,6 +13,7 @@ nav:
   - Interactive report: view.md
   - Conventions: conventions.md
   - Performance: performance.md
+  - Architecture: architecture.md
   - Derivation: derivation.md
   - Errata: errata.md
   - API reference: api.md

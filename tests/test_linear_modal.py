@@ -235,7 +235,7 @@ def test_equilibrium_of_a_flat_potential_and_a_singular_hessian(monkeypatch):
     np.testing.assert_array_equal(chainsat.linear.equilibrium(flat), [0.0])
     off = make_chain([100.0, 20.0], [[200.0, 900.0, 1000.0], [50.0, 400.0, 420.0]],
                      [(1.0, 0.6), (0, 0)], [(0, 0), (1.5, -0.2)])
-    monkeypatch.setattr(chainsat.linear.exact, "potential_hessian",
+    monkeypatch.setattr(chainsat.dynamics.exact, "potential_hessian",
                         lambda model, theta: np.zeros((len(theta), len(theta))))
     with pytest.raises(RuntimeError, match="Hessian of the potential is singular"):
         chainsat.linear.equilibrium(off)

@@ -150,10 +150,12 @@ def test_missing_extra_names_it(monkeypatch, capsys):
         monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, "casadi", None)  # import casadi now raises ImportError
     import chainsat.control as control
+    import chainsat.dynamics as dynamics
 
-    for name in ("maneuver", "casadi_model"):  # re-imported below without casadi
-        monkeypatch.delitem(sys.modules, f"chainsat.control.{name}")
-        monkeypatch.setattr(control, name, getattr(control, name))
+    for package, name in ((control, "maneuver"), (dynamics, "casadi_planar")):
+        # re-imported below without casadi
+        monkeypatch.delitem(sys.modules, f"{package.__name__}.{name}")
+        monkeypatch.setattr(package, name, getattr(package, name))
     code = cli.main(["-q", "maneuver", str(TABLE1), "--to", "phi0=5deg", "--duration",
                      "0.05orbit"])
     err = capsys.readouterr().err

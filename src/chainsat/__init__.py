@@ -8,6 +8,8 @@ Quick start::
     print(lin.modes().to_pandas())
 """
 
+from . import _providers  # noqa: F401 (the view, modes... of low-level objects)
+from ._version import __version__ as __version__
 from .errors import (
     ChainsatWarning,
     ModelError,
@@ -20,8 +22,6 @@ from .errors import (
 from .model import Body, Hinge, InitialState, Orbit, Spacecraft, SpatialInitialState
 from .planets import EARTH, Planet
 from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
-
-__version__ = "0.1.0"
 
 # Everything heavier (scipy, xarray, python-control, CasADi, numba, Dask) loads on first use,
 # so `import chainsat` and the CLI start fast: name -> submodule that defines it.

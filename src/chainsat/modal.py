@@ -321,15 +321,15 @@ class ModalResult:
         """Interactive report of these modes of ``spacecraft`` (table, animated shapes, the
         model drawn to scale) as one HTML page, also written to ``path`` if given. Needs
         ``chainsat[view]``."""
-        from .view import to_html
+        from .hooks import call
 
-        return to_html(spacecraft, path, modal=self)
+        return call("to_html", spacecraft, path, modal=self)
 
     def view(self, spacecraft: Spacecraft, path: str | os.PathLike | None = None) -> Path:
         """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file)."""
-        from .view import view
+        from .hooks import call
 
-        return view(spacecraft, path, modal=self)
+        return call("view", spacecraft, path, modal=self)
 
     def plot(self, ax=None):
         """Bar chart of the mode shapes in absolute angles, one group per mode."""

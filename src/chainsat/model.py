@@ -815,15 +815,15 @@ class Spacecraft:
         """Interactive report of the model (drawn to scale, its numbers, its modes) as one
         self-contained HTML page, also written to ``path`` if given. Needs ``chainsat[view]``.
         """
-        from .view import to_html
+        from .hooks import call
 
-        return to_html(self, path)
+        return call("to_html", self, path)
 
     def view(self, path: str | os.PathLike | None = None) -> Path:
         """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file)."""
-        from .view import view
+        from .hooks import call
 
-        return view(self, path)
+        return call("view", self, path)
 
     def __repr__(self) -> str:
         names = self.body_names

@@ -32,6 +32,7 @@ from . import model as _limits
 from .errors import ChainsatWarning, ModelError, shorten
 from .io import model_file
 from .model import Spacecraft
+from .sweep_paths import _PATH, _set
 
 #: Euler angles of the three-dimensional response, in the order of ``euler_deg``.
 EULER = ("pitch", "roll", "yaw")
@@ -61,16 +62,12 @@ _ACCEPT: dict[str, Callable[[np.ndarray], np.ndarray]] = {
 
 
 def _field(name: str) -> str | None:
-    from .sweep import _PATH
-
     match = _PATH.match(name)
     return match["field"] if match else None
 
 
 def _build(doc: dict, names: list[str], row: np.ndarray) -> Spacecraft:
     """One sample through the model-file reader (raises ModelError)."""
-    from .sweep import _set
-
     d = copy.deepcopy(doc)
     for name, v in zip(names, row, strict=True):
         _set(d, name, float(v))

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from chainsat.control.casadi_model import accelerations_function, numeric_accelerations
 from chainsat.dynamics import exact
+from chainsat.dynamics.casadi_planar import accelerations_function, numeric_accelerations
 from tests.control.helpers import random_chain
 
 
@@ -53,7 +53,7 @@ def test_hinge_torque_reaction_conserves_momentum_without_gravity():
 def test_implicit_residual_vanishes_on_the_numpy_accelerations(seed, n, quadratic):
     """The NLP's implicit equations r(q, v, a, u) = 0 hold at the numpy model's a, and only there
     (r is linear in a with the mass matrix as slope)."""
-    from chainsat.control.casadi_model import planar_dynamics
+    from chainsat.dynamics.casadi_planar import planar_dynamics
 
     rng = np.random.default_rng(seed)
     sc = random_chain(rng, n, omega=rng.uniform(5e-4, 2e-3), springs=True)

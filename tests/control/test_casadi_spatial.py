@@ -18,7 +18,7 @@ from chainsat.dynamics import spatial_model as sm
 from tests.dynamics.spatial_strategies import spatial_chains, states, torques
 
 ca = pytest.importorskip("casadi")
-cs = pytest.importorskip("chainsat.control.casadi_spatial")
+cs = pytest.importorskip("chainsat.dynamics.casadi_spatial")
 
 
 def _function(model: sm.SpatialModel):

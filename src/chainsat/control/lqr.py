@@ -25,18 +25,10 @@ from .results import (
     expand_inputs,
     label_axes,
     new_figure,
+    per_actuator,
     resolution_note,
 )
 from .statespace import input_names, resolve_actuators
-
-
-def _per_actuator(name: str, value: float | Sequence[float] | None, m: int) -> np.ndarray | None:
-    if value is None:
-        return None
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (m,)).copy()
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
-        raise ModelError(name, value, "must be > 0 (one value or one per actuator)")
-    return arr
 
 
 @dataclass(frozen=True)
@@ -160,7 +152,7 @@ def lqr(lin: LinearModel, actuators: Sequence[str | int] | str | None = None, *,
             raise ModelError("max_angle/max_rate", (max_angle, max_rate), "must be > 0")
         Q = np.diag(np.concatenate([np.full(n, max_angle**-2.0), np.full(n, max_rate**-2.0)]))
     if R is None:
-        R = np.diag(_per_actuator("max_torque", max_torque, m) ** -2.0)
+        R = np.diag(per_actuator("max_torque", max_torque, m) ** -2.0)
     Q = np.asarray(Q, dtype=float)
     R = np.asarray(R, dtype=float)
     if Q.shape != (2 * n, 2 * n):
@@ -342,7 +334,7 @@ def hold(sc: Spacecraft, design: LQRDesign, orbits: float = 1.0, *,
 
     n = sc.n_bodies
     phi_ref = design.lin.phi_eq.copy() if phi_ref is None else np.asarray(phi_ref, float)
-    sat = _per_actuator("saturation", saturation, len(design.actuators))
+    sat = per_actuator("saturation", saturation, len(design.actuators))
     u_ff = static_hold_torque(sc, design.actuators, phi_ref)
     law = feedback_law(design, phi_ref, u_ff, sat)
     dist = np.zeros(n) if disturbance is None else np.asarray(disturbance, float)

@@ -5,7 +5,7 @@ G_H^(n-1,n) at the hinges steer the chain between attitudes. The problem
 
     minimize    int_0^T u^T R u dt                      ("torque2")
              or int_0^T sum_a (|u_a w_a| + c u_a^2) dt (+ rho u^2)  ("energy": electrical)
-    subject to  the exact planar equations (casadi_model, Eq. (45) plus centripetal terms),
+    subject to  the exact planar equations (casadi_planar, Eq. (45) plus centripetal terms),
                 phi(0) = phi_start, phi(T) = phi_target, dphi(0) = dphi(T) = 0,
                 |u_a| <= u_max,a,   |phi_n| <= phi_max,n (hinge limits, at the nodes),
 
@@ -41,11 +41,11 @@ from typing import ClassVar, Literal
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
+from ..dynamics.casadi_planar import NLPDynamics
 from ..dynamics.system import dynamics_of
 from ..errors import ModelError, OptionalModule, SimulationError
 from ..linear import linearize
 from ..model import Spacecraft
-from .casadi_model import NLPDynamics
 from .gramian import LinearSlew, min_duration_within_limits, min_energy_slew
 from .maneuver_result import ManeuverReplay, ManeuverResult
 from .results import driven_rates, expand_inputs
@@ -785,7 +785,7 @@ def _failure_message(res: PlanarManeuverResult, lin, umax: np.ndarray | None) ->
 
 # --------------------------------------------------------------------------- three dimensions
 # The same transcription (:func:`_collocation`) and solver run (:func:`_run_ipopt`) with the
-# three-dimensional model plugged in (:func:`chainsat.control.casadi_spatial.spatial_dynamics`):
+# three-dimensional model plugged in (:func:`chainsat.dynamics.casadi_spatial.spatial_dynamics`):
 # coordinates q in the layout of :mod:`chainsat.dynamics.coordinates` (unit quaternions for B0
 # and ball joints, a norm equality at every node, so no attitude singularity at any angle),
 # speeds v (body rates relative to F_t, hinge rates).
@@ -1236,7 +1236,7 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
     """Design an optimal rest-to-rest maneuver on the exact three-dimensional model.
 
     The same Hermite-Simpson transcription as :func:`maneuver` with the three-dimensional
-    dynamics (:func:`chainsat.control.casadi_spatial.spatial_dynamics`): any hinge kinds,
+    dynamics (:func:`chainsat.dynamics.casadi_spatial.spatial_dynamics`): any hinge kinds,
     trees, circular orbit; unit quaternions for B0 and the ball joints (norm equality at the
     nodes), so any angle is reachable without a singularity. Each target quaternion is taken
     in the hemisphere of its start (the shorter way round).
@@ -1263,7 +1263,7 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
     -------
     SpatialManeuverResult
     """
-    from .casadi_spatial import quaternion_rows
+    from ..dynamics.casadi_spatial import quaternion_rows
 
     if objective not in OBJECTIVES:
         raise ModelError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")

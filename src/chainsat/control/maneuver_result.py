@@ -422,22 +422,15 @@ class ManeuverResult(ABC):
         """Interactive report of the maneuver (the chain animated beside its angles, torques
         with limits and power) as one self-contained HTML page, also written to ``path`` if
         given. Needs ``chainsat[view]``."""
-        from ..view import check_output_path, report_html, write_page
-        from ..view.sections import maneuver_motion
+        from ..hooks import call
 
-        if path is not None:
-            check_output_path(path)
-        page = report_html(self.spacecraft, modes=False, motions=[maneuver_motion(self)],
-                           title=f"chainsat {self._KIND}maneuver: {self.spacecraft.name}")
-        if path is not None:
-            write_page(path, page)
-        return page
+        return call("maneuver_html", self, path)
 
     def view(self, path: str | os.PathLike | None = None):
         """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file)."""
-        from ..view import open_report
+        from ..hooks import call
 
-        return open_report(self.to_html(), path)
+        return call("open_report", self.to_html(), path)
 
 
 @dataclass(eq=False, repr=False)

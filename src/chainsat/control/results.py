@@ -19,7 +19,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ModelError
-from ..io.atomic import atomic_write_bytes, write_netcdf
+from ..io.atomic import atomic_write_bytes
+from ..io.netcdf import write as write_netcdf
 
 
 def driven_rates(n: int, actuators: Sequence[int], dphi: np.ndarray) -> np.ndarray:
@@ -209,3 +210,19 @@ def new_figure(rows: int, title: str):
     axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
     fig.suptitle(title)
     return fig, axes
+
+
+def per_actuator(name: str, value: float | Sequence[float] | None, m: int) -> np.ndarray | None:
+    """``value`` (one number or one per actuator, each > 0) as ``m`` floats; None stays None.
+
+    Raises
+    ------
+    ModelError
+        Naming ``name``, if a value is not finite and positive.
+    """
+    if value is None:
+        return None
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (m,)).copy()
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
+        raise ModelError(name, value, "must be > 0 (one value or one per actuator)")
+    return arr

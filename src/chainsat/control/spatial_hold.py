@@ -19,7 +19,7 @@ from ..dynamics.spatial_model import SpatialModel
 from ..dynamics.system import dynamics_of
 from ..errors import ModelError
 from ..model import Spacecraft
-from .results import actuator_table, label_axes, new_figure, resolution_note
+from .results import actuator_table, label_axes, new_figure, per_actuator, resolution_note
 
 
 @dataclass
@@ -171,14 +171,13 @@ def hold_spatial(sc: Spacecraft, design, orbits: float = 1.0, *,
     """
     from ..floquet import to_minimal
     from ..simulation import Inputs, OutputTimes, Solver, simulate
-    from .lqr import _per_actuator
 
     lin = design.lin
     if not lin.is_spatial:
         raise ModelError("design", "planar", "use chainsat.control.hold for a planar design")
     model = dynamics_of(sc, spatial=True).spatial_model
     y_ref = lin.state_eq
-    sat = _per_actuator("saturation", saturation, len(design.actuators))
+    sat = per_actuator("saturation", saturation, len(design.actuators))
     dist = np.zeros((model.n, 3)) if disturbance is None else np.asarray(disturbance, float)
     if dist.shape != (model.n, 3):
         raise ModelError("disturbance", dist.shape, f"must be ({model.n}, 3), N m")

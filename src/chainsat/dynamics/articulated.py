@@ -24,7 +24,7 @@ The kernels use only arithmetic and ``np.cos/np.sin/np.sqrt`` on scalars, so the
 runs compiled (numba, float) and, through ``.py_func``, on complex numbers: complex-step
 differentiation gives the exact linearization (:mod:`chainsat.dynamics.spatial_linear`). Rebound
 with CasADi's math for ``np``, it also runs on symbols (object arrays), which is the optimizer's
-model (:mod:`chainsat.control.casadi_spatial`); the one branch on state values lives in
+model (:mod:`chainsat.dynamics.casadi_spatial`); the one branch on state values lives in
 :func:`_rotvec_factor`, which has a branch-free symbolic twin there.
 
 Packed model (built by :class:`chainsat.dynamics.spatial_model.SpatialModel`):
@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import carray, njit
 
-from ..fast import CACHE_DIR as _CACHE_DIR  # noqa: F401 (numba's cache, set before the kernels)
+from ..numba_cache import CACHE_DIR as _CACHE_DIR  # noqa: F401 (set before the kernels)
 from .addresses import f64_at, i64_at
 
 # ints columns
@@ -206,7 +206,7 @@ def _cholesky_solve(A, n, b, x, L):
 def _rotvec_factor(qw, qx, qy, qz):
     """(q_v (normalized, q_w >= 0), angle / |q_v|) of a quaternion: its rotation vector is
     their product. The one kernel function that branches on the state's values; the CasADi
-    evaluation (:mod:`chainsat.control.casadi_spatial`) swaps in a branch-free twin."""
+    evaluation (:mod:`chainsat.dynamics.casadi_spatial`) swaps in a branch-free twin."""
     nrm = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
     if qw.real < 0:
         nrm = -nrm

@@ -31,7 +31,7 @@ from ..model import Spacecraft
 from . import exact, inverse_square, paper
 
 if TYPE_CHECKING:
-    from ..linear import LinearModel
+    from .linearization import LinearModel
 
 MODELS = ("paper", "exact", "inverse-square", "linear")
 Accel = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -63,15 +63,16 @@ def planar_equations(sc: Spacecraft, model: str, paper_route: str = "lagrange"
                      ) -> PlanarEquations:
     """The equations of ``model`` for ``sc`` in absolute angles (see the module docstring).
 
-    ``linear`` and the equilibrium come from :func:`chainsat.linearize` (imported here, not at
-    the top: the linear model is built from this package's equations)."""
-    from ..linear import linearize
+    ``linear`` and the equilibrium come from the planar linear model
+    (:func:`chainsat.dynamics.linearization.linearize_planar`)."""
+    from .linearization import linearize_planar, require_circular
 
     arrays = sc.arrays
     n = arrays.n
     pm = exact.PlanarModel.from_arrays(arrays)
     T = exact.relative_to_absolute(n)
-    lin = linearize(sc, warn=False)
+    require_circular(sc)
+    lin = linearize_planar(sc, None, warn=False)
     theta_eq = T @ lin.phi_eq
 
     if model in ("exact", "paper"):

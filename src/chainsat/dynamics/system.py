@@ -33,8 +33,8 @@ from ..errors import ModelError
 from ..model import Spacecraft
 
 if TYPE_CHECKING:
-    from ..linear import LinearModel
     from .coordinates import StateLayout
+    from .linearization import LinearModel
     from .spatial_model import SpatialModel
 
 PLANAR_MODELS = ("paper", "exact", "inverse-square", "linear")
@@ -164,7 +164,7 @@ class Dynamics(ABC):
     @abstractmethod
     def symbolic(self):
         """The equations as CasADi functions for optimal control
-        (:class:`chainsat.control.casadi_model.NLPDynamics`; needs ``chainsat[control]``)."""
+        (:class:`chainsat.dynamics.casadi_planar.NLPDynamics`; needs ``chainsat[control]``)."""
 
     @abstractmethod
     def energy(self, y: np.ndarray) -> np.ndarray:
@@ -294,18 +294,18 @@ class SpatialDynamics(Dynamics):
         return data.out.copy()
 
     def linearize(self, warn: bool = True) -> LinearModel:
-        from ..linear import _linearize_spatial
+        from .linearization import linearize_spatial
 
-        return _linearize_spatial(self.spacecraft, warn)
+        return linearize_spatial(self.spacecraft, warn)
 
     def symbolic(self):
         """The exact three-dimensional equations in implicit form on CasADi symbols, from the
-        compiled kernel's own code (:func:`chainsat.control.casadi_spatial.spatial_dynamics`),
+        compiled kernel's own code (:func:`chainsat.dynamics.casadi_spatial.spatial_dynamics`),
         in the coordinates of the state layout (quaternions for B0 and spherical hinges)."""
         if self.mu != 0.0:
             raise ModelError("model", self.model, "optimal control uses the gravity-gradient "
                              "field ('exact')")
-        from ..control.casadi_spatial import spatial_dynamics
+        from .casadi_spatial import spatial_dynamics
 
         return spatial_dynamics(self.spatial_model)
 
@@ -402,9 +402,9 @@ class SpatialLinearDynamics(Dynamics):
         return A @ self.states(y) + B @ self.inputs_vector(body_torque, hinge_torque)
 
     def linearize(self, warn: bool = True) -> LinearModel:
-        from ..linear import _linearize_spatial
+        from .linearization import linearize_spatial
 
-        return _linearize_spatial(self.spacecraft, warn)
+        return linearize_spatial(self.spacecraft, warn)
 
     def symbolic(self):
         raise ModelError("model", "linear", "optimal control uses the 'exact' model")
@@ -547,18 +547,18 @@ class PlanarDynamics(Dynamics):
     def linearize(self, warn: bool = True, phi: np.ndarray | None = None) -> LinearModel:
         """The planar linear model in relative angles (Eq. 57), about ``phi`` (rad) or the
         equilibrium; see :func:`chainsat.linearize`."""
-        from ..linear import _linearize_planar
+        from .linearization import linearize_planar
 
-        return _linearize_planar(self.spacecraft, phi, warn)
+        return linearize_planar(self.spacecraft, phi, warn)
 
     def symbolic(self):
         """The planar chain in relative angles on CasADi symbols
-        (:func:`chainsat.control.casadi_model.planar_dynamics`): all rate terms for ``exact``,
+        (:func:`chainsat.dynamics.casadi_planar.planar_dynamics`): all rate terms for ``exact``,
         Eq. (45) for ``paper``."""
         if self.model not in ("exact", "paper"):
             raise ModelError("model", self.model, "optimal control uses the 'exact' or the "
                              "'paper' (Eq. 45) model")
-        from ..control.casadi_model import planar_dynamics
+        from .casadi_planar import planar_dynamics
 
         return planar_dynamics(self.spacecraft.arrays, quadratic=self.model == "exact")
 

@@ -16,16 +16,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .. import numba_cache as _cache  # noqa: F401 (``chainsat.fast._cache``, as before)
 from ..errors import ModelError, shorten
 from ..model import ChainArrays, finite_array
-from ._cache import announce_compilation as _announce_compilation
-from ._cache import configure as _configure_cache
-
-CACHE_DIR = _configure_cache()  # before any kernel module is imported
-"""The directory holding the compiled kernels (see :mod:`chainsat.fast._cache`)."""
-_announce_compilation()
-
-from .workspace import DENSE_MAX_BODIES, FORMULATIONS, FastData, FastModel, rhs  # noqa: E402
+from ..numba_cache import CACHE_DIR  # before any kernel module is imported
+from .workspace import DENSE_MAX_BODIES, FORMULATIONS, FastData, FastModel, rhs
 
 if TYPE_CHECKING:
     from .integrator import RunResult

@@ -23,7 +23,6 @@ import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 from ..errors import ModelError
 
@@ -206,16 +205,6 @@ def netcdf_engine() -> str:
     if importlib.util.find_spec("h5netcdf") and importlib.util.find_spec("h5py"):
         return "h5netcdf"
     return "scipy"
-
-
-def write_netcdf(ds: Any, path: str | os.PathLike, engine: str | None = None) -> str:
-    """Write an xarray Dataset atomically with CF metadata; returns the engine used.
-
-    See :func:`chainsat.io.netcdf.write` (which serialises in memory first).
-    """
-    from .netcdf import write
-
-    return write(ds, path, engine)  # type: ignore[arg-type]
 
 
 def is_disk_full(err: BaseException) -> bool:

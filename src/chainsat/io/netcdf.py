@@ -33,7 +33,7 @@ def version() -> str:
     try:
         return metadata.version("chainsat")
     except metadata.PackageNotFoundError:
-        from .. import __version__
+        from .._version import __version__
 
         return __version__
 

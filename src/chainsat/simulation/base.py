@@ -229,13 +229,13 @@ class SimulationResult:
         angles, rates, hinge loads and the Jacobi integral, with the model and its modes, as
         one self-contained HTML page, also written to ``path`` if given. Needs
         ``chainsat[view]``."""
-        from ..view import to_html
+        from ..hooks import call
 
-        return to_html(self.spacecraft, path, simulation=self)
+        return call("to_html", self.spacecraft, path, simulation=self)
 
     def view(self, path: str | os.PathLike | None = None):
         """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file);
         returns the file's path."""
-        from ..view import view
+        from ..hooks import call
 
-        return view(self.spacecraft, path, simulation=self)
+        return call("view", self.spacecraft, path, simulation=self)

@@ -83,7 +83,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Complete, or marked incomplete with what was computed (failure or Ctrl-C).
     """
     from ..dynamics.system import SpatialDynamics
-    from .integrate import _run_scipy
+    from .driver import _run_scipy
 
     times = times or OutputTimes()
     solver = solver or Solver()
@@ -195,7 +195,7 @@ def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progres
     gravity-gradient field the plain kernel, otherwise the true anomaly as one more state
     (its tolerance that of the angles)."""
     from ..fast import integrator as fi
-    from .integrate import _format_state, _progress_bar
+    from .driver import _format_state, _progress_bar
 
     omega = model.omega
     bar = _progress_bar(progress, float(t_eval[-1]) * omega / (2 * np.pi))

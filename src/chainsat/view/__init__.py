@@ -42,6 +42,7 @@ __all__ = [
     "Section",
     "check_output_path",
     "equivalent_box",
+    "maneuver_html",
     "open_report",
     "planar_pose",
     "report_html",
@@ -149,6 +150,20 @@ def to_html(sc: Spacecraft, path: str | os.PathLike | None = None, **kwargs: Any
     if path is not None:
         check_output_path(path)
     page = report_html(sc, **kwargs)
+    if path is not None:
+        write_page(path, page)
+    return page
+
+
+def maneuver_html(result: Any, path: str | os.PathLike | None = None) -> str:
+    """Report of a maneuver result (the chain animated beside its angles, torques with limits
+    and power) as one page, also written to ``path`` when given (checked first)."""
+    from .sections import maneuver_motion
+
+    if path is not None:
+        check_output_path(path)
+    page = report_html(result.spacecraft, modes=False, motions=[maneuver_motion(result)],
+                       title=f"chainsat {result._KIND}maneuver: {result.spacecraft.name}")
     if path is not None:
         write_page(path, page)
     return page

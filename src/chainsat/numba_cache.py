@@ -8,6 +8,10 @@ and, only if none can be written, points numba at a private temporary directory 
 exit: the kernels then compile in every process (a few seconds on the first compiled call),
 and one warning line says so.
 
+It sits at the ground of the package because both kernel places use it (:mod:`chainsat.fast`
+for the planar chain, :mod:`chainsat.dynamics.articulated` for the three-dimensional one):
+importing :data:`CACHE_DIR` from here before defining a kernel is all a kernel module does.
+
 Kernels that are not in the cache compile on their first call; :func:`announce_compilation`
 makes the first such compilation of a process say so in one line on stderr when stderr is a
 terminal (not in pipes, logs or tests, as with the progress bar).
@@ -24,9 +28,11 @@ import sys
 import tempfile
 from collections.abc import Iterator
 
-from ..errors import CompilationCacheWarning, warn
+from .errors import CompilationCacheWarning, warn
 
-_HERE = os.path.dirname(os.path.abspath(__file__))
+# numba caches a kernel beside its source file; the planar kernels' directory is the one
+# checked (the three-dimensional ones, in dynamics/, sit in the same installed tree).
+_HERE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fast")
 
 
 def _writable(path: str) -> bool:
@@ -135,3 +141,8 @@ def quiet() -> Iterator[None]:
         yield
     finally:
         _quiet -= 1
+
+
+CACHE_DIR = configure()  # on first import, before any kernel module defines its kernels
+"""The directory holding the compiled kernels."""
+announce_compilation()

@@ -11,7 +11,7 @@ second copy. The kernel's one branch on state values (a spherical spring's rotat
 :func:`chainsat.dynamics.articulated._rotvec_factor`) is replaced by a branch-free
 ``if_else`` twin.
 
-:func:`spatial_dynamics` wraps the result as :class:`~chainsat.control.casadi_model.NLPDynamics`
+:func:`spatial_dynamics` wraps the result as :class:`~chainsat.dynamics.casadi_planar.NLPDynamics`
 for the maneuver transcription: quaternion coordinates for B0 and ball joints, the speeds of
 :mod:`chainsat.dynamics.coordinates`, inputs u = [body torques (3 per body, body components),
 hinge torques per degree of freedom] as in the three-dimensional linear model.
@@ -24,10 +24,10 @@ import types
 
 import numpy as np
 
-from ..dynamics import articulated as ab
-from ..dynamics.spatial_model import SpatialModel
 from ..errors import OptionalModule
-from .casadi_model import NLPDynamics
+from . import articulated as ab
+from .casadi_planar import NLPDynamics
+from .spatial_model import SpatialModel
 
 ca = OptionalModule("casadi", "control", "optimal maneuvers (chainsat maneuver)")
 

@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import exact
 from ..errors import OptionalModule
 from ..model import ChainArrays
+from . import exact
 
 ca = OptionalModule("casadi", "control", "optimal maneuvers (chainsat maneuver)")
 
@@ -141,7 +141,7 @@ class NLPDynamics:
     residual : casadi.Function
         ``(q, v, a, u) -> r`` (n_v,): the equations of motion in implicit form, r = 0 on the
         motion, a = dv/dt; r in N m for the planar chain (M a - f), in rad/s^2 for the
-        three-dimensional model (a - f, :mod:`chainsat.control.casadi_spatial`).
+        three-dimensional model (a - f, :mod:`chainsat.dynamics.casadi_spatial`).
     residual_scale : (n_v,) array
         Size of each residual row per unit of a (planar: kg m^2, the diagonal of the mass
         matrix at the start; three-dimensional: one), used to scale the constraint rows.
