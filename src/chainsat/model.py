@@ -261,16 +261,18 @@ T3_AXIS: Vector3 = (0.0, 0.0, 1.0)
 
 def _unit_axis(name: str, value: object, what: str = "axis") -> Vector3:
     """A unit hinge axis (or other direction, ``what``); within 1e-6 of unit it is normalised
-    with a warning."""
+    with a warning, within 1e-12 kept as given (so that a written file reads back bit for
+    bit: dividing a unit vector by its norm again can move its last bits)."""
     axis = np.array(_vector3(name, value))
     norm = float(np.linalg.norm(axis))
     if norm == 0.0:
         raise ModelError(name, value, f"{what} must be a nonzero unit vector")
     if abs(norm - 1.0) > 1e-6:
         raise ModelError(name, value, f"{what} must be a unit vector (its norm is {norm:.6g})")
-    if abs(norm - 1.0) > 1e-12:
-        warn(f"{name} = {list(axis)} has norm {norm:.9f}; normalised to unit length",
-             ChainsatWarning)
+    if abs(norm - 1.0) <= 1e-12:
+        return tuple(float(x) for x in axis)  # type: ignore[return-value]
+    warn(f"{name} = {list(axis)} has norm {norm:.9f}; normalised to unit length",
+         ChainsatWarning)
     return tuple(float(x) for x in axis / norm)  # type: ignore[return-value]
 
 
