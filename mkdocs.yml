@@ -9,11 +9,13 @@ nav:
   - Simulation: simulation.md
   - Three dimensions: three-dimensional.md
   - Eccentric orbits: eccentric-orbits.md
+  - Environment: environment.md
   - Control: control.md
   - Environment loads and budget: disturbances.md
   - Interactive report: view.md
   - Conventions: conventions.md
   - Performance: performance.md
+  - Architecture: architecture.md
   - Derivation: derivation.md
   - Errata: errata.md
   - API reference: api.md

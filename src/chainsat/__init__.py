@@ -8,6 +8,8 @@ Quick start::
     print(lin.modes().to_pandas())
 """
 
+from . import _providers  # noqa: F401 (the view, modes... of low-level objects)
+from ._version import __version__ as __version__
 from .disturbances import disturbances  # eager, as sweep
 from .errors import (
     ChainsatWarning,
@@ -18,11 +20,18 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import Body, Hinge, InitialState, Orbit, Spacecraft, SpatialInitialState
+from .model import (
+    Body,
+    Environment,
+    Hinge,
+    InitialState,
+    Orbit,
+    Spacecraft,
+    SpatialInitialState,
+    Surface,
+)
 from .planets import EARTH, Planet
 from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
-
-__version__ = "0.1.0"
 
 # Everything heavier (scipy, xarray, python-control, CasADi, numba, Dask) loads on first use,
 # so `import chainsat` and the CLI start fast: name -> submodule that defines it.
@@ -37,10 +46,11 @@ _LAZY = {
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
     "Inputs": "simulation.options", "OutputTimes": "simulation.options",
     "Solver": "simulation.options",
+    "EnvironmentSamples": "environment", "environment_samples": "environment",
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-_SUBMODULES = ("batch", "control", "examples", "fast", "plotting")
+_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "plotting")
 
 
 def __getattr__(name: str):
@@ -65,6 +75,8 @@ __all__ = [
     "ChainsatWarning",
     "DisturbanceBudget",
     "Dynamics",
+    "Environment",
+    "EnvironmentSamples",
     "Hinge",
     "InitialState",
     "Inputs",
@@ -84,12 +96,15 @@ __all__ = [
     "Spacecraft",
     "SpatialInitialState",
     "SpatialSimulationResult",
+    "Surface",
     "UnstableConfigurationWarning",
     "control",
     "controllability",
     "disturbances",
     "dumps",
     "dynamics_of",
+    "environment",
+    "environment_samples",
     "equilibrium",
     "estimate",
     "examples",

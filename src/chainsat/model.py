@@ -261,16 +261,18 @@ T3_AXIS: Vector3 = (0.0, 0.0, 1.0)
 
 def _unit_axis(name: str, value: object, what: str = "axis") -> Vector3:
     """A unit hinge axis (or other direction, ``what``); within 1e-6 of unit it is normalised
-    with a warning."""
+    with a warning, within 1e-12 kept as given (so that a written file reads back bit for
+    bit: dividing a unit vector by its norm again can move its last bits)."""
     axis = np.array(_vector3(name, value))
     norm = float(np.linalg.norm(axis))
     if norm == 0.0:
         raise ModelError(name, value, f"{what} must be a nonzero unit vector")
     if abs(norm - 1.0) > 1e-6:
         raise ModelError(name, value, f"{what} must be a unit vector (its norm is {norm:.6g})")
-    if abs(norm - 1.0) > 1e-12:
-        warn(f"{name} = {list(axis)} has norm {norm:.9f}; normalised to unit length",
-             ChainsatWarning)
+    if abs(norm - 1.0) <= 1e-12:
+        return tuple(float(x) for x in axis)  # type: ignore[return-value]
+    warn(f"{name} = {list(axis)} has norm {norm:.9f}; normalised to unit length",
+         ChainsatWarning)
     return tuple(float(x) for x in axis / norm)  # type: ignore[return-value]
 
 
@@ -418,7 +420,17 @@ def parse_epoch(field_name: str, value: object) -> datetime:
 
 
 def format_epoch(epoch: datetime) -> str:
-    """ISO 8601 text of a UTC instant, ``Z`` suffix (inverse of :func:`parse_epoch`)."""
+    """ISO 8601 text of a UTC instant, ``Z`` suffix (inverse of :func:`parse_epoch`).
+
+    Parameters
+    ----------
+    epoch : datetime.datetime
+        Timezone-aware.
+
+    Returns
+    -------
+    str
+    """
     return epoch.astimezone(UTC).replace(tzinfo=None).isoformat() + "Z"
 
 
@@ -475,8 +487,20 @@ def tle_elements(lines: object) -> dict:
 
 
 def true_from_mean_anomaly(mean_anomaly: float, e: float) -> float:
-    """True anomaly, rad, of mean anomaly ``mean_anomaly`` (rad) at eccentricity ``e``:
-    Kepler's equation M = E - e sin E by Newton's method, in [0, 2 pi)."""
+    """True anomaly, rad, in [0, 2 pi), of mean anomaly ``mean_anomaly`` (rad) at
+    eccentricity ``e``: Kepler's equation M = E - e sin E by Newton's method.
+
+    Parameters
+    ----------
+    mean_anomaly : float
+        rad.
+    e : float
+        0 <= e < 1.
+
+    Returns
+    -------
+    float
+    """
     M = math.fmod(mean_anomaly, 2.0 * math.pi)
     E = M + e * math.sin(M)
     for _ in range(50):
@@ -489,18 +513,32 @@ def true_from_mean_anomaly(mean_anomaly: float, e: float) -> float:
     return nu % (2.0 * math.pi)
 
 
+def _tle_keplerian(el: dict, epoch: datetime) -> tuple[float, ...]:
+    """(n, e, nu, i, raan, arg_perigee) of a TLE's mean elements at ``epoch``: the mean
+    anomaly advanced from the TLE's epoch at its mean motion (node and perigee left as in
+    the TLE; SGP4 gives the trajectory itself)."""
+    shift = (epoch - el["epoch"]).total_seconds()
+    mean = el["mean_anomaly"] + el["mean_motion"] * shift
+    return (el["mean_motion"], el["eccentricity"],
+            true_from_mean_anomaly(mean, el["eccentricity"]), el["inclination"], el["raan"],
+            el["arg_perigee"])
+
+
 def extra_available(module: str) -> bool:
-    """Whether an optional dependency can be imported (found on the path, not imported)."""
+    """Whether an optional dependency can be imported (found on the path, not imported).
+
+    Parameters
+    ----------
+    module : str
+
+    Returns
+    -------
+    bool
+    """
     try:
         return importlib.util.find_spec(module) is not None
     except (ImportError, ValueError):
         return False
-
-
-#: The optional packages of the environment models: module -> what needs it.
-ENVIRONMENT_EXTRAS = {"sgp4": "an orbit from a TLE (orbit.tle)",
-                      "pymsis": "the NRLMSIS atmosphere (environment.atmosphere = 'nrlmsis')",
-                      "ppigrf": "the IGRF field (environment.magnetic_field = 'igrf')"}
 
 
 def _need_extra(field_name: str, value: object, module: str) -> None:
@@ -574,14 +612,13 @@ class Orbit:
         Returns
         -------
         Orbit
-            Mean motion, eccentricity, orientation and true anomaly at the TLE epoch from the
-            TLE's mean elements.
+            Mean motion, eccentricity and orientation from the TLE's mean elements, and the
+            true anomaly at ``epoch`` of the mean anomaly advanced at that mean motion.
         """
         el = tle_elements(lines)
-        return cls("rate_rad_s", el["mean_motion"], planet, el["eccentricity"],
-                   true_from_mean_anomaly(el["mean_anomaly"], el["eccentricity"]),
-                   el["inclination"], el["raan"], el["arg_perigee"],
-                   el["epoch"] if epoch is None else epoch, False, el["lines"])
+        when = el["epoch"] if epoch is None else parse_epoch("orbit.epoch", epoch)
+        n, e, nu, i, raan, argp = _tle_keplerian(el, when)
+        return cls("rate_rad_s", n, planet, e, nu, i, raan, argp, when, False, el["lines"])
 
     def __post_init__(self) -> None:
         if self.kind not in ORBIT_KINDS:
@@ -641,12 +678,11 @@ class Orbit:
         if self.j2:
             raise ModelError("orbit.j2", True, "a TLE orbit follows SGP4, which includes J2 "
                                                "already; omit j2")
+        if self.epoch is None:
+            object.__setattr__(self, "epoch", el["epoch"])
         mine = (self.kind, self.value, self.eccentricity, self.true_anomaly, self.inclination,
                 self.raan, self.arg_perigee)
-        tle = ("rate_rad_s", el["mean_motion"], el["eccentricity"],
-               true_from_mean_anomaly(el["mean_anomaly"], el["eccentricity"]),
-               el["inclination"], el["raan"], el["arg_perigee"])
-        if mine != tle:
+        if mine != ("rate_rad_s", *_tle_keplerian(el, self.epoch)):
             raise ModelError("orbit.tle", list(el["lines"]),
                              "the TLE gives the orbit's size, shape and orientation: give none "
                              "of them with it (Orbit.from_tle)")
@@ -947,6 +983,19 @@ class Environment:
                 and self.magnetic_field == "none")
 
     @property
+    def summary(self) -> str:
+        """The models switched on, in words ("exponential atmosphere, solar pressure")."""
+        parts = []
+        if self.atmosphere != "none":
+            parts.append(f"{self.atmosphere} atmosphere"
+                         + ("" if self.atmosphere_rotates else " (at rest)"))
+        if self.solar_pressure:
+            parts.append(f"solar pressure ({self.shadow} shadow)")
+        if self.magnetic_field != "none":
+            parts.append(f"{self.magnetic_field} field")
+        return ", ".join(parts) or "none"
+
+    @property
     def needs_epoch(self) -> list[str]:
         """The settings that need the orbit's epoch (the sun, the field, NRLMSIS)."""
         return [name for name, on in (("environment.solar_pressure", self.solar_pressure),
@@ -1237,15 +1286,15 @@ class Spacecraft:
         """Interactive report of the model (drawn to scale, its numbers, its modes) as one
         self-contained HTML page, also written to ``path`` if given. Needs ``chainsat[view]``.
         """
-        from .view import to_html
+        from .hooks import call
 
-        return to_html(self, path)
+        return call("to_html", self, path)
 
     def view(self, path: str | os.PathLike | None = None) -> Path:
         """Open :meth:`to_html` in a web browser (written to ``path`` or a temporary file)."""
-        from .view import view
+        from .hooks import call
 
-        return view(self, path)
+        return call("view", self, path)
 
     def __repr__(self) -> str:
         names = self.body_names
@@ -1256,7 +1305,10 @@ class Spacecraft:
                 + (f" ({', '.join(kinds)})" if kinds else "") + f", {springs} with springs; "
                 f"orbit {self.orbit.kind} = {self.orbit.value:g}, period "
                 f"{self.orbit.period / 60.0:.4g} min"
-                + ("; initial state given" if self.initial is not None else "") + ")")
+                + ("; initial state given" if self.initial is not None else "")
+                + (f"; environment: {self.environment.summary}" if not self.environment.is_off
+                   else "")
+                + (f"; {len(self.surfaces)} plates" if self.surfaces else "") + ")")
 
     def _repr_html_(self) -> str:
         from . import display as d

@@ -91,7 +91,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Complete, or marked incomplete with what was computed (failure or Ctrl-C).
     """
     from ..dynamics.system import SpatialDynamics
-    from .integrate import _run_scipy
+    from .driver import _run_scipy
 
     times = times or OutputTimes()
     solver = solver or Solver()
@@ -231,7 +231,7 @@ def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progres
     (its tolerance that of the angles); with ``env`` (:func:`environment_table`) the load
     field's kernel, the time as one more state."""
     from ..fast import integrator as fi
-    from .integrate import _format_state, _progress_bar
+    from .driver import _format_state, _progress_bar
 
     omega = model.omega
     bar = _progress_bar(progress, float(t_eval[-1]) * omega / (2 * np.pi))
