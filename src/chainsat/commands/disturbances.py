@@ -44,9 +44,9 @@ def _row(name: str, st: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Check the outputs, compute the budget, print and write it."""
     from ..disturbances import disturbances
-    from ..io.atomic import write_netcdf
     from ..io.model_file import load
     from ..io.netcdf import format_name as netcdf_format
+    from ..io.netcdf import write as write_netcdf
     from ..io.outputs import check_outputs
     from ._output import figure_format, wrote
 
