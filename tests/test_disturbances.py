@@ -272,3 +272,17 @@ def test_the_jacobi_integral_changes_by_the_work_of_the_environment(free_run):
     work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(res.t))])
     assert abs(work[-1]) > 1e3 * 1e-10 * abs(h[0])  # well above the integrator's error
     np.testing.assert_allclose(h - h[0], work, rtol=0, atol=2e-3 * np.max(np.abs(work)))
+
+
+def test_a_run_with_the_environment_keeps_its_loads_in_its_hinge_loads(free_run):
+    sc, _, res = free_run
+    dyn = SpatialDynamics(sc)
+    env = res.environment_loads
+    assert env.shape == (len(res.t), sc.n_bodies, 9) and res.settings["environment"]
+    i = [0, len(res.t) // 2, len(res.t) - 1]
+    loads = res.hinge_loads()
+    with_env = dyn.hinge_loads(res.y[i], env[i, :, 0:3], None, body_force=env[i, :, 3:6],
+                               force_point=env[i, :, 6:9])
+    np.testing.assert_allclose(loads.force[i], with_env.force, rtol=1e-12, atol=1e-18)
+    bare = dyn.hinge_loads(res.y[i])
+    assert np.max(np.abs(bare.force - with_env.force)) > 1e-3 * np.max(np.abs(env[..., 3:6]))

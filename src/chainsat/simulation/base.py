@@ -140,14 +140,20 @@ class SimulationResult:
         """Applied body and hinge torques per sample in the dynamics' input layout."""
         return None, None
 
+    def _applied_forces(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Applied forces per sample and their points (the dynamics' ``body_force``,
+        ``force_point``), or None."""
+        return None, None
+
     def hinge_loads(self) -> HingeLoads:
         """Force (N) and torque (N m) of B_(n-1) on B_n at every hinge along the run, B_n
         components (:meth:`chainsat.dynamics.system.Dynamics.hinge_loads`): constraint plus
         applied, springs and dampers."""
         if "hinge_loads" not in self._memo:
             bt, ht = self._applied_torques()
-            self._memo["hinge_loads"] = self._dynamics.hinge_loads(self.states, bt, ht,
-                                                                   t=self.t)
+            force, point = self._applied_forces()
+            self._memo["hinge_loads"] = self._dynamics.hinge_loads(
+                self.states, bt, ht, t=self.t, body_force=force, force_point=point)
         return self._memo["hinge_loads"]
 
     @cached_property

@@ -83,7 +83,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         compiled right-hand side from the kinematics and the environment sampled along the
         orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
         gravity-gradient field, compiled backend, constant torques. The result's recorded
-        hinge loads leave the environment's loads out.
+        hinge loads include the environment's loads (``environment_loads``).
 
     Returns
     -------
@@ -153,7 +153,9 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=sampled(body_at, bt_const, t, y),
-                                   hinge_torque=sampled(hinge_at, ht_const, t, y))
+                                   hinge_torque=sampled(hinge_at, ht_const, t, y),
+                                   environment_loads=None if env is None else
+                                   environment_wrenches(model, env, t, y))
 
 
 def spatial_initial(layout, y: np.ndarray) -> SpatialInitialState:
@@ -222,6 +224,21 @@ def environment_table(sc: Spacecraft, t_end: float) -> tuple:
     grid = np.arange(int(np.ceil(t_end / dt)) + 2) * dt
     table = lf.pack_environment(environment_samples(sc, grid))
     return lf.pack_plates(sc), lf.pack_dipoles(sc), table, 0.0, dt
+
+
+def environment_wrenches(model: SpatialModel, env: tuple, t: np.ndarray, y: np.ndarray
+                         ) -> np.ndarray:
+    """The environment's (nt, n, 9) wrench rows at the samples (t, y) of a run, by the load
+    field's kernel on the run's own table (:func:`environment_table`)."""
+    from ..dynamics import load_field as lf
+
+    plates, dipoles, table, t0, dt = env
+    row = np.zeros(lf.NENV)
+    out = np.zeros((len(t), model.n, 9))
+    for i, (ti, yi) in enumerate(zip(t, y, strict=True)):
+        lf.environment_at(table, t0, dt, float(ti), row)
+        out[i] = lf.wrenches_at(model, yi, plates, dipoles, row, np.ones(3))
+    return out
 
 
 def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc, mu,

@@ -31,12 +31,17 @@ class SpatialSimulationResult(SimulationResult):
     body_torque, hinge_torque : arrays or None
         The constant applied torques, (n, 3) body components and one per hinge degree of
         freedom, N m (None: none, or callables, which are not recorded).
+    environment_loads : (nt, n, 9) array or None
+        The environment's wrench on each body at each sample (couple and force in body
+        components, point from the reference point; :mod:`chainsat.dynamics.load_field`)
+        of a run with the environment in the loop; the hinge loads include it.
     """
 
     y: np.ndarray
     model: str = "exact"
     body_torque: np.ndarray | None = None
     hinge_torque: np.ndarray | None = None
+    environment_loads: np.ndarray | None = None
 
     def _drift_line(self) -> str:
         if not self.spacecraft.orbit.is_circular:
@@ -103,7 +108,17 @@ class SpatialSimulationResult(SimulationResult):
         return self._dynamics.spatial_model
 
     def _applied_torques(self):
-        return self.body_torque, self.hinge_torque
+        env = self.environment_loads
+        if env is None:
+            return self.body_torque, self.hinge_torque
+        shape = (*env.shape[:2], 3)
+        bt = np.zeros(shape) if self.body_torque is None else np.broadcast_to(
+            self.body_torque, shape)
+        return bt + env[..., 0:3], self.hinge_torque
+
+    def _applied_forces(self):
+        env = self.environment_loads
+        return (None, None) if env is None else (env[..., 3:6], env[..., 6:9])
 
     @cached_property
     def mass_centres(self) -> np.ndarray:
