@@ -286,3 +286,20 @@ def test_a_run_with_the_environment_keeps_its_loads_in_its_hinge_loads(free_run)
     np.testing.assert_allclose(loads.force[i], with_env.force, rtol=1e-12, atol=1e-18)
     bare = dyn.hinge_loads(res.y[i])
     assert np.max(np.abs(bare.force - with_env.force)) > 1e-3 * np.max(np.abs(env[..., 3:6]))
+
+
+def test_a_run_takes_the_models_environment_by_default_or_says_why_not(tmp_path):
+    from chainsat.simulation.options import Solver
+    from chainsat.simulation.spatial import simulate_spatial
+
+    sc = chainsat.load(chainsat.examples.path("smallsat_arrays"))
+    on = simulate_spatial(sc, chainsat.OutputTimes(0.01, 400), progress=False)
+    assert on.settings["environment"] and on.environment_loads is not None
+    with pytest.warns(chainsat.ChainsatWarning, match="left out of this run: it needs the "
+                                                      "compiled backend"):
+        off = simulate_spatial(sc, chainsat.OutputTimes(0.01, 400), Solver(backend="scipy"),
+                               progress=False)
+    assert not off.settings["environment"] and off.environment_loads is None
+    bare = simulate_spatial(sc, chainsat.OutputTimes(0.01, 400), progress=False,
+                            environment=False)
+    assert not bare.settings["environment"]

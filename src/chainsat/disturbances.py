@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .dynamics.load_field import active_sources
 from .errors import ModelError
 from .model import Spacecraft
 
@@ -376,19 +377,6 @@ def _free_run(sc: Spacecraft, model, orbits: float, samples_per_orbit: int):
                                                    np.array(masks[s]))
                                     for y, r in zip(states, rows, strict=True)])
     return t, states, wrenches
-
-
-def active_sources(sc: Spacecraft) -> list[str]:
-    """The environment's sources that act on ``sc``: ``aerodynamic`` (an atmosphere and
-    plates), ``solar_pressure`` (on, and plates), ``magnetic`` (a field and a residual
-    dipole)."""
-    env = sc.environment
-    plates = bool(sc.surfaces)
-    dipole = any(any(x != 0.0 for x in getattr(b, "residual_dipole", (0.0,) * 3))
-                 for b in sc.bodies)
-    return [name for name, on in (("aerodynamic", env.atmosphere != "none" and plates),
-                                  ("solar_pressure", env.solar_pressure and plates),
-                                  ("magnetic", env.magnetic_field != "none" and dipole)) if on]
 
 
 def environment_loads(sc: Spacecraft, model, y: np.ndarray, t: np.ndarray,

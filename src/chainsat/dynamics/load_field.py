@@ -43,6 +43,19 @@ NENV = 11
 E_SUN, E_P, E_RHO, E_WIND, E_B = 0, 3, 4, 5, 8
 
 
+def active_sources(sc: Spacecraft) -> list[str]:
+    """The environment's sources that act on ``sc``: ``aerodynamic`` (an atmosphere and
+    plates), ``solar_pressure`` (on, and plates), ``magnetic`` (a field and a residual
+    dipole)."""
+    env = sc.environment
+    plates = bool(sc.surfaces)
+    dipole = any(any(x != 0.0 for x in getattr(b, "residual_dipole", (0.0,) * 3))
+                 for b in sc.bodies)
+    return [name for name, on in (("aerodynamic", env.atmosphere != "none" and plates),
+                                  ("solar_pressure", env.solar_pressure and plates),
+                                  ("magnetic", env.magnetic_field != "none" and dipole)) if on]
+
+
 def pack_plates(sc: Spacecraft) -> np.ndarray:
     """The spacecraft's ``[[surface]]`` plates as the (np, NPLATE) float array of the kernel."""
     names = list(sc.body_names)

@@ -54,7 +54,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                      y0: np.ndarray | None = None,
                      body_torque: SpatialTorque = None, hinge_torque: SpatialTorque = None,
                      progress: bool | None = None,
-                     environment: bool = False) -> SpatialSimulationResult:
+                     environment: bool | None = None) -> SpatialSimulationResult:
     """Integrate the three-dimensional chain (roll, pitch and yaw of every body).
 
     Parameters
@@ -77,8 +77,10 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Applied torque per hinge degree of freedom, N m (springs and dampers act besides).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
-    environment : bool
-        The environment's loads in the loop: plate drag and solar pressure of the model's
+    environment : bool, optional
+        The environment's loads in the loop (None, default: when the model's environment
+        acts on it, :func:`chainsat.dynamics.load_field.active_sources`, and the run can take
+        them, else off with one warning saying why): plate drag and solar pressure of the model's
         ``[[surface]]`` plates and the residual dipoles' torques, computed inside the
         compiled right-hand side from the kinematics and the environment sampled along the
         orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
@@ -126,6 +128,20 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                          "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
     env = None
+    if environment is None:
+        from ..dynamics.load_field import active_sources
+
+        acting = active_sources(sc)
+        why = ("" if not acting else "it needs the compiled backend (DOP853, constant "
+               "torques)" if not (compiled_ok and solver.backend != "scipy") else
+               "it runs on a circular orbit in the gravity-gradient field"
+               if not orbit.is_circular or mu != 0.0 else "")
+        if acting and why:
+            from ..errors import ChainsatWarning, warn
+
+            warn(f"{sc.name}: the environment's loads ({', '.join(acting)}) are left out of "
+                 f"this run: {why}", ChainsatWarning)
+        environment = bool(acting) and not why
     if environment:
         if not (compiled_ok and solver.backend != "scipy"):
             raise ModelError("environment", True, "runs on the compiled backend (DOP853, "
