@@ -1,5 +1,5 @@
 site_name: chainsat
-site_description: Attitude dynamics of a chain of hinged rigid bodies in a circular orbit
+site_description: Attitude dynamics of hinged rigid bodies (chains and trees) in orbit, circular or eccentric
 docs_dir: docs
 strict: true
 nav:

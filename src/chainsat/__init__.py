@@ -1,4 +1,4 @@
-"""chainsat: attitude dynamics of a chain of rigid bodies in a circular orbit.
+"""chainsat: attitude dynamics of hinged rigid bodies (chains and trees) in orbit.
 
 Quick start::
 
@@ -38,7 +38,8 @@ _LAZY = {
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-_SUBMODULES = ("batch", "control", "examples", "fast", "plotting")
+# floquet is a module that is also called as its function: chainsat.floquet(sc)
+_SUBMODULES = ("batch", "control", "examples", "fast", "floquet", "plotting")
 
 
 def __getattr__(name: str):
@@ -89,6 +90,7 @@ __all__ = [
     "equilibrium",
     "estimate",
     "examples",
+    "floquet",
     "hold",
     "linearize",
     "load",

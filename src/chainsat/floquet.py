@@ -27,6 +27,8 @@ cycles per orbit.
 from __future__ import annotations
 
 import math
+import sys
+import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -550,3 +552,19 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
     else:
         peak = np.full((model.layout.n, 3), np.nan)
     return FloquetResult(sc, y0, mult, residual, max(iterations, 1), peak)
+
+
+class _CallableModule(types.ModuleType):
+    """This module, callable as its main function.
+
+    ``chainsat.floquet(sc)`` is :func:`floquet`: once the module is imported the package's
+    attribute ``floquet`` is the module itself (Python sets it), so the module answers the
+    call, and ``chainsat.floquet.floquet``, ``from chainsat.floquet import ...`` keep working.
+    """
+
+    def __call__(self, sc: Spacecraft, *args, **kwargs) -> FloquetResult:
+        """:func:`floquet` (same parameters)."""
+        return floquet(sc, *args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule
