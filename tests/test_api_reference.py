@@ -77,3 +77,12 @@ def test_every_call_shown_in_docs_and_messages_exists():
                     and not (SRC / f"{m.group(1)}.py").exists():
                 bad.append(f"{where}: chainsat.{m.group(1)}")
     assert not bad, bad
+
+
+def test_every_model_file_key_is_in_the_format_page():
+    from chainsat.io import model_file as mf
+
+    page = (ROOT / "docs" / "model-format.md").read_text()
+    keys = set().union(mf._TOP, mf._ORBIT, mf._BODY, mf._HINGE, mf._INITIAL)
+    missing = sorted(k for k in keys if not re.search(rf"(?<![\w]){re.escape(k)}(?![\w])", page))
+    assert not missing, f"model-file keys not in docs/model-format.md: {missing}"
