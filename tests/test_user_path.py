@@ -119,7 +119,16 @@ def test_version_matches_the_installed_metadata():
 def test_bundled_examples_listed_printed_and_resolved(tmp_path):
     listed = run("example", "--list").stdout.splitlines()
     shipped = sorted(p.stem for p in (ROOT / "src" / "chainsat" / "examples").glob("*.toml"))
-    assert [line.split()[0] for line in listed] == shipped
+    assert [line.split()[0] for line in listed if not line.startswith(" ")] == shipped
+    assert all(len(line) <= 100 for line in listed)
+    # each description is whole: the words of its comment up to a sentence's end, none cut
+    entries = " ".join(listed).split()
+    for name, nxt in zip(shipped, [*shipped[1:], None], strict=True):
+        words = entries[entries.index(name) + 1:entries.index(nxt) if nxt else None]
+        comment = " ".join(line.lstrip("#").strip() for line in
+                           (ROOT / "examples" / f"{name}.toml").read_text().splitlines()
+                           if line.startswith("#")).split()
+        assert words == comment[:len(words)] and words[-1].endswith("."), (name, words)
     text = run("example", "table1").stdout
     assert text == TABLE1.read_text()
     copy = tmp_path / "table1.toml"
@@ -133,6 +142,16 @@ def test_bundled_examples_listed_printed_and_resolved(tmp_path):
     assert by_name.stderr.startswith("warning: table1: ")  # named as the user typed it
     bad = run("example", "tabel1")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "table1" in bad.stderr
+
+
+def test_boom_gimbal_says_where_its_boom_points():
+    # t1 is the local vertical pointing outward (docs/derivation.md): the boom, along +t1 from
+    # the hub's face, points up, away from the planet
+    sc = chainsat.load(chainsat.examples.path("boom_gimbal"))
+    hub, boom = sc.bodies[0], sc.bodies[1]
+    assert hub.l[0] > 0 and boom.c[0] > 0 and boom.l[0] > 0
+    text = chainsat.examples.summary("boom_gimbal")
+    assert "up the local vertical" in text and "down" not in text
 
 
 def test_import_is_light():
@@ -157,7 +176,7 @@ def test_missing_extra_names_it(monkeypatch, capsys):
     code = cli.main(["-q", "maneuver", str(TABLE1), "--to", "phi0=5deg", "--duration",
                      "0.05orbit"])
     err = capsys.readouterr().err
-    assert code == 1
+    assert code == 2
     assert err == ("chainsat: error: optimal maneuvers (chainsat maneuver) needs the optional "
                    "dependency 'casadi': pip install 'chainsat[control]'\n")
 
@@ -197,11 +216,27 @@ def test_cluster_sweep_without_dask_names_the_extra(monkeypatch, capsys, tmp_pat
     out = tmp_path / "s.nc"
     code = cli.main(["-q", "sweep", str(TABLE1), "--grid", "B1.mass_kg=20:40:3", "--scheduler",
                      "tcp://127.0.0.1:9", "--out", str(out), "--no-progress"])
-    assert code == 1
+    assert code == 2
     assert capsys.readouterr().err == (
         "chainsat: error: chainsat sweep --scheduler (Dask) needs the optional dependency "
         "'distributed': pip install 'chainsat[cluster]'\n")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("module,argv", [
+    ("plotly", ["view", str(TABLE1), "-o", "{tmp}/v.html"]),
+    ("mujoco", ["import", str(ROOT / "examples" / "arm_spacecraft.urdf"), "--orbit",
+                "altitude_km=500", "-o", "{tmp}/m.toml"]),
+])
+def test_a_missing_extra_exits_2_like_the_others(module, argv, monkeypatch, capsys, tmp_path):
+    # maneuver and sweep: the two tests above; the same status and one line everywhere
+    for name in [m for m in sys.modules if m.split(".")[0] == module]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, module, None)
+    code = cli.main(["-q", *[a.replace("{tmp}", str(tmp_path)) for a in argv]])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "pip install 'chainsat[" in err, err
+    assert not list(tmp_path.iterdir())
 
 
 def test_every_repository_example_is_bundled():
@@ -229,3 +264,26 @@ def test_inertia_warning_made_an_error_stays_an_error_for_the_same_bodies():
                 chainsat.Spacecraft(bodies, sc.hinges, sc.orbit, name="copy")
     with pytest.warns(NonPhysicalInertiaWarning):  # and given once it is a warning again
         chainsat.Spacecraft(bodies, sc.hinges, sc.orbit, name="copy")
+
+
+def test_the_same_flag_names_the_dynamics_in_simulate_and_view():
+    parser = cli.build_parser()
+    for command in ("simulate", "view"):
+        for flag in ("--model", "--dynamics"):  # one name, the other kept as an alias
+            extra = ["-o", "v.html"] if command == "view" else []
+            args = parser.parse_args([command, str(TABLE1), flag, "paper", *extra])
+            assert args.dynamics == "paper"
+
+
+def test_help_texts_say_what_the_commands_do(capsys):
+    assert cli.main(["simulate", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "three dimensions" in text and "Integrate the planar" not in text
+    assert cli.main(["import", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--eccentricity E orbit eccentricity, 0 <= E < 1" in text
+    assert cli.main(["--help"]) == 0
+    assert "circular orbit." not in capsys.readouterr().out
+    code = cli.main(["import", "x.urdf", "--orbit", "altitude_km=500", "--eccentricity", "1.5",
+                     "-o", "m.toml"])
+    assert code == 2 and "--eccentricity" in capsys.readouterr().err

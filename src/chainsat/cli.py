@@ -74,7 +74,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     so that a command imports nothing it does not use)."""
     parser = _Parser(
         prog="chainsat",
-        description="Attitude dynamics of a chain of hinged rigid bodies in a circular orbit. "
+        description="Attitude dynamics of hinged rigid bodies (chains and trees) in orbit, "
+                    "circular or eccentric. "
                     "MODEL arguments take a TOML file or a bundled example name "
                     "(`chainsat example --list`).",
     )
@@ -168,9 +169,9 @@ def _run(args: argparse.Namespace) -> int:
     except ChainsatWarning as err:  # a warning turned into an error (-W error, PYTHONWARNINGS)
         print(f"chainsat: error: {err}", file=sys.stderr)
         return 2
-    except MissingExtraError as err:
+    except MissingExtraError as err:  # as view and import: what to install, in one line
         print(f"chainsat: error: {err}", file=sys.stderr)
-        return 1
+        return 2
     except SimulationError as err:
         print(f"chainsat: error: {err}", file=sys.stderr)
         return 3

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+import textwrap
 
 from .. import examples
 
@@ -24,9 +26,11 @@ def run(args: argparse.Namespace) -> int:
     if args.list or args.name is None:
         names = examples.names()
         width = max(len(name) for name in names) + 2
-        for name in names:
-            first = examples.path(name).read_text(encoding="utf-8").splitlines()[0]
-            print(f"{name:<{width}}{first.lstrip('# ')[:100 - width]}")
+        columns = max(60, min(100, shutil.get_terminal_size((100, 24)).columns))
+        for name in names:  # the first sentence, wrapped under the names at whole words
+            print(textwrap.fill(examples.summary(name), columns, initial_indent=f"{name:<{width}}",
+                                subsequent_indent=" " * width, break_long_words=False,
+                                break_on_hyphens=False))
         return 0
     try:
         text = examples.path(args.name).read_text(encoding="utf-8")

@@ -42,8 +42,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` subcommand."""
     p = sub.add_parser(
         "simulate", help="integrate the equations of motion (time response, Fig. 3)",
-        description="Integrate the planar attitude equations from the model file's initial "
-                    "conditions (or those given here) and write the result.")
+        description="Integrate the attitude equations from the model file's initial "
+                    "conditions (or those given here) and write the result: the paper's planar "
+                    "chain, or in three dimensions (roll, pitch, yaw) for trees, ball joints, "
+                    "skew hinges, eccentric orbits and --3d.")
     p.add_argument("model", help="TOML model file")
     p.add_argument("--orbits", type=orbits, default=10.0,
                    help="duration in orbits (10)")
@@ -51,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="orbit eccentricity, 0 <= E < 1, in place of the model file's (the "
                         "file's orbit size keeps its meaning); E > 0 runs the "
                         "three-dimensional model")
-    p.add_argument("--model", dest="dynamics", choices=MODELS, default="exact",
+    p.add_argument("--model", "--dynamics", dest="dynamics", choices=MODELS, default="exact",
                    help="paper: Eq. (45), no quadratic-rate terms; exact: all rate terms, "
                         "gravity gradient; inverse-square: point-mass field at each body's "
                         "true position; linear: Eq. (57). Default exact.")

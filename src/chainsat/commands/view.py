@@ -27,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--out", required=True, metavar="REPORT.html", help="page to write")
     p.add_argument("--simulate", type=float, metavar="ORBITS",
                    help="also simulate this many orbits from the file's initial state")
-    p.add_argument("--dynamics", choices=MODELS, default="exact",
-                   help="model for --simulate (default exact)")
+    p.add_argument("--model", "--dynamics", dest="dynamics", choices=MODELS, default="exact",
+                   help="model for --simulate, as simulate --model (default exact)")
     p.add_argument("--no-modes", dest="modes", action="store_false",
                    help="leave out the modes section")
     p.set_defaults(func=run)

@@ -8,6 +8,7 @@ exists (``chainsat modes table1``). In Python: ``chainsat.load(chainsat.examples
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 _DIR = Path(__file__).parent
@@ -44,6 +45,30 @@ def path(name: str) -> Path:
     if stem not in names():
         raise KeyError(f"no bundled example {name!r}; examples: {', '.join(names())}")
     return _DIR / f"{stem}.toml"
+
+
+def summary(name: str) -> str:
+    """The first sentence of an example's leading comment, on one line.
+
+    Parameters
+    ----------
+    name : str
+        A name from :func:`names`.
+
+    Returns
+    -------
+    str
+        Whole words up to the first full stop that ends a sentence (not the one of an
+        abbreviation such as ``Sec.`` or ``Eq.``); the whole first paragraph if none does.
+    """
+    lines = []
+    for line in path(name).read_text(encoding="utf-8").splitlines():
+        if not line.startswith("#") or not line.strip("# "):
+            break
+        lines.append(line.lstrip("#").strip())
+    text = " ".join(lines)
+    end = re.search(r"(?<!\bSec)(?<!\bEq)(?<!\bFig)(?<!\be\.g)(?<!\bi\.e)\.(?:\s|$)", text)
+    return text[:end.start() + 1] if end else text
 
 
 def resolve(model: str) -> str:
