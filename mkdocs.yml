@@ -2,6 +2,20 @@ site_name: chainsat
 site_description: Attitude dynamics of hinged rigid bodies (chains and trees) in orbit, circular or eccentric
 docs_dir: docs
 strict: true
+# The site opens from disk (out/site/index.html) without a server or a network: pages as
+# files (python.html, not python/ and its index), code highlighted by Pygments at build time
+# (no highlight.js from a CDN), its stylesheet shipped with the pages. No search plugin: its
+# index is fetched by a web worker, which a browser refuses to a page opened from disk.
+use_directory_urls: false
+theme:
+  name: mkdocs
+  highlightjs: false
+extra_css:
+  - css/pygments.css
+markdown_extensions:
+  - pymdownx.highlight:
+      use_pygments: true
+  - pymdownx.superfences
 nav:
   - Home: index.md
   - Building a model in Python: python.md
@@ -17,7 +31,6 @@ nav:
   - Errata: errata.md
   - API reference: api.md
 plugins:
-  - search
   - mkdocstrings:
       handlers:
         python:
