@@ -83,6 +83,18 @@ def test_every_model_file_key_is_in_the_format_page():
     from chainsat.io import model_file as mf
 
     page = (ROOT / "docs" / "model-format.md").read_text()
-    keys = set().union(mf._TOP, mf._ORBIT, mf._BODY, mf._HINGE, mf._INITIAL)
+    keys = set().union(mf._TOP, mf._ORBIT, mf._BODY, mf._HINGE, mf._INITIAL,
+                       getattr(mf, "_ENVIRONMENT", ()), getattr(mf, "_SURFACE", ()))
     missing = sorted(k for k in keys if not re.search(rf"(?<![\w]){re.escape(k)}(?![\w])", page))
     assert not missing, f"model-file keys not in docs/model-format.md: {missing}"
+
+
+def test_the_format_pages_full_example_is_a_model():
+    import warnings
+
+    page = (ROOT / "docs" / "model-format.md").read_text()
+    block = re.findall(r"```toml\n(.*?)```", page, flags=re.S)[0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", chainsat.ChainsatWarning)  # Table 1's inertias
+        sc = chainsat.loads(block)
+    assert sc.n_bodies == 2 and sc.surfaces and sc.orbit.epoch is not None
