@@ -388,3 +388,36 @@ def test_single_body_pitch_sweep_against_the_closed_form() -> None:
             assert str(got["stability"].values) == "divergence"
             assert np.isnan(got["damped_cycles_per_orbit"].values).all()
             np.testing.assert_allclose(got["growth_per_rad"], [np.sqrt(-lam)], rtol=1e-12)
+
+
+@pytest.mark.parametrize("path,expected", [
+    ("hub.inertia[0]", "body hub has no numeric field 'inertia'; did you mean inertia_kg_m2?"),
+    ("hub-instrument.stifness_N_m_per_rad", "did you mean stiffness_N_m_per_rad?"),
+    ("orbit.altitude", "did you mean altitude_km?"),
+    ("hub.name", "has no numeric field 'name'"),
+])
+def test_a_bad_field_is_refused_before_any_sample_runs(path, expected, tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    code = main(["-q", "sweep", "hub_gimbal", "--vary", f"{path}=uniform(1,2)", "--samples",
+                 "5", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and expected in err, err
+    assert not out.exists()
+
+
+def test_a_sweep_whose_samples_all_fail_exits_non_zero(tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    code = main(["-q", "sweep", str(TABLE1), "--grid", "B1.mass_kg=-3:-1:3", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 3 and "every sample failed" in captured.err
+    assert "3 samples, 3 failed" in captured.out and out.exists()  # the reasons are kept
+    code = main(["-q", "sweep", str(TABLE1), "--grid", "B1.mass_kg=-3,30", "--out", str(out)])
+    assert code == 0  # one sample ran: the sweep did its job
+
+
+def test_no_progress_bar_into_a_log(tmp_path, capfd):
+    out = tmp_path / "s.nc"  # stderr here is a pipe, not a terminal
+    assert main(["-q", "sweep", str(TABLE1), "--grid", "B1.mass_kg=20,30", "--out",
+                 str(out)]) == 0
+    err = capfd.readouterr().err
+    assert "sample" not in err and "\r" not in err, err

@@ -133,6 +133,24 @@ def parameter_attrs(name: str) -> dict[str, str]:
     return attrs
 
 
+#: model-file fields that are not numbers (a sweep cannot vary them)
+_TEXT_FIELDS = {"name", "parent", "kind", "planet", "angles", "epoch", "tle", "j2"}
+
+
+def _check_field(name: str, where: str, fld: str, fields: set[str]) -> None:
+    """Refuse a field that the table ``where`` has not (or that is no number), naming the
+    nearest one: ``bus.inertia[0]`` -> inertia_kg_m2."""
+    import difflib
+
+    numeric = sorted(fields - _TEXT_FIELDS)
+    if fld not in numeric:
+        near = difflib.get_close_matches(fld, numeric, n=1, cutoff=0.5) or [
+            f for f in numeric if f.startswith(fld)][:1]
+        hint = f"did you mean {near[0]}? " if near else ""
+        raise ModelError("parameter", name, f"{where} has no numeric field {fld!r}; {hint}"
+                         f"fields: {', '.join(numeric)}")
+
+
 def _set(doc: dict, name: str, value: float) -> None:
     """Set the model-file field ``name`` in the TOML document ``doc`` (in place)."""
     match = _PATH.match(name)
@@ -150,6 +168,7 @@ def _set(doc: dict, name: str, value: float) -> None:
     if head == "orbit" and hidx is None:
         from .model import ORBIT_KINDS
 
+        _check_field(name, "[orbit]", fld, model_file._ORBIT)
         if fld in ORBIT_KINDS:  # one size field: the new one replaces the file's
             for k in [k for k in doc["orbit"] if k in ORBIT_KINDS]:
                 del doc["orbit"][k]
@@ -163,7 +182,9 @@ def _set(doc: dict, name: str, value: float) -> None:
                              "(counted from 0: hinge[0] joins B0 and B1; or name the hinge by "
                              f"its bodies, {_hinge_labels(doc)[0] if hinges else 'B0-B1'})")
         table = hinges[j]
+        _check_field(name, f"hinge {name.split('.')[0]}", fld, model_file._HINGE)
     elif head == "initial" and hidx is None:
+        _check_field(name, "[initial]", fld, model_file._INITIAL)
         table = doc.setdefault("initial", {})
         n = len(doc["body"])
         if fld == "phi_deg" and "phi_rad" in table:
@@ -176,6 +197,7 @@ def _set(doc: dict, name: str, value: float) -> None:
             raise ModelError("parameter", name, f"no body or hinge {head!r}; bodies: "
                              f"{', '.join(names)}; hinges: {', '.join(_hinge_labels(doc))}")
         table = doc["body"][names.index(head)]
+        _check_field(name, f"body {head}", fld, model_file._BODY)
     if idx is None:
         table[fld] = float(value)
         return

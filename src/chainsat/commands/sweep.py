@@ -99,9 +99,10 @@ def run(args: argparse.Namespace) -> int:
     """Parse, run the sweep, write the NetCDF file (and the plot).
 
     Exit status: 0 written; 2 bad input or output paths (checked before any sample runs);
-    5 a file could not be written after the sweep (the results are kept in a rescue file
-    named in the message); 130/143 interrupted (nothing is written: samples finish out of
-    order). Failed samples do not fail the sweep: they are recorded in ``status``.
+    3 every sample failed (the file is written, with the reasons in ``status``); 5 a file
+    could not be written after the sweep (the results are kept in a rescue file named in the
+    message); 130/143 interrupted (nothing is written: samples finish out of order). Some
+    failed samples do not fail the sweep: they are recorded in ``status``.
     """
     from ..sweep import check_scheduler, plot, sweep, write_netcdf
 
@@ -115,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     ds = sweep(sc, grid=grid or None, vary=vary or None, samples=args.samples, seed=args.seed,
                analysis=analysis, orbits=args.orbits, samples_per_orbit=args.samples_per_orbit,
                rtol=args.rtol, scheduler=args.scheduler, workers=args.workers,
-               progress=not args.no_progress)
+               progress=not args.no_progress and sys.stderr.isatty())  # never into a log
     from ..io.netcdf import format_name
     from ._output import figure_format, file_record, wrote
 
@@ -157,6 +158,10 @@ def run(args: argparse.Namespace) -> int:
     if failure:
         print(f"chainsat: error: {failure}", file=sys.stderr)
         return EXIT_OUTPUT
+    if doc["samples"] and doc["failed"] == doc["samples"]:
+        first = next(iter(doc["failures"]))
+        print(f"chainsat: error: every sample failed ({first})", file=sys.stderr)
+        return 3
     return 0
 
 
