@@ -287,3 +287,18 @@ def test_help_texts_say_what_the_commands_do(capsys):
     code = cli.main(["import", "x.urdf", "--orbit", "altitude_km=500", "--eccentricity", "1.5",
                      "-o", "m.toml"])
     assert code == 2 and "--eccentricity" in capsys.readouterr().err
+
+
+def test_modes_and_maneuver_take_eccentricity_and_say_what_to_run(capsys):
+    assert cli.main(["-q", "modes", str(TABLE1), "--eccentricity", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "chainsat stability" in err and "--eccentricity 0.1" in err
+    ecc = str(ROOT / "examples" / "eccentric_resonance.toml")
+    assert cli.main(["-q", "modes", ecc]) == 2 and "chainsat stability" in capsys.readouterr().err
+    assert cli.main(["-q", "modes", ecc, "--eccentricity", "0"]) == 0  # the file's e replaced
+    assert "stability:" in capsys.readouterr().out
+    pytest.importorskip("casadi")
+    assert cli.main(["-q", "maneuver", "hub_gimbal", "--to", "hub.roll=5deg", "--duration",
+                     "0.1orbit", "--eccentricity", "0.05"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--eccentricity 0" in err and "chainsat simulate" in err

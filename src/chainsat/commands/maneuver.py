@@ -22,6 +22,8 @@ from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
 from ..linear import linearize
 from ._output import figure_format, wrote
+from ._overrides import with_eccentricity
+from ._types import eccentricity
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,6 +31,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("maneuver", help="optimal rest-to-rest maneuver on the exact model "
                                         "(CasADi + IPOPT), replayed in the simulator")
     p.add_argument("model", help="TOML model file")
+    p.add_argument("--eccentricity", type=eccentricity, metavar="E",
+                   help="orbit eccentricity, 0 <= E < 1, in place of the model file's (the "
+                        "file's orbit size keeps its meaning), as in simulate and stability"
+                        "; optimal maneuvers need E = 0")
     p.add_argument("--to", required=True, metavar="ANGLES",
                    help="target relative angles, e.g. phi0=20deg,phi1=-30deg (others keep "
                         "their start value); three-dimensional models: B0.roll=30deg, "
@@ -152,10 +158,14 @@ def run(args: argparse.Namespace) -> int:
     from ..control.parsing import is_spatial_target, parse_angle, parse_duration
     from ..control.results import write_dataset, write_figure
 
-    sc = load(args.model)
+    sc = with_eccentricity(load(args.model), args.eccentricity)
     if not sc.orbit.is_circular:
         raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
-                         "optimal maneuvers need a circular orbit")
+                         "optimal maneuvers are planned on a circular orbit (a constant "
+                         "gravity-gradient field); plan it with --eccentricity 0 (same orbit "
+                         "size), then see what the eccentricity drives with chainsat simulate "
+                         "or chainsat stability --eccentricity "
+                         f"{sc.orbit.eccentricity:g}")
     duration = parse_duration("--duration", args.duration, sc.orbit.period)
     spatial = sc.needs_3d or is_spatial_target(args.to) or is_spatial_target(args.start)
     design = (_spatial_design if spatial else _planar_design)(args, sc, duration)

@@ -8,15 +8,22 @@ import sys
 
 import numpy as np
 
+from ..errors import ModelError
 from ..io.model_file import load
 from ..linear import linearize
-from ._types import positive_int
+from ._overrides import with_eccentricity
+from ._types import eccentricity, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``modes`` subcommand."""
     p = sub.add_parser("modes", help="linear model and modal analysis (cycles per orbit)")
     p.add_argument("model", help="TOML model file")
+    p.add_argument("--eccentricity", type=eccentricity, metavar="E",
+                   help="orbit eccentricity, 0 <= E < 1, in place of the model file's (the "
+                        "file's orbit size keeps its meaning), as in simulate and stability"
+                        "; E > 0 has no modes (the vertical is no equilibrium): "
+                        "chainsat stability gives the periodic solution instead")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--3d", dest="three_d", action="store_true",
                    help="the three-dimensional modes (roll, pitch, yaw) even for a planar model; "
@@ -170,7 +177,13 @@ def spatial_report(sc, lin, res) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Load, check, linearize and print."""
-    sc = load(args.model)
+    sc = with_eccentricity(load(args.model), args.eccentricity)
+    if not sc.orbit.is_circular:
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
+                         "on an eccentric orbit the vertical is no equilibrium and there are no "
+                         "modes; chainsat stability on the same model"
+                         + (f" with --eccentricity {args.eccentricity:g}" if args.eccentricity
+                            else "") + " finds its periodic solution and Floquet multipliers")
     spatial_only = sc.needs_3d
     if (sc.n_bodies > SPARSE_ABOVE and not args.dense and not args.three_d
             and not spatial_only):
