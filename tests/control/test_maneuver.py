@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -140,7 +141,8 @@ def test_bad_input(table1):
 
 
 def test_infeasible_duration_reports_status_and_best_iterate():
-    with pytest.raises(ManeuverError) as info:
+    with pytest.raises(ManeuverError) as info, \
+            pytest.warns(chainsat.ChainsatWarning, match="cannot make this slew"):
         maneuver(single_body(I33), [0.3], 10.0, torque_limits=0.2, intervals=20)
     err = info.value
     assert "Infeasible" in str(err) and "best iterate" in str(err)
@@ -223,6 +225,31 @@ def test_linear_least_peak_torque_is_bang_bang_for_a_free_body():
 
 
 def test_infeasible_duration_hint_is_checked_on_the_exact_model():
-    with pytest.raises(ManeuverError, match=r"solves \(checked\)") as info:
+    with pytest.raises(ManeuverError, match=r"solves \(checked\)") as info, \
+            pytest.warns(chainsat.ChainsatWarning, match="cannot make this slew"):
         maneuver(single_body(I33), [0.3], 40.0, torque_limits=0.2, intervals=20)
     assert "less than" in str(info.value)
+
+
+def test_a_slew_out_of_reach_is_announced_before_the_optimization(monkeypatch):
+    """The bang-bang bound: a free body needs T >= 2 sqrt(I th / u_max) for a rest-to-rest
+    slew th; asked for less, the warning comes before IPOPT runs (the NLP is not even built)."""
+    import importlib
+
+    mv = importlib.import_module("chainsat.control.maneuver")  # the module, not the function
+
+    def no_nlp(*args, **kwargs):
+        raise AssertionError("the NLP ran")
+
+    monkeypatch.setattr(mv, "_solve", no_nlp)
+    th, umax = 0.3, 0.2
+    t_min = 2 * math.sqrt(I33 * th / umax)
+    with pytest.warns(chainsat.ChainsatWarning, match="cannot make this slew") as rec, \
+            pytest.raises(AssertionError, match="the NLP ran"):
+        mv.maneuver(single_body(I33), [th], 0.5 * t_min, torque_limits=umax, intervals=20)
+    shown = float(str(rec[0].message).split("at least ")[1].split(" s")[0])
+    assert t_min <= shown <= 1.05 * t_min
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", chainsat.ChainsatWarning)  # within reach: silent
+        with pytest.raises(AssertionError, match="the NLP ran"):
+            mv.maneuver(single_body(I33), [th], 1.5 * t_min, torque_limits=umax, intervals=20)

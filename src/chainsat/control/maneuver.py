@@ -33,6 +33,7 @@ in W/(N m)^2 (``loss_coefficient``; 0 by default, leaving mechanical energy only
 from __future__ import annotations
 
 import math
+import sys
 import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -306,8 +307,9 @@ class _BestIterate(ca.Callback if ca.is_available() else object):
     """IPOPT iteration callback keeping the least-infeasible (then cheapest) iterate."""
 
     def __init__(self, nx: int, ng: int, lbg: np.ndarray, ubg: np.ndarray,
-                 feas_tol: float) -> None:
+                 feas_tol: float, bar=None) -> None:
         ca.Callback.__init__(self)
+        self.bar = bar  # a progress bar (tqdm) shown on a terminal, or None
         self.nx, self.ng = nx, ng
         self.lbg, self.ubg = lbg, ubg
         self.feas_tol = feas_tol
@@ -346,6 +348,10 @@ class _BestIterate(ca.Callback if ca.is_available() else object):
             key = (max(viol, self.feas_tol), f)
             if self.best is None or key < (max(self.best[0], self.feas_tol), self.best[1]):
                 self.best = (viol, f, x.copy())
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"objective {f:.5g}, infeasibility {viol:.2g}",
+                                     refresh=False)
+            self.bar.update(1)
         return [0]
 
 
@@ -465,6 +471,8 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
     R = np.asarray(R, dtype=float)
     if R.shape != (m, m) or not np.all(np.linalg.eigvalsh(0.5 * (R + R.T)) > 0):
         raise ModelError("R", R.tolist(), f"must be a {m} x {m} positive definite weight")
+    if umax is not None and _hint:
+        _warn_if_out_of_reach(lin, phi0, phiT, float(duration), idx, umax, sc.orbit.period)
     if objective == "energy" and warm_start:
         first = maneuver(sc, phiT, duration, start=phi0, actuators=idx, objective="torque2",
                          torque_limits=umax, hinge_limits=hmax, R=R, intervals=intervals,
@@ -532,9 +540,23 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
     return res
 
 
+def _progress_bar(max_iter: int):
+    """IPOPT's iterations as a progress bar on a terminal (stderr a TTY), else None: nothing
+    goes into a log or a pipe."""
+    if not getattr(sys.stderr, "isatty", lambda: False)():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=int(max_iter), desc="IPOPT", unit="iteration", file=sys.stderr,
+                leave=False, dynamic_ncols=True)
+
+
 def _run_ipopt(z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol: float, max_iter: int,
                extra: dict | None = None):
     """Solve the transcribed NLP with IPOPT; keep the least-infeasible iterate on failure.
+
+    On a terminal, a progress bar shows the iterations (of at most ``max_iter``), the scaled
+    objective and the largest constraint violation.
 
     Returns (success, status, z, largest constraint violation, wall time s, iterations,
     objective in SI units).
@@ -543,7 +565,8 @@ def _run_ipopt(z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol: float, max_iter: int,
     nlp = {"x": z, "f": J, "g": g}
 
     feas_tol = tol / 10.0
-    tracker = _BestIterate(z.numel(), ng, lbg, ubg, feas_tol)
+    bar = _progress_bar(max_iter)
+    tracker = _BestIterate(z.numel(), ng, lbg, ubg, feas_tol, bar)
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": tol, "ipopt.constr_viol_tol": feas_tol,
             "ipopt.max_iter": int(max_iter), "ipopt.mu_strategy": "adaptive",
@@ -554,7 +577,11 @@ def _run_ipopt(z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol: float, max_iter: int,
     opts.update(extra or {})
     solver = ca.nlpsol("maneuver", "ipopt", nlp, opts)
     t0 = _time.perf_counter()
-    sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    try:
+        sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    finally:
+        if bar is not None:
+            bar.close()
     stats = solver.stats()
     elapsed = _time.perf_counter() - t0
     success = bool(stats.get("success", False))
@@ -752,6 +779,29 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
 
 def _scaled_u(u: np.ndarray, uscale: np.ndarray) -> np.ndarray:
     return (np.asarray(u) / uscale).T
+
+
+def _warn_if_out_of_reach(lin, phi0: np.ndarray, phiT: np.ndarray, T: float, idx,
+                          umax: np.ndarray, period: float) -> None:
+    """Before the NLP, in milliseconds: one linear program on the linear model (least peak
+    torque of the slew in T, :func:`~chainsat.control.gramian.min_peak_ratio`). Above the
+    limits, IPOPT will most likely end infeasible after its whole iteration budget: say so
+    now, with the linear model's shortest duration within the limits."""
+    import warnings
+
+    from ..errors import ChainsatWarning
+    from .gramian import min_peak_ratio
+
+    ratio = min_peak_ratio(lin, phi0, phiT, T, idx, umax)
+    if ratio <= 1.0:
+        return
+    T_lin = min_duration_within_limits(lin, phi0, phiT, idx, umax, T)
+    need = (f"; it needs at least {T_lin:.4g} s ({T_lin / period:.3g} orbits)"
+            if math.isfinite(T_lin) else "")
+    warnings.warn(f"the linear model cannot make this slew within the torque limits in "
+                  f"{T:.4g} s (least peak torque {ratio:.3g} x the limits){need}: the "
+                  "optimization will most likely end infeasible; give a longer duration or "
+                  "higher limits", ChainsatWarning, stacklevel=3)
 
 
 def _failure_message(res: PlanarManeuverResult, lin, umax: np.ndarray | None) -> str:
