@@ -288,3 +288,14 @@ def test_without_peaks_the_multipliers_are_the_same():
     with_peaks, without = floquet(sc), floquet(sc, peaks=False)
     np.testing.assert_array_equal(without.multipliers, with_peaks.multipliers)
     assert np.all(np.isnan(without.peak_deg)) and without.peak_deg.shape == (1, 3)
+
+
+@pytest.mark.parametrize("monodromy", ["batched", "differences"])
+def test_shooting_shows_its_iterations_only_when_asked(monodromy, capfd):
+    sc = body_on(0.05, (1.0, 3.0, 3.5))
+    quiet = floquet(sc, monodromy=monodromy)
+    assert capfd.readouterr().err == ""  # the default (sweeps, the Python API): silent
+    shown = floquet(sc, monodromy=monodromy, progress=True)
+    err = capfd.readouterr().err
+    assert "Newton shooting" in err and "residual" in err
+    np.testing.assert_allclose(shown.multipliers, quiet.multipliers)

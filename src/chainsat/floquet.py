@@ -357,7 +357,8 @@ class _BatchedFlow:
 
 def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
             max_iter: int = 12, step: float = 1e-6,
-            monodromy: str = "batched", peaks: bool = True) -> FloquetResult:
+            monodromy: str = "batched", peaks: bool = True,
+            progress: bool = False) -> FloquetResult:
     """Periodic solution of period one orbit and its Floquet multipliers.
 
     Parameters
@@ -380,6 +381,9 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     peaks : bool
         Whether to integrate the periodic solution once more for ``peak_deg`` (NaN if not:
         a stability chart needs only the multipliers).
+    progress : bool
+        Show the shooting iterations and the periodicity residual on stderr (a terminal's
+        progress bar; ``chainsat stability`` turns it on when stderr is a terminal).
 
     Returns
     -------
@@ -424,17 +428,22 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     iterations = 0
     J = None
     if monodromy == "batched" and solver.method == "DOP853" and solver.backend != "scipy":
-        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step, peaks)
+        return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step, peaks,
+                                progress=progress)
+    bar = _ShootingProgress(max_iter, progress)
     for it in range(1, max_iter + 1):
         iterations = it
         F = flow_map(x) - x
         residual = float(np.max(np.abs(F)))
+        bar.show(it, residual)
         if residual <= tol:
             break
         J = jacobian(x)
         x = x - np.linalg.solve(J - np.eye(2 * nv), F)
     else:
+        bar.close()
         _not_converged(max_iter, residual)
+    bar.close()
     if J is None or residual > 0.0:
         J = jacobian(x)
     mult = np.linalg.eigvals(J)
@@ -449,6 +458,31 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     return FloquetResult(sc, y0, mult, residual, iterations, peak)
 
 
+class _ShootingProgress:
+    """The Newton iterations and the periodicity residual on a terminal (a tqdm bar), or
+    nothing."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            import sys
+
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc="Newton shooting", unit="iteration",
+                            file=sys.stderr, leave=False, dynamic_ncols=True)
+
+    def show(self, iteration: int, residual: float) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"residual {residual:.3g}")  # each one takes an orbit
+            self.bar.update(max(0, min(iteration, self.bar.total) - self.bar.n))
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
 def _not_converged(max_iter: int, residual: float) -> None:
     raise SimulationError(f"Newton shooting did not converge in {max_iter} iterations "
                           f"(periodicity residual {residual:.3g}); a resonance may leave "
@@ -457,7 +491,8 @@ def _not_converged(max_iter: int, residual: float) -> None:
 
 def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
                      scale: np.ndarray, solver: Solver, tol: float, max_iter: int,
-                     step: float, peaks: bool = True, planar: bool = True) -> FloquetResult:
+                     step: float, peaks: bool = True, planar: bool = True,
+                     progress: bool = False) -> FloquetResult:
     """:func:`floquet` by batches of the compiled flow.
 
     Newton's method on the one-orbit map with Broyden's update of its Jacobian: one batch
@@ -498,37 +533,42 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
     residual = float(np.max(np.abs(F)))
     iterations = 0
     best, stalled = residual, 0
-    while residual > tol:
-        iterations += 1
-        if iterations > 2 * max_iter or stalled >= STALL:
-            # no numbers in the message: a chart's failures group by their reason
-            raise SimulationError("Newton shooting did not converge (the periodicity residual "
-                                  "stopped falling); a resonance may leave no periodic "
-                                  "solution near the vertical")
-        dz = -np.linalg.solve(J - eye, F)
-        # a trust region: steps of at most STEP_MAX (rad, or orbital rates), and a candidate
-        # that leaves the neighbourhood of the vertical is no periodic libration about it
-        # (and a fast tumble would cost a great many steps to integrate)
-        longest = float(np.max(np.abs(dz)))
-        if longest > STEP_MAX:
-            dz *= STEP_MAX / longest
-        z_new = z + dz
-        if float(np.max(np.abs(z_new))) > REACH:
-            raise SimulationError(
-                f"Newton shooting left the vertical (|x| > {REACH:g} rad or orbital rates); "
-                "a resonance may leave no periodic solution near it")
-        x_new = embed(z_new)
-        mapped_new = flow.map(x_new[None, :])[0, sub]
-        F_new = mapped_new - z_new
-        res_new = float(np.max(np.abs(F_new)))
-        if res_new > 0.5 * residual and res_new > tol:
-            J = (flow.map(x_new + E)[:, sub] - mapped_new).T / step
-        else:  # Broyden: J dz reproduces the observed change of the map
-            dg = mapped_new - mapped
-            J = J + np.outer(dg - J @ dz, dz) / (dz @ dz)
-        stalled = 0 if res_new < 0.9 * best else stalled + 1
-        best = min(best, res_new)
-        z, mapped, F, residual = z_new, mapped_new, F_new, res_new
+    bar = _ShootingProgress(2 * max_iter, progress)
+    try:
+        while residual > tol:
+            iterations += 1
+            bar.show(iterations, residual)
+            if iterations > 2 * max_iter or stalled >= STALL:
+                # no numbers in the message: a chart's failures group by their reason
+                raise SimulationError("Newton shooting did not converge (the periodicity residual "
+                                      "stopped falling); a resonance may leave no periodic "
+                                      "solution near the vertical")
+            dz = -np.linalg.solve(J - eye, F)
+            # a trust region: steps of at most STEP_MAX (rad, or orbital rates), and a candidate
+            # that leaves the neighbourhood of the vertical is no periodic libration about it
+            # (and a fast tumble would cost a great many steps to integrate)
+            longest = float(np.max(np.abs(dz)))
+            if longest > STEP_MAX:
+                dz *= STEP_MAX / longest
+            z_new = z + dz
+            if float(np.max(np.abs(z_new))) > REACH:
+                raise SimulationError(
+                    f"Newton shooting left the vertical (|x| > {REACH:g} rad or orbital rates); "
+                    "a resonance may leave no periodic solution near it")
+            x_new = embed(z_new)
+            mapped_new = flow.map(x_new[None, :])[0, sub]
+            F_new = mapped_new - z_new
+            res_new = float(np.max(np.abs(F_new)))
+            if res_new > 0.5 * residual and res_new > tol:
+                J = (flow.map(x_new + E)[:, sub] - mapped_new).T / step
+            else:  # Broyden: J dz reproduces the observed change of the map
+                dg = mapped_new - mapped
+                J = J + np.outer(dg - J @ dz, dz) / (dz @ dz)
+            stalled = 0 if res_new < 0.9 * best else stalled + 1
+            best = min(best, res_new)
+            z, mapped, F, residual = z_new, mapped_new, F_new, res_new
+    finally:
+        bar.close()
     x = embed(z)
     if dim == full:
         mapped, J = flow.map_and_jacobian(x, central=True)

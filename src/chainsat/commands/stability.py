@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 import numpy as np
 
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
 
     sc = with_eccentricity(load(args.model), args.eccentricity)
     res = floquet(sc, Solver(rtol=args.rtol, atol=args.rtol * 1e-2),
-                  monodromy=args.monodromy)
+                  monodromy=args.monodromy, progress=sys.stderr.isatty())  # never into a log
     if args.json:
         print(json.dumps({"model": sc.name, **res.to_dict()}, indent=2))
         return 0
