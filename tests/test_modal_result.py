@@ -224,3 +224,14 @@ def test_a_body_with_i22_below_i11_diverges_at_the_closed_form_rate(spatial):
     assert res.kinds[k] == "divergent" and res.unstable_modes == [k]
     assert res.growth[k] == pytest.approx(np.sqrt(3 * (I11 - I22) / I33), rel=1e-9)
     assert res.stability == "divergence" and not res.neutral_modes
+
+
+def test_html_tables_print_round_off_as_an_unsigned_zero():
+    from chainsat.display import number
+
+    assert number(-1e-17, ".4f") == "0.0000" and number(-0.5, ".4f") == "-0.5000"
+    assert number(-2e-5, ".3e") == "-2.000e-05"  # shown digits: the sign is real
+    # boom_gimbal's undamped modes have damping ratios of +-1e-16 (round-off)
+    res = chainsat.linearize(chainsat.load(chainsat.examples.path("boom_gimbal"))).modes()
+    assert np.max(np.abs(res.damping_ratio)) < 1e-12
+    assert "-0.0000" not in res._repr_html_()

@@ -16,7 +16,8 @@ from typing import Any
 
 
 def number(x: Any, spec: str = ".4g") -> str:
-    """``format(x, spec)``, or an em dash for NaN/None (a divergent mode has no frequency)."""
+    """``format(x, spec)``, or an em dash for NaN/None (a divergent mode has no frequency);
+    a value that rounds to zero prints without a sign."""
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "\u2014"
     try:
@@ -24,7 +25,10 @@ def number(x: Any, spec: str = ".4g") -> str:
             return "\u2014"
     except (TypeError, ValueError):
         return html.escape(str(x))
-    return format(x, spec)
+    text = format(x, spec)
+    if text.startswith("-") and not any(c in "123456789" for c in text.split("e")[0]):
+        return text[1:]  # round-off below the shown digits: 0.0000, not -0.0000
+    return text
 
 
 def table(header: Sequence[str], rows: Sequence[Sequence[Any]], caption: str = "") -> str:

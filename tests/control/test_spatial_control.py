@@ -81,7 +81,11 @@ def test_hold_respects_saturation():
     np.testing.assert_array_equal(ds["power"].values, res.u * res.rates)
     np.testing.assert_allclose(np.linalg.norm(ds["quaternion"].values, axis=-1), 1.0,
                                atol=1e-9)
-    assert len(res.to_pandas()) == len(res.t)
+    df = res.to_pandas()
+    assert len(df) == len(res.t) and df.columns.is_unique
+    m = res.u.shape[1]
+    assert sum(c.startswith(("torque[", "power[")) for c in df.columns) == 2 * m  # no cross
+    assert "<table" in res._repr_html_() and len(repr(res)) < 250
 
 
 def test_sparse_samples_of_a_fast_loop_are_flagged():

@@ -192,3 +192,21 @@ def test_hold_initial_rate_units(lin1, table1):
                                atol=1e-15)
     with pytest.raises(chainsat.ModelError, match="one unit"):
         hold(table1, d, orbits=0.02, dphi0_rad_s=w, dphi0_dtheta=w)
+
+
+def test_hold_results_tabulate_once_and_print_short(lin1, table1):
+    from chainsat.control import controllability
+
+    d = lqr(lin1, max_angle=np.radians(0.5), max_torque=0.01)
+    res = hold(table1, d, orbits=0.02, samples_per_orbit=400)
+    df = res.to_pandas()
+    n, m = table1.n_bodies, len(d.actuators)
+    # phi, dphi, pointing error per body; torque, power per actuator: no cross product
+    assert df.shape == (len(res.t), 3 * n + 2 * m) and df.columns.is_unique
+    np.testing.assert_array_equal(df[f"torque[{d.names[0]}]"], res.u[:, 0])
+    np.testing.assert_array_equal(df[f"phi[{lin1.body_names[1]}]"], np.asarray(res.sim.phi)[:, 1])
+    for obj in (res, d, controllability(lin1, d.names[:1])):
+        text = repr(obj)
+        assert len(text) < 250 and "array(" not in text and "\n" not in text, text
+    html = res._repr_html_()
+    assert "<table" in html and "max_error_deg" in html and "array(" not in html

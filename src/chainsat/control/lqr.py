@@ -27,6 +27,7 @@ from .results import (
     new_figure,
     per_actuator,
     resolution_note,
+    wide_table,
 )
 from .statespace import input_names, resolve_actuators
 
@@ -55,6 +56,13 @@ class LQRDesign:
     Q: np.ndarray
     R: np.ndarray
     lin: LinearModel
+
+    def __repr__(self) -> str:
+        p = np.asarray(self.poles)
+        names = ", ".join(self.names) if len(self.names) <= 4 else (
+            f"{', '.join(self.names[:3])}, ... ({len(self.names)})")
+        return (f"LQRDesign({names}; {len(p)} closed-loop poles, slowest Re "
+                f"{np.max(p.real):.3g} rad/s, fastest |p| {np.max(np.abs(p)):.3g} rad/s)")
 
     @property
     def damping_ratios(self) -> np.ndarray:
@@ -189,6 +197,16 @@ class HoldResult:
     disturbance: np.ndarray | None = None
     _table: pd.DataFrame | None = field(default=None, repr=False)
 
+    def __repr__(self) -> str:
+        worst = (float(np.max(np.abs(np.degrees(self.pointing_error[-1]))))
+                 if len(self.u) else float("nan"))
+        return (f"<HoldResult {self.design.lin.body_names[0]}...: {self.sim.orbits[-1]:.3g} "
+                f"orbits, {len(self.design.names)} actuators, final worst pointing error "
+                f"{worst:.3g} deg>")
+
+    def _repr_html_(self) -> str:
+        return hold_html(self, "LQR attitude hold on the exact model")
+
     @property
     def t(self) -> np.ndarray:
         """Time, s."""
@@ -249,9 +267,9 @@ class HoldResult:
         return ds
 
     def to_pandas(self) -> pd.DataFrame:
-        """Wide table of the time histories, indexed by time (s)."""
-        return self.to_xarray().to_dataframe().unstack(
-            [d for d in ("body", "actuator")]).dropna(axis=1, how="all")
+        """Wide table of the time histories, indexed by time (s): one column per variable and
+        body (``phi[B0]``) or actuator (``torque[G_E^0]``)."""
+        return wide_table(self.to_xarray())
 
     def plot(self):
         """Pointing error, torques and power against orbits."""
@@ -268,6 +286,25 @@ class HoldResult:
         label_axes(ax, [r"pointing error $\phi_{0p} - \phi_{0p,\mathrm{ref}}$ (deg)",
                         "torque $G$ (N m)", "power $P$ (W)"], THETA_LABEL)
         return fig
+
+
+def hold_html(res, title: str) -> str:
+    """The HTML view of a hold result: pointing and actuator tables, pointing error plot."""
+    from .. import display as d
+
+    point, acts = res.pointing(), res.actuators()
+    rows_p = [(name, *(d.number(v, ".4g") for v in row)) for name, row in point.iterrows()]
+    rows_a = [(name, *(d.number(v, ".4g") for v in row)) for name, row in acts.iterrows()]
+    poles = np.asarray(res.design.poles)
+    parts = [d.text(f"{res.sim.orbits[-1]:.3g} orbits; closed loop (linear): slowest Re "
+                    f"{np.max(poles.real):.3g} rad/s, fastest |p| {np.max(np.abs(poles)):.3g} "
+                    "rad/s"),
+             d.table(["body", *point.columns], rows_p),
+             d.table(["actuator", *acts.columns], rows_a)]
+    note = resolution_note(res.t, poles)
+    if note:
+        parts.append(d.text(note))
+    return d.block(title, *parts)
 
 
 def feedback_law(design: LQRDesign, phi_ref: np.ndarray, u_ff: np.ndarray,

@@ -19,7 +19,14 @@ from ..dynamics.spatial_model import SpatialModel
 from ..dynamics.system import dynamics_of
 from ..errors import ModelError
 from ..model import Spacecraft
-from .results import actuator_table, label_axes, new_figure, per_actuator, resolution_note
+from .results import (
+    actuator_table,
+    label_axes,
+    new_figure,
+    per_actuator,
+    resolution_note,
+    wide_table,
+)
 
 
 @dataclass
@@ -121,9 +128,14 @@ class SpatialHoldResult:
         return ds
 
     def to_pandas(self) -> pd.DataFrame:
-        """Wide table of the time histories, indexed by time (s)."""
-        return self.to_xarray().drop_vars(["quaternion", "component"]).to_dataframe().unstack(
-            ["body", "actuator"]).dropna(axis=1, how="all")
+        """Wide table of the time histories, indexed by time (s): one column per variable and
+        body (``quaternion[hub,w]``) or actuator (``torque[G_E[hub].x]``)."""
+        return wide_table(self.to_xarray())
+
+    def _repr_html_(self) -> str:
+        from .lqr import hold_html
+
+        return hold_html(self, "LQR attitude hold on the exact three-dimensional model")
 
     def plot(self):
         """Pointing error per body and torques against orbits."""

@@ -306,6 +306,12 @@ class Controllability:
         """True if every mode can be steered."""
         return self.rank == self.n_states
 
+    def __repr__(self) -> str:
+        verdict = "controllable" if self.controllable else (
+            f"{len(self.uncontrollable)} uncontrollable modes")
+        return (f"Controllability({len(self.actuators)} actuators: rank {self.rank}/"
+                f"{self.n_states}, {verdict}, weakest margin {self.margin.min():.3g})")
+
     def __str__(self) -> str:
         acts = ", ".join(self.actuators)
         if self.controllable:
