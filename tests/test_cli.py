@@ -7,8 +7,10 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 import scipy.linalg as sla
 
+import chainsat
 from tests.strategies import TABLE1
 
 
@@ -72,3 +74,43 @@ def test_three_dimensional_modes_report_names_the_base_and_prints_no_negative_ze
     assert main(["modes", str(TABLE1.parent / "hub_gimbal.toml")]) == 0
     text = capsys.readouterr().out
     assert "equilibrium: hub pitch/roll/yaw" in text and "-0.0000" not in text
+
+
+def _overdamped_arm(tmp_path):
+    """A hub and an arm on a hinge damper far above critical: zeta > 1 for the hinge mode."""
+    sc = chainsat.Spacecraft(
+        (chainsat.Body("hub", 300.0, (6000.0, 7000.0, 12000.0), l=(0.75, 0.0, 0.0)),
+         chainsat.Body("arm", 30.0, (100.0, 1000.0, 1050.0), c=(0.75, 0.0, 0.0))),
+        (chainsat.Hinge(stiffness=0.5, damping=500.0, kind="universal",
+                        axes=((0.0, 0.0, 1.0), (0.0, 1.0, 0.0))),),
+        chainsat.Orbit("altitude_km", 400.0), name="overdamped")
+    path = tmp_path / "overdamped.toml"
+    chainsat.save(sc, path)
+    return sc, path
+
+
+def test_three_dimensional_modes_agree_in_text_and_json(tmp_path):
+    sc, path = _overdamped_arm(tmp_path)
+    res = chainsat.linearize(sc).modes()
+    over = [k for k, kind in enumerate(res.kinds) if kind == "overdamped"]
+    assert over  # the model is what the test needs
+    doc = json.loads(run("modes", str(path), "--json").stdout)
+    # one meaning per key: cycles_per_orbit undamped, damped_cycles_per_orbit the oscillation
+    for k, mode in enumerate(doc["modes"]):
+        assert mode["cycles_per_orbit"] == pytest.approx(doc["modes_3d"]["cycles_per_orbit"][k])
+        assert mode["damped_cycles_per_orbit"] == pytest.approx(
+            doc["modes_3d"]["damped_cycles_per_orbit"][k])
+    for k in over:
+        assert doc["modes"][k]["damped_cycles_per_orbit"] == 0.0
+    assert "every mode oscillates" not in doc["verdict"] and "overdamped" in doc["verdict"]
+    text = run("modes", str(path)).stdout
+    assert "every mode oscillates" not in text
+    rows = [line.split() for line in text.splitlines() if line[:4].strip().isdigit()
+            and ("oscillatory" in line or "overdamped" in line)]
+    omega = sc.orbit.rate
+    for row in rows:  # cyc/orbit, rad/s, Hz, period s: one frequency four ways
+        f, rad, hz = float(row[1]), float(row[2]), float(row[3])
+        assert rad == pytest.approx(f * omega, rel=1e-4)
+        assert hz == pytest.approx(rad / (2 * np.pi), rel=1e-3)
+        if f > 0:
+            assert float(row[4]) == pytest.approx(2 * np.pi / rad, rel=1e-3)

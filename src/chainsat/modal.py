@@ -161,9 +161,16 @@ class ModalResult:
         """One-line stability verdict."""
         bad = self.unstable_modes
         if not bad:
-            if self.stable:
+            over = [k for k, kind in enumerate(self.kinds) if kind == "overdamped"]
+            if self.stable and not over:
                 return ("stable: K is positive definite, every mode oscillates about the "
                         "equilibrium")
+            if self.stable:
+                which = ", ".join(f"mode {k + 1} ({self.labels[k]})" for k in over)
+                rest = ("" if len(over) == len(self.kinds)
+                        else ", the others oscillate about the equilibrium")
+                return (f"stable: K is positive definite; {which} overdamped (returns without "
+                        f"oscillating){rest}")
             if self.neutral_modes:
                 which = "; ".join(f"mode {k + 1} ({self.labels[k]}, dominated by "
                                   f"{self.dominant_body(k)})" for k in self.neutral_modes)

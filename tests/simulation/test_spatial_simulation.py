@@ -87,7 +87,8 @@ def test_cli_modes_and_simulate_of_the_example(tmp_path):
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)["modes_3d"]
     res = chainsat.linearize(chainsat.load(model)).modes()
-    np.testing.assert_allclose(doc["cycles_per_orbit"], res.damped_cycles_per_orbit)
+    np.testing.assert_allclose(doc["damped_cycles_per_orbit"], res.damped_cycles_per_orbit)
+    np.testing.assert_allclose(doc["cycles_per_orbit"], res.cycles_per_orbit)
     assert len(doc["mass_matrix"]) == 8 and doc["stable"]
     nc = tmp_path / "run.nc"
     run = _cli("simulate", model, "--orbits", "0.2", "--out", str(nc))

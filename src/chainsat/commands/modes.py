@@ -157,16 +157,23 @@ def spatial_report(sc, lin, res) -> str:
            "deg" if lin.n > 3 else ""),
         "coordinates: " + ", ".join(lin.dof_names),
         "",
-        f"{'mode':>4} {'cyc/orbit':>10} {'zeta':>8} {'growth/rad':>10} {'kind':>12} "
-        f"{'motion':>9}  kinetic-energy share per body",
-        " " * 61 + " ".join(f"{n:>6}" for n in sc.body_names),
+        "frequencies are the damped ones (what the motion shows; 0 for an overdamped or "
+        "divergent mode)",
+        f"{'mode':>4} {'cyc/orbit':>10} {'rad/s':>11} {'Hz':>10} {'period s':>10} {'zeta':>8} "
+        f"{'growth/rad':>10} {'kind':>12} {'motion':>9}  kinetic-energy share per body",
+        " " * 95 + " ".join(f"{n:>6}" for n in sc.body_names),
     ]
+    omega = sc.orbit.rate
     for k in range(lin.n):
         shares = " ".join(f"{100 * s:5.1f}%" for s in res.energy_share[k])
         zeta = ("" if np.isnan(res.damping_ratio[k])
                 else f"{round(res.damping_ratio[k], 4) + 0.0:.4f}")  # no "-0.0000"
-        out.append(f"{k + 1:>4} {res.damped_cycles_per_orbit[k]:>10.5f} {zeta:>8} "
-                   f"{res.growth[k]:>10.3g} {res.kinds[k]:>12} {res.labels[k]:>9}  {shares}")
+        f = float(res.damped_cycles_per_orbit[k])
+        rad = f * omega
+        period = f"{2 * np.pi / rad:>10.1f}" if rad > 0 else f"{'-':>10}"
+        out.append(f"{k + 1:>4} {f:>10.5f} {rad:>11.4e} {rad / (2 * np.pi):>10.3e} {period} "
+                   f"{zeta:>8} {res.growth[k]:>10.3g} {res.kinds[k]:>12} {res.labels[k]:>9}  "
+                   f"{shares}")
     out += ["", "mode shapes (magnitude of each complex entry, largest entry 1):"]
     out.append(" " * 22 + "".join(f"{k + 1:>10}" for k in range(lin.n)))
     for j, name in enumerate(lin.dof_names):
@@ -209,8 +216,12 @@ def run(args: argparse.Namespace) -> int:
         doc["stiffness_N_m_per_rad"] = lin.K.tolist()
         doc["phi_eq_deg"] = np.degrees(lin.phi_eq).tolist()
         if res3 is not None:
+            # the keys of modes[]: cycles_per_orbit the undamped natural frequency,
+            # damped_cycles_per_orbit the oscillation (0 for an overdamped mode)
             doc["modes_3d"] = {
-                "cycles_per_orbit": res3.damped_cycles_per_orbit.tolist(),
+                "cycles_per_orbit": [None if not np.isfinite(x) else float(x)
+                                     for x in res3.cycles_per_orbit],
+                "damped_cycles_per_orbit": res3.damped_cycles_per_orbit.tolist(),
                 "growth_per_rad": res3.growth.tolist(),
                 "kind": res3.kinds, "label": res3.labels, "stable": res3.stable,
                 "verdict": res3.verdict(), "coordinates": lin3.dof_names,
