@@ -304,3 +304,23 @@ def test_modes_and_maneuver_take_eccentricity_and_say_what_to_run(capsys):
                      "0.1orbit", "--eccentricity", "0.05"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--eccentricity 0" in err and "chainsat simulate" in err
+
+
+def test_a_small_equilibrium_offset_is_printed_with_its_digits():
+    """A mass centre 1 mm off the arm's axis tilts the 3-D equilibrium by a few thousandths of
+    a degree: the warning shows those digits (the model linearized about them), no -0.0000."""
+    hub = chainsat.Body("hub", 300.0, (200.0, 300.0, 400.0), l=(1.0, 0.0, 0.0))
+    arm = chainsat.Body("arm", 10.0, (10.0, 20.0, 25.0), c=(0.5, 0.0, 1e-3))  # out of plane
+    sc = chainsat.Spacecraft((hub, arm), (chainsat.Hinge(1.0, kind="spherical"),),
+                             chainsat.Orbit("altitude_km", 400.0))
+    with pytest.warns(chainsat.NonEquilibriumWarning) as rec:
+        lin = chainsat.linearize(sc)
+    text = str(rec[0].message)
+    assert "-0.0000" not in text and "0.0000," not in text
+    from chainsat.rotations import quat_to_euler321
+
+    shown = [float(x) for x in text.split("pitch/roll/yaw = [")[1].split("]")[0].split(",")]
+    att = np.degrees(quat_to_euler321(lin.state_eq[0:4]))
+    assert np.max(np.abs(att)) > 0
+    np.testing.assert_allclose(shown, att, rtol=1e-5, atol=1e-9 * np.max(np.abs(att)))
+    assert "hub pitch/roll/yaw" in text  # the base body by its name

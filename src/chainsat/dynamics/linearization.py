@@ -50,12 +50,25 @@ def eigh_pair(K: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w2, Linv.T @ y
 
 
+def _deg(x: float) -> str:
+    """An angle in degrees to six significant digits: a small offset keeps its digits
+    (5.61234e-06, not -0.0000), an exact zero prints 0."""
+    return format(float(x) + 0.0, ".6g")
+
+
+def _moved(*groups: np.ndarray) -> list[np.ndarray]:
+    """The angles with round-off (below 1e-9 of the largest) set to 0: what moved."""
+    top = max((float(np.max(np.abs(g))) for g in groups if len(g)), default=0.0)
+    return [np.where(np.abs(g) <= 1e-9 * top, 0.0, g) for g in groups]
+
+
 def _angles(names: list[str], deg: np.ndarray) -> str:
     """The angles of a short chain in full, of a long one by their largest."""
+    (deg,) = _moved(np.asarray(deg, dtype=float))
     if len(names) <= 6:
-        return "[" + ", ".join(f"{x:.4f}" for x in deg + 0.0) + "]"
+        return "[" + ", ".join(_deg(x) for x in deg) + "]"
     k = int(np.argmax(np.abs(deg)))
-    return f"(largest |phi| {abs(deg[k]):.4f} deg, at {names[k]})"
+    return f"(largest |phi| {_deg(abs(deg[k]))} deg, at {names[k]})"
 
 
 @dataclass(frozen=True)
@@ -308,11 +321,13 @@ def linearize_spatial(sc: Spacecraft, warn: bool) -> LinearModel:
 
             att = np.degrees(quat_to_euler321(y_eq[0:4]))
             coords = np.degrees(lay.hinge_coordinates(y_eq))
+            att, coords = _moved(att, coords)
             issue_warning(
                 "the vertical attitude is not an equilibrium (mass centres or products of "
-                "inertia off the orbital axes); linearizing about the equilibrium found: B0 "
-                f"pitch/roll/yaw = [{', '.join(f'{x:.4f}' for x in att)}] deg, hinge "
-                f"coordinates = [{', '.join(f'{x:.4f}' for x in coords)}] deg.",
+                "inertia off the orbital axes); linearizing about the equilibrium found: "
+                f"{sc.body_names[0]} "
+                f"pitch/roll/yaw = [{', '.join(_deg(x) for x in att)}] deg, hinge "
+                f"coordinates = [{', '.join(_deg(x) for x in coords)}] deg.",
                 NonEquilibriumWarning)
     mats = sl.linear_matrices(model, y_eq)
     springs = np.zeros(lay.nv)
