@@ -125,3 +125,35 @@ def test_a_bad_three_dimensional_target_is_reported_as_typed(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1
     assert "--to.hub.rol = '30deg'" in err[0] and "roll" in err[0]
+
+
+def test_the_lqr_rows_resolve_the_closed_loop(two_body):
+    """The exact-LQR figures are sums over the hold's output samples: sampled by the closed
+    loop's fastest pole they agree with the same loop sampled four times finer; at the hold's
+    default 400 per orbit (a 0.1-orbit hold: 41 samples) they would not."""
+    from chainsat.control import hold, lqr
+    from chainsat.control.estimate import hold_samples
+    from chainsat.control.lqr import static_hold_torque
+
+    period = two_body.orbit.period
+    T, dist = 0.1 * period, np.array([0.1, 0.0])  # a stiff loop: tau about 1 s
+    est = estimate(two_body, hold_torque=dist, duration=T)
+    rows = est.cases[-1][1].xs("exact LQR", level="method")
+    lin = chainsat.linearize(two_body)
+    u_ex = static_hold_torque(two_body, [0, 2], lin.phi_eq, dist)
+    design = lqr(lin, [0, 2], max_torque=max(float(np.abs(u_ex).max()), 1e-6) * 2.0)
+    tau = 1.0 / np.max(np.abs(design.poles))
+    assert T / 40 > 5 * tau  # the default sampling is far too coarse for this loop
+
+    def table(per_orbit):
+        return hold(two_body, design, orbits=T / period, phi0=lin.phi_eq,
+                    dphi0_rad_s=np.zeros(2), phi_ref=lin.phi_eq, disturbance=dist,
+                    samples_per_orbit=per_orbit).actuators()
+
+    fine = table(4 * hold_samples(design, period, T))
+    cols = ["peak_torque_N_m", "rms_torque_N_m", "peak_power_W", "energy_abs_J",
+            "torque2_N2_m2_s"]
+    np.testing.assert_allclose(rows[cols].values, fine[cols].values, rtol=5e-3, atol=1e-15)
+    coarse = table(400)
+    assert np.max(np.abs(coarse[cols].values / fine[cols].values - 1.0)) > 0.02
+    assert not any("not resolved" in note for note in est.notes)

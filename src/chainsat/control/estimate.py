@@ -31,7 +31,7 @@ from ..model import Spacecraft
 from .gramian import min_energy_slew
 from .lqr import hold, lqr, static_hold_torque
 from .maneuver import ManeuverResult, _angles, _names_3d, maneuver
-from .results import actuator_table, driven_rates
+from .results import actuator_table, driven_rates, resolution_note
 from .statespace import input_names, resolve_actuators
 
 METRICS = ["peak_torque_N_m", "rms_torque_N_m", "peak_power_W", "energy_abs_J",
@@ -199,7 +199,8 @@ def estimate(sc: Spacecraft, *, slew: Mapping | Sequence[float] | None = None,
         if lqr_hold:
             design = lqr(lin, idx, max_torque=max(float(np.abs(u_ex).max()), 1e-6) * 2.0)
             res = hold(sc, design, orbits=duration / period, phi0=phi_h, dphi0_rad_s=np.zeros(n),
-                       phi_ref=phi_h, disturbance=dist, saturation=torque_limits)
+                       phi_ref=phi_h, disturbance=dist, saturation=torque_limits,
+                       samples_per_orbit=hold_samples(design, period, duration))
             _add_lqr_rows(est, frames, res)
         _add_case(est, title, frames, names)
     return est
@@ -287,15 +288,40 @@ def _estimate_spatial(sc: Spacecraft, lin, slew, duration: float, hold_torque, h
         if lqr_hold and at_eq:
             design = lqr(lin, idx, max_torque=max(float(np.abs(u_ex).max()), 1e-6) * 2.0)
             res = hold_spatial(sc, design, orbits=duration / period, y0=y_h,
-                               disturbance=dist, saturation=torque_limits)
+                               disturbance=dist, saturation=torque_limits,
+                               samples_per_orbit=hold_samples(design, period, duration))
             _add_lqr_rows(est, frames, res)
         _add_case(est, title, frames, names)
     return est
 
 
+#: output samples per fastest closed-loop time constant of the LQR hold, and at most this many
+#: samples in all (beyond it the figures are flagged as not resolved)
+SAMPLES_PER_TIME_CONSTANT = 20
+MAX_HOLD_SAMPLES = 200_000
+
+
+def hold_samples(design, period: float, duration: float) -> int:
+    """Output samples per orbit that resolve the hold's fastest closed-loop pole.
+
+    The actuator figures (peak, RMS, energies) are sums over the output samples, so they are
+    right only if the samples are closer than the fastest time constant 1 / max|p|: 20 per
+    time constant (trapezoid error ~ 1/(12 * 20^2) ~ 2e-4 of a decaying exponential), at
+    least the hold's default 400 per orbit, at most :data:`MAX_HOLD_SAMPLES` in the run (then
+    :func:`~chainsat.control.results.resolution_note` says so).
+    """
+    fastest = float(np.max(np.abs(design.poles))) if len(design.poles) else 0.0
+    per_orbit = max(400, math.ceil(SAMPLES_PER_TIME_CONSTANT * fastest * period))
+    cap = max(400, math.floor(MAX_HOLD_SAMPLES * period / duration))
+    return int(min(per_orbit, cap))
+
+
 def _add_lqr_rows(est, frames: list, res) -> None:
     """The exact LQR hold's actuator rows and its pointing note (planar or 3-D hold)."""
     frames.append(_rows(res.actuators(), "exact LQR"))
+    note = resolution_note(res.t, res.design.poles)
+    if note:
+        est.notes.append(note.replace("note: the actuator", "exact LQR: the actuator", 1))
     err = res.pointing()["max_error_deg"].max()
     est.notes.append(f"exact LQR hold: largest pointing error {err:.3g} deg (the LQR does not "
                      "know the disturbance; weights: 1 deg, max torque 2x static)")
