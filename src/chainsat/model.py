@@ -284,6 +284,28 @@ def _per_dof(name: str, value: object, ndof: int, unit: str) -> float | tuple[fl
     return out
 
 
+def _limits(kind: str, ndof: int, value: object) -> tuple[tuple[float, float], ...]:
+    """Hinge-angle ranges: one (lower, upper) pair per degree of freedom, rad."""
+    name = "hinge.limits_rad"
+    if kind not in ("revolute", "universal"):
+        raise ModelError(name, value, f"a {kind} hinge has no angle limits (revolute and "
+                                      "universal hinges have)")
+    rule = f"must be {ndof} pair{'s' * (ndof > 1)} [lower, upper] (one per degree of freedom)"
+    try:
+        pairs = [list(p) for p in value]  # type: ignore[union-attr]
+    except TypeError:
+        raise ModelError(name, value, rule) from None
+    if len(pairs) != ndof or any(len(p) != 2 for p in pairs):
+        raise ModelError(name, value, rule)
+    out = []
+    for k, (lo, hi) in enumerate(pairs):
+        lo, hi = _finite(f"{name}[{k}][0]", lo), _finite(f"{name}[{k}][1]", hi)
+        if not lo < hi:
+            raise ModelError(f"{name}[{k}]", [lo, hi], "lower must be below upper (rad)")
+        out.append((lo, hi))
+    return tuple(out)
+
+
 @dataclass(frozen=True)
 class Hinge:
     """The hinge O_n joining B_(n-1) (inboard) and B_n: its kind, axes, springs and dampers.
@@ -304,6 +326,13 @@ class Hinge:
         Unit axes, components in B_(n-1) and B_n at zero hinge angle (the same there).
         Revolute: one axis (default t3, the orbit normal at the vertical equilibrium);
         universal: two non-parallel axes; spherical and fixed: none.
+    at : 3-vector, optional
+        The hinge point from the inboard body's reference point, m (trees; a chain uses the
+        inboard body's ``l``).
+    limits : tuple of (lower, upper), optional
+        Range of each hinge angle, rad, lower < upper: one pair per degree of freedom of a
+        revolute or universal hinge (None: unlimited). Optimal maneuvers keep the angles in
+        it unless given other limits.
     """
 
     stiffness: float | tuple[float, ...] = 0.0
@@ -311,6 +340,7 @@ class Hinge:
     kind: str = "revolute"
     axes: tuple[Vector3, ...] | None = None
     at: Vector3 | None = None
+    limits: tuple[tuple[float, float], ...] | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in HINGE_KINDS:
@@ -340,6 +370,8 @@ class Hinge:
         object.__setattr__(self, "axes", axes)
         if self.at is not None:
             object.__setattr__(self, "at", _vector3("hinge.at_m", self.at))
+        if self.limits is not None:
+            object.__setattr__(self, "limits", _limits(self.kind, ndof, self.limits))
 
     @property
     def ndof(self) -> int:

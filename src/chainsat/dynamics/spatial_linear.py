@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import rotations as rt
+from . import articulated as ab
 from .spatial_model import SpatialModel, rhs
 
 _H = 1e-30  # complex step
@@ -94,7 +95,25 @@ def equilibrium(model: SpatialModel, y0: np.ndarray | None = None, tol: float = 
             J[:, j] = np.imag(_accel(model, from_minimal(model, y, dx))) / _H
         step = np.linalg.lstsq(J, -f, rcond=None)[0]
         y = lay.normalize(from_minimal(model, y, step))
-    return y, res
+    return wrap_free_angles(model, y), res
+
+
+def wrap_free_angles(model: SpatialModel, y: np.ndarray) -> np.ndarray:
+    """``y`` with each revolute or universal angle that has no spring in (-pi, pi].
+
+    Without a spring the dynamics are 2 pi-periodic in such an angle, so the wrapped state is
+    the same configuration (Newton's steps can carry an angle several turns round).
+    """
+    lay = model.layout
+    y = np.array(y, dtype=float)
+    for k in range(1, lay.n):
+        if lay.kinds[k] not in ("revolute", "universal"):
+            continue
+        for j in range(int(lay.q_count[k])):
+            s = int(lay.q_start[k]) + j
+            if model.props[k, ab.P_K + j] == 0.0 and not -np.pi < y[s] <= np.pi:
+                y[s] = np.pi - (np.pi - y[s]) % (2.0 * np.pi) + 0.0
+    return y
 
 
 def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarray]:
@@ -152,8 +171,6 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
 def body_jacobians(model: SpatialModel, y_eq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Jacobians of each body's angular velocity (n, 3, nv) and mass-centre velocity
     (n, 3, nv), F_t components, with respect to the speeds at ``y_eq`` (exactly linear)."""
-    from . import articulated as ab
-
     lay = model.layout
     data = model.create_data(float)
     Jw = np.empty((lay.n, 3, lay.nv))

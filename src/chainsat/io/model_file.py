@@ -20,6 +20,7 @@ Format (see ``docs/model-format.md``)::
     axis = [0.0, 0.0, 1.0]  # revolute (default t3); universal: axes = [[a], [b]]
     stiffness_N_m_per_rad = 0.0   # scalar, or one per degree of freedom
     damping_N_m_s_per_rad = 0.0
+    # limits_rad = [[lower, upper]]  # hinge-angle range per degree of freedom (maneuvers)
 
     [initial]
     phi_deg = [2.5, 2.5, 2.5, 2.5, 2.5]
@@ -62,7 +63,8 @@ from .atomic import atomic_write_bytes
 _TOP = {"name", "orbit", "body", "hinge", "initial"}
 _ORBIT = set(ORBIT_KINDS) | {"planet", "eccentricity", "true_anomaly_deg"}
 _BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m", "parent"}
-_HINGE = {"stiffness_N_m_per_rad", "damping_N_m_s_per_rad", "kind", "axis", "axes", "at_m"}
+_HINGE = {"stiffness_N_m_per_rad", "damping_N_m_s_per_rad", "kind", "axis", "axes", "at_m",
+          "limits_rad"}
 _INITIAL_PLANAR = {"phi_deg", "phi_rad", "dphi_dtheta", "dphi_rad_s", "angles"}
 _INITIAL_QUAT = {"quaternion", "omega_rad_s", "omega_dtheta"}
 _INITIAL_HINGE = {"attitude_deg", "hinge_deg", "omega0_rad_s", "hinge_rate_rad_s"}
@@ -133,7 +135,7 @@ def _hinge(ht: Any, k: int) -> Hinge:
             raise ModelError(f"{where}axes", axes, "must be two axes [[a1, a2, a3], [b1, b2, b3]]")
     try:
         return Hinge(ht.get("stiffness_N_m_per_rad", 0.0), ht.get("damping_N_m_s_per_rad", 0.0),
-                     kind, axes, ht.get("at_m"))
+                     kind, axes, ht.get("at_m"), ht.get("limits_rad"))
     except ModelError as err:
         key = err.field.split(".", 1)[-1]
         key = {"stiffness": "stiffness_N_m_per_rad", "damping": "damping_N_m_s_per_rad"}.get(
@@ -448,6 +450,8 @@ def _hinge_out(h: Hinge) -> dict:
         out["axes"] = [list(a) for a in h.axes]
     if h.at is not None:
         out["at_m"] = list(h.at)
+    if h.limits is not None:
+        out["limits_rad"] = [list(p) for p in h.limits]
     for key, value in (("stiffness_N_m_per_rad", h.stiffness),
                        ("damping_N_m_s_per_rad", h.damping)):
         out[key] = list(value) if isinstance(value, tuple) else value
