@@ -5,21 +5,26 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
 
 from ..errors import ModelError
-from ..model import ORBIT_KINDS, Orbit
+from ..model import ORBIT_KINDS, Orbit, check_name
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``import`` subcommand."""
     p = sub.add_parser("import", help="write a chainsat model file from a URDF or MJCF file "
-                                      "(needs the 'import' extra: MuJoCo's compiler)")
-    p.add_argument("source", help="URDF or MJCF file")
+                                      "(MJCF needs the 'import' extra: MuJoCo's compiler)")
+    p.add_argument("source", help="URDF or MJCF file (URDF meshes are never read)")
     p.add_argument("--orbit", required=True, metavar="KIND=VALUE",
                    help=f"the orbit, one of {', '.join(ORBIT_KINDS)}, e.g. altitude_km=500")
-    p.add_argument("--eccentricity", type=float, default=0.0)
+    p.add_argument("--eccentricity", type=float, default=0.0,
+                   help="orbit eccentricity, 0 <= e < 1 (default 0: circular)")
     p.add_argument("-o", "--out", required=True, metavar="MODEL.toml", help="model file to write")
     p.add_argument("--name", help="model name (default: the source file's stem)")
+    p.add_argument("--lock-prismatic", action="store_true",
+                   help="lock prismatic (slide) joints at zero as fixed hinges (chainsat hinges "
+                        "only rotate; without this they are refused)")
     p.set_defaults(func=run)
 
 
@@ -38,18 +43,23 @@ def _orbit(text: str, e: float) -> Orbit:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Compile the source with MuJoCo, convert, write the model file."""
+    """Read the source (URDF directly, MJCF through MuJoCo), convert, write the model file."""
     from ..io.importer import import_model
-    from ..io.model_file import save
+    from ..io.model_file import dumps, loads, save
     from ..io.outputs import check_outputs
 
+    if args.name is not None:
+        check_name("--name", args.name)
     orbit = _orbit(args.orbit, args.eccentricity)
     out = args.out
     if not out.endswith(".toml"):
         raise ModelError("--out", out, "must be a .toml model file")
     # not a directory, device or FIFO, and a folder a file can be created in: before parsing
     check_outputs([("--out", out, "text")])
-    sc = import_model(args.source, orbit, args.name)
+    sc = import_model(args.source, orbit, args.name, lock_prismatic=args.lock_prismatic)
+    with warnings.catch_warnings():  # the import said it; the check must not say it twice
+        warnings.simplefilter("ignore")
+        loads(dumps(sc), out)  # what the other commands will read back: refused before writing
     save(sc, out)
     kinds = ", ".join(f"{h.kind}" for h in sc.hinges) or "none"
     print(f"wrote {out} (chainsat model: {sc.n_bodies} bodies, hinges: {kinds}; total mass "

@@ -444,7 +444,9 @@ def _from_urdf(robot: ET.Element, source: str, orbit: Orbit,
         at = tuple(float(x) for x in anchor - ref[parent])
         try:
             if top in moving:
-                hinge = Hinge(0.0, j.damping, "revolute", (tuple(float(x) for x in R @ j.axis),),
+                axis = R @ j.axis
+                axis[np.abs(axis) < 1e-15] = 0.0  # round-off of the frame rotations
+                hinge = Hinge(0.0, j.damping, "revolute", (tuple(float(x) for x in axis),),
                               at, limits=(j.limits,) if j.limits else None)
             else:
                 hinge = Hinge(kind="fixed", at=at)
@@ -523,21 +525,25 @@ def _compile(path: str | os.PathLike):
         raise ModelError("file", str(path), f"MuJoCo cannot compile it: {message}") from None
     finally:
         mujoco.set_mju_user_warning(previous)
-    if caught:
-        warn(f"{path}: MuJoCo: {'; '.join(dict.fromkeys(caught))}", ChainsatWarning)
-    return model
+    return model, list(dict.fromkeys(caught))
 
 
 def _from_mjcf(path: str | os.PathLike, root: ET.Element, orbit: Orbit,
                lock_prismatic: bool) -> Spacecraft:
     """An MJCF model compiled by MuJoCo to chainsat bodies and hinges."""
     source = str(path)
-    _check_mjcf_files(path, root)
-    m = _compile(path)
     try:
-        return _from_compiled(m, orbit, lock_prismatic, source)
+        _check_mjcf_files(path, root)
     except ModelError as err:
         raise err.with_source(source) from None
+    m, mujoco_warnings = _compile(path)
+    try:
+        sc = _from_compiled(m, orbit, lock_prismatic, source)
+    except ModelError as err:  # the one line; what MuJoCo warned about is not repeated
+        raise err.with_source(source) from None
+    if mujoco_warnings:
+        warn(f"{source}: MuJoCo: {'; '.join(mujoco_warnings)}", ChainsatWarning)
+    return sc
 
 
 def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str) -> Spacecraft:
@@ -593,7 +599,7 @@ def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str) -> Spacec
             raise ModelError(f"body {names[i]!r}", "joints at different anchors",
                              "several joints of one body must share one anchor point")
         anchor = anchors[0] if anchors else np.zeros(3)
-        axes = [Q[i] @ np.array(m.jnt_axis[j]) for j in joints]
+        axes = [tuple(float(x) for x in Q[i] @ np.array(m.jnt_axis[j])) for j in joints]
         # joint springs (MJCF stiffness) and dampers (damping, per degree of freedom)
         k = [float(m.jnt_stiffness[j]) for j in joints]
         d = [float(x) for j in joints for x in
@@ -604,10 +610,10 @@ def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str) -> Spacec
         lim = limits if limits and all(x is not None for x in limits) else None
         try:
             if kinds == [_HINGE]:
-                hinge = Hinge(k[0], d[0], kind="revolute", axes=(tuple(axes[0]),), limits=lim)
+                hinge = Hinge(k[0], d[0], kind="revolute", axes=(axes[0],), limits=lim)
             elif kinds == [_HINGE, _HINGE]:
                 hinge = Hinge(tuple(k), tuple(d), kind="universal",
-                              axes=(tuple(axes[0]), tuple(axes[1])), limits=lim)
+                              axes=(axes[0], axes[1]), limits=lim)
             elif kinds == [_BALL]:
                 hinge = Hinge(k[0], tuple(d), kind="spherical")
             elif not kinds:
