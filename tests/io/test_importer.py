@@ -3,6 +3,8 @@ frames converted by hand (scipy's rotations, not chainsat's)."""
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -120,3 +122,41 @@ def test_cli_import_refuses_a_directory_as_output(tmp_path):
     target.mkdir()
     assert main(["import", str(src), "--orbit", "altitude_km=500", "-o", str(target)]) == 2
     assert target.is_dir()
+
+
+def test_mjcf_include_or_mesh_that_is_a_fifo_is_refused_not_waited_on(tmp_path):
+    os.mkfifo(tmp_path / "inc.xml")
+    os.mkfifo(tmp_path / "part.stl")
+    body = ('<worldbody><body name="a"><freejoint/>'
+            '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>{geom}</body></worldbody>')
+    include = tmp_path / "include.xml"
+    include.write_text('<mujoco><include file="inc.xml"/>' + body.format(geom="") + "</mujoco>")
+    mesh = tmp_path / "mesh.xml"
+    mesh.write_text('<mujoco><asset><mesh name="p" file="part.stl"/></asset>'
+                    + body.format(geom='<geom type="mesh" mesh="p"/>') + "</mujoco>")
+    with pytest.raises(ModelError, match=r"include\.xml: <include> file .*not a regular file"):
+        import_model(include, ORBIT)
+    with pytest.raises(ModelError, match=r"mesh\.xml: <mesh> file .*not a regular file"):
+        import_model(mesh, ORBIT)
+
+
+def test_mjcf_nan_axis_is_one_line_naming_file_and_joint(tmp_path, capfd):
+    from chainsat.cli import main
+
+    path = tmp_path / "nan.xml"
+    path.write_text(MJCF.replace('axis="0 0 1"', 'axis="nan 0 1"'))
+    assert main(["import", str(path), "--orbit", "altitude_km=500",
+                 "-o", str(tmp_path / "o.toml")]) == 2
+    captured = capfd.readouterr()  # file descriptors: MuJoCo prints from C
+    lines = [x for x in (captured.out + captured.err).splitlines() if x.strip()]
+    assert len(lines) == 1, lines
+    assert "nan.xml: joint 'az'" in lines[0] and "finite" in lines[0]
+
+
+def test_mjcf_hinge_range_becomes_the_hinge_limits(tmp_path):
+    path = tmp_path / "m.xml"
+    path.write_text(MJCF.replace('<joint name="az" type="hinge" axis="0 0 1"',
+                                 '<joint name="az" type="hinge" axis="0 0 1" range="-1 2"')
+                    .replace('<joint name="el" type="hinge" axis="0 1 0"',
+                             '<joint name="el" type="hinge" axis="0 1 0" range="-0.5 0.5"'))
+    assert import_model(path, ORBIT).hinges[1].limits == ((-1.0, 2.0), (-0.5, 0.5))
