@@ -226,3 +226,28 @@ def test_infeasible_duration_hint_is_checked_on_the_exact_model():
     with pytest.raises(ManeuverError, match=r"solves \(checked\)") as info:
         maneuver(single_body(I33), [0.3], 40.0, torque_limits=0.2, intervals=20)
     assert "less than" in str(info.value)
+
+
+def test_the_models_hinge_limits_bound_the_maneuver():
+    """Hinge.limits (an imported joint range) act as hinge_limits: symmetric ones give the
+    maneuver that hinge_limits gives, a one-sided one holds the angle on its side."""
+    import dataclasses
+
+    sc = chainsat.load(TABLE1.parent / "two_body_sec7.toml")
+    T = 0.2 * sc.orbit.period
+
+    def limited(lo, hi):
+        hinge = dataclasses.replace(sc.hinges[0], limits=((lo, hi),))
+        return chainsat.Spacecraft(sc.bodies, (hinge,), sc.orbit, name=sc.name)
+
+    target = {"phi0": 0.2, "phi1": -0.3}
+    given = maneuver(sc, target, T, hinge_limits=0.32, intervals=16, raise_on_failure=False)
+    model = maneuver(limited(-0.32, 0.32), target, T, intervals=16, raise_on_failure=False)
+    np.testing.assert_allclose(model.u, given.u, rtol=1e-9, atol=1e-12)
+    assert np.abs(model.phi[:, 1]).max() <= 0.32 + 1e-9
+    free = maneuver(sc, {"phi0": 0.3, "phi1": 0.0}, T, intervals=16)
+    assert free.phi[:, 1].min() < -1e-4  # the hinge swings back on its way unless held
+    held = maneuver(limited(0.0, 1.0), {"phi0": 0.3, "phi1": 0.0}, T, intervals=16)
+    assert held.phi[:, 1].min() >= -1e-9
+    with pytest.raises(ModelError, match=r"target\.B1.*limits_rad"):
+        maneuver(limited(0.0, 1.0), target, T, intervals=16)

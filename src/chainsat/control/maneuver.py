@@ -393,6 +393,7 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
         |u_a| <= limit, N m (at the nodes; torques are linear in between, so everywhere).
     hinge_limits : float or (n-1,), optional
         |phi_n| <= limit for the hinge angles n = 1..N, rad (at the collocation nodes).
+        Without it, the model's own hinge ranges (:attr:`Hinge.limits`) apply, if any.
     R : (m, m) array, optional
         Torque weight of "torque2" (default identity).
     intervals : int
@@ -458,6 +459,13 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
                 raise ModelError(f"{label}.phi{k}", f"{math.degrees(ph[k]):.4g} deg",
                                  f"outside the hinge limit +-{math.degrees(hmax[k - 1]):.4g} "
                                  "deg: unreachable within the limits")
+    hmin = None
+    if hinge_limits is None and n > 1:  # the model's own hinge ranges, if it has any
+        rows, lo, hi = _model_ranges(sc, names_b, [range(k, k + 1) for k in range(1, n)],
+                                     phi0, phiT)
+        if rows is not None:
+            hmin, hmax = np.full(n - 1, -np.inf), np.full(n - 1, np.inf)
+            hmin[rows - 1], hmax[rows - 1] = lo, hi
     if not (np.isfinite(loss_coefficient) and loss_coefficient >= 0.0):
         raise ModelError("loss_coefficient", loss_coefficient, "must be >= 0 W/(N m)^2")
     if R is None:
@@ -467,20 +475,20 @@ def maneuver(sc: Spacecraft, target: Mapping | Sequence[float] | np.ndarray, dur
         raise ModelError("R", R.tolist(), f"must be a {m} x {m} positive definite weight")
     if objective == "energy" and warm_start:
         first = maneuver(sc, phiT, duration, start=phi0, actuators=idx, objective="torque2",
-                         torque_limits=umax, hinge_limits=hmax, R=R, intervals=intervals,
-                         quadratic=quadratic, tol=tol, max_iter=max_iter,
-                         raise_on_failure=raise_on_failure, _hint=_hint)
+                         torque_limits=umax, hinge_limits=hmax if hmin is None else None,
+                         R=R, intervals=intervals, quadratic=quadratic, tol=tol,
+                         max_iter=max_iter, raise_on_failure=raise_on_failure, _hint=_hint)
         return _solve(sc, lin, phi0, phiT, float(duration), idx, act_names, objective, umax,
                       hmax, R, intervals, quadratic, rho, tol, max_iter, raise_on_failure,
-                      warm=first, loss=loss_coefficient, hint=_hint)
+                      warm=first, loss=loss_coefficient, hint=_hint, hmin=hmin)
     return _solve(sc, lin, phi0, phiT, float(duration), idx, act_names, objective, umax, hmax,
                   R, intervals, quadratic, rho, tol, max_iter, raise_on_failure, warm=None,
-                  loss=loss_coefficient, hint=_hint)
+                  loss=loss_coefficient, hint=_hint, hmin=hmin)
 
 
 def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, quadratic,
            rho, tol, max_iter, raise_on_failure, warm, loss=0.0,
-           hint: bool = True) -> PlanarManeuverResult:
+           hint: bool = True, hmin=None) -> PlanarManeuverResult:
     n, m = sc.n_bodies, len(idx)
     t_nodes = np.linspace(0.0, T, N + 1)
 
@@ -505,13 +513,13 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
         g_u = np.clip(g_u, -umax, umax)
     if hmax is not None:
         g_phi = g_phi.copy()
-        g_phi[:, 1:] = np.clip(g_phi[:, 1:], -hmax, hmax)
+        g_phi[:, 1:] = np.clip(g_phi[:, 1:], -hmax if hmin is None else hmin, hmax)
 
     dyn = dynamics_of(sc, "exact" if quadratic else "paper", spatial=False).symbolic()
     sel = np.zeros((dyn.n_u, m))
     sel[idx, np.arange(m)] = 1.0
     nlp_parts = _collocation(dyn, T, N, sel, uscale, R, objective, rho, loss,
-                             g_phi, g_dphi, g_u, phi0, phiT, hmax, umax, t_nodes)
+                             g_phi, g_dphi, g_u, phi0, phiT, hmax, umax, t_nodes, hmin=hmin)
     z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, unpack = nlp_parts
     run = _run_ipopt(z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol, max_iter)
     success, status, zsol, viol, elapsed, iters, jsi = run
@@ -523,7 +531,8 @@ def _solve(sc, lin, phi0, phiT, T, idx, act_names, objective, umax, hmax, R, N, 
         names=list(act_names), phi_start=phi0, phi_target=phiT, objective=objective,
         objective_value=jsi, success=success, status=status,
         iterations=iters, solve_time=elapsed, max_violation=viol,
-        torque_limits=umax, hinge_limits=hmax, guess=guess_slew, loss_coefficient=float(loss),
+        torque_limits=umax, hinge_limits=hmax if hmin is None else None, guess=guess_slew,
+        loss_coefficient=float(loss),
         rho=float(rho) if objective == "energy" else 0.0, quadratic=bool(quadratic),
         R=np.asarray(R, float), tol=float(tol))
     if not success and raise_on_failure:
@@ -584,7 +593,8 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
                  g_v: np.ndarray, g_u: np.ndarray, q0: np.ndarray, qT: np.ndarray,
                  hmax: np.ndarray | None, umax: np.ndarray | None, t_nodes: np.ndarray,
                  hrows: np.ndarray | None = None,
-                 path: tuple[ca.Function, np.ndarray, np.ndarray] | None = None):
+                 path: tuple[ca.Function, np.ndarray, np.ndarray] | None = None,
+                 hmin: np.ndarray | None = None):
     """Hermite-Simpson transcription with implicit dynamics, in SX.
 
     Decision variables (time tau = t / T, h = 1 / N): coordinates Q (n_q x N+1), scaled
@@ -596,12 +606,14 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
     bounds), and the power split. No mass-matrix inverse appears: derivatives stay sparse.
 
     ``hmax`` limits |q_r| for the coordinates r in ``hrows`` (default 1..n-1: the planar hinge
-    angles); ``path = (c, lb, ub)`` adds lb <= c(q) <= ub at the nodes and the midpoints (a
-    ball joint's rotation-angle limit).
+    angles), or hmin_r <= q_r <= hmax_r when ``hmin`` is given; ``path = (c, lb, ub)`` adds
+    lb <= c(q) <= ub at the nodes and the midpoints (a ball joint's rotation-angle limit).
     """
     nq, nv, m = dyn.n_q, dyn.n_v, sel.shape[1]
     if hmax is not None and hrows is None:
         hrows = np.arange(1, 1 + hmax.size)
+    if hmax is not None and hmin is None:
+        hmin = -hmax
     h = 1.0 / N
     sym = ca.SX.sym
     Q = sym("Q", nq, N + 1)
@@ -638,7 +650,7 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
         ub_list.append(np.zeros(c.numel()))
     if hmax is not None:  # between the nodes too: the midpoint of the interpolating cubic
         g_list.append(ca.vec(Qm[list(hrows), :]))
-        lb_list.append(np.tile(-hmax, N))
+        lb_list.append(np.tile(hmin, N))
         ub_list.append(np.tile(hmax, N))
     if path is not None:
         c_fn, c_lb, c_ub = path
@@ -695,7 +707,7 @@ def _collocation(dyn: NLPDynamics, T: float, N: int, sel: np.ndarray, uscale: np
     lbQ = np.full((nq, N + 1), -np.inf)
     ubQ = np.full((nq, N + 1), np.inf)
     if hmax is not None:
-        lbQ[list(hrows), :] = -hmax[:, None]
+        lbQ[list(hrows), :] = hmin[:, None]
         ubQ[list(hrows), :] = hmax[:, None]
     lbQ[:, 0] = ubQ[:, 0] = q0
     lbQ[:, -1] = ubQ[:, -1] = qT
@@ -1257,7 +1269,8 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
     warm_start, loss_coefficient : as :func:`maneuver`.
     hinge_limits : float or (n-1,), optional
         Per hinge, rad: |q_j| <= limit for each revolute or universal angle; a ball joint's
-        rotation angle <= limit (at the nodes and the midpoints).
+        rotation angle <= limit (at the nodes and the midpoints). Without it, the model's
+        own hinge ranges (:attr:`Hinge.limits`) apply, if any.
 
     Returns
     -------
@@ -1298,6 +1311,11 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
         raise ModelError("R", R.tolist(), f"must be a {m} x {m} positive definite weight")
     dyn = dynamics.symbolic()
     hrows, hmax, path = _spatial_limits(lay, hmax_h, q0, qT)
+    hmin = None
+    if hinge_limits is None:  # the model's own hinge ranges, if it has any
+        hrows, hmin, hmax = _model_ranges(sc, lay.body_names, [
+            range(int(lay.q_start[k]), int(lay.q_start[k] + lay.q_count[k]))
+            for k in range(1, n)], q0, qT)
     first = None
     if objective == "energy" and warm_start:
         first = maneuver_spatial(sc, qT, duration, start=q0, actuators=idx,
@@ -1325,7 +1343,8 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
         uscale = np.where(np.isfinite(umax), umax, uscale)
         g_u = np.clip(g_u, -umax, umax)
     parts = _collocation(dyn, T, N, sel, uscale, R, objective, rho, loss_coefficient, g_q, g_v,
-                         g_u, q0, qT, hmax, umax, t_nodes, hrows=hrows, path=path)
+                         g_u, q0, qT, hmax, umax, t_nodes, hrows=hrows, path=path,
+                         hmin=hmin)
     z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, unpack = parts
     success, status, zsol, viol, elapsed, iters, jsi = _run_ipopt(
         z, J, Jsi, g, lbg, ubg, lbx, ubx, z0, tol, max_iter)
@@ -1346,6 +1365,32 @@ def maneuver_spatial(sc: Spacecraft, target, duration: float, *, start=None,
                             f"{viol:.3g} rad, peak torques {peaks}); try a longer duration, "
                             "higher limits or more intervals", partial=res)
     return res
+
+
+def _model_ranges(sc: Spacecraft, names: Sequence[str], rows: Sequence[range],
+                  q0: np.ndarray, qT: np.ndarray):
+    """The coordinate rows, lower and upper bounds of the hinges' ``limits`` (rad), checked
+    at the start and the target; (None, None, None) if no hinge has limits. ``rows[k - 1]`` are
+    the coordinates of hinge k."""
+    out_rows, lo, hi = [], [], []
+    for k, h in enumerate(sc.hinges, start=1):
+        if h.limits is None:
+            continue
+        for j, (row, (a, b)) in enumerate(zip(rows[k - 1], h.limits, strict=True)):
+            for label, q in (("start", q0), ("target", qT)):
+                if not a <= q[row] <= b:
+                    suffix = f".q{j + 1}" if len(h.limits) > 1 else ""
+                    raise ModelError(f"{label}.{names[k]}{suffix}",
+                                     f"{math.degrees(q[row]):.4g} deg",
+                                     f"outside the model's hinge limits [{math.degrees(a):.4g}, "
+                                     f"{math.degrees(b):.4g}] deg (hinge[{k - 1}].limits_rad): "
+                                     "unreachable within them")
+            out_rows.append(row)
+            lo.append(a)
+            hi.append(b)
+    if not out_rows:
+        return None, None, None
+    return np.array(out_rows), np.array(lo), np.array(hi)
 
 
 def _spatial_limits(layout, hmax_h: np.ndarray | None, q0: np.ndarray, qT: np.ndarray):
