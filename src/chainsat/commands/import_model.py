@@ -6,6 +6,7 @@ import argparse
 import math
 import sys
 import warnings
+from collections import Counter
 
 from ..errors import ModelError
 from ..model import ORBIT_KINDS, Orbit, check_name
@@ -61,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
         warnings.simplefilter("ignore")
         loads(dumps(sc), out)  # what the other commands will read back: refused before writing
     save(sc, out)
-    kinds = ", ".join(f"{h.kind}" for h in sc.hinges) or "none"
+    counts = Counter(h.kind for h in sc.hinges)
+    kinds = ", ".join(f"{n} {kind}" for kind, n in counts.items()) or "none"
     print(f"wrote {out} (chainsat model: {sc.n_bodies} bodies, hinges: {kinds}; total mass "
           f"{sc.total_mass:g} kg)", file=sys.stderr)
     return 0

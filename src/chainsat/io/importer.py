@@ -384,20 +384,19 @@ def _from_urdf(robot: ET.Element, source: str, orbit: Orbit,
                          "it have no <inertial> mass; B0 floats and needs one (a massless base "
                          "cannot be merged into a parent: it has none)")
     # massless bodies behind a moving joint: dropped if nothing hangs below, else refused
-    children = {top: [t for t in tops if t != roots[0] and group[inboard[t].parent] == top]
-                for top in tops}
+    carries = {top: props[top][0] > 0.0 for top in tops}  # mass in it or below it
+    for top in reversed(tops[1:]):  # depth-first order: children after their parents
+        carries[group[inboard[top].parent]] |= carries[top]
     dropped: list[str] = []
-
-    def carries_mass(top: str) -> bool:
-        return props[top][0] > 0.0 or any(carries_mass(c) for c in children[top])
-
+    gone: set[str] = set()
     kept = []
     for top in tops:
-        if top != roots[0] and group[inboard[top].parent] in dropped:
-            dropped.append(top)
+        if top != roots[0] and group[inboard[top].parent] in gone:
+            gone.add(top)
             continue
         if props[top][0] == 0.0 and top != roots[0]:
-            if not carries_mass(top):
+            if not carries[top]:
+                gone.add(top)
                 dropped.append(top)
                 continue
             raise ModelError(f"link {top!r}", "no mass", f"has no <inertial> mass and moves on "
