@@ -199,3 +199,29 @@ def test_model_file_names_a_bad_limit(tmp_path):
                             (Hinge(limits=((-1.0, 1.0),)),), ORBIT))
     with pytest.raises(ModelError, match=r"hinge\[0\]\.limits_rad\[0\]"):
         loads(text.replace("-1.0,", "2.0,"))
+
+
+def test_two_revolute_joints_through_a_massless_cross_at_one_point_are_a_universal_hinge(
+        tmp_path):
+    lim = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
+    path = write(tmp_path, "".join([
+        '<link name="hub">' + inertial(500.0, (400.0, 300.0, 350.0)) + "</link>",
+        '<link name="cross"/>',
+        '<link name="boom">' + inertial(20.0, (1.0, 30.0, 30.0), "2 0 0") + "</link>",
+        joint("az", "revolute", "hub", "cross", "1 0 0", "0 0 0.3",
+              '<axis xyz="0 0 1"/>' + lim + '<dynamics damping="0.2"/>'),
+        joint("el", "revolute", "cross", "boom", "0 0 0", "0.1 0 0",
+              '<axis xyz="0 1 0"/>' + lim)]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # effort and velocity have no counterpart
+        imported = import_model(path, ORBIT)
+    Rc = Rotation.from_euler("z", 0.3).as_matrix()
+    Q = Rc @ Rotation.from_euler("x", 0.1).as_matrix()
+    direct = Spacecraft((
+        Body("hub", 500.0, (400.0, 300.0, 350.0), l=(1.0, 0.0, 0.0)),
+        Body("boom", 20.0, Q @ np.diag([1.0, 30.0, 30.0]) @ Q.T, c=Q @ [2.0, 0, 0])),
+        (Hinge(0.0, (0.2, 0.0), kind="universal",
+               axes=(tuple(Rc @ [0, 0, 1.0]), tuple(Q @ [0, 1.0, 0]))),), ORBIT)
+    assert [h.kind for h in imported.hinges] == ["universal"]
+    assert imported.hinges[0].limits == ((-1.0, 1.0), (-1.0, 1.0))
+    np.testing.assert_allclose(frequencies(imported), frequencies(direct), rtol=1e-9)

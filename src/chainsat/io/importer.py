@@ -119,22 +119,20 @@ def import_model(path: str | os.PathLike, orbit: Orbit, name: str | None = None,
         root = ET.fromstring(raw)
     except ET.ParseError as err:
         raise ModelError("file", source, f"is not well-formed XML ({err})") from None
-    if root.tag == "robot":
-        try:
-            sc = _from_urdf(root, source, orbit, lock_prismatic)
-        except ModelError as err:
-            raise err.with_source(source) from None
-    elif root.tag == "mujoco":
-        sc = _from_mjcf(path, root, orbit, lock_prismatic)
-    else:
-        raise ModelError("file", source, f"root element <{root.tag}> is neither URDF's <robot> "
-                                         "nor MJCF's <mujoco>")
     model_name = name or os.path.splitext(os.path.basename(source))[0] or "imported"
     try:
         model_name = check_name("name", model_name)
-    except ModelError:
+    except ModelError:  # a file name that is no model name
         model_name = "imported"
-    return _as_chain_if_possible(Spacecraft(sc.bodies, sc.hinges, orbit, name=model_name))
+    if root.tag == "robot":
+        try:
+            return _from_urdf(root, source, orbit, lock_prismatic, model_name)
+        except ModelError as err:
+            raise err.with_source(source) from None
+    if root.tag == "mujoco":
+        return _from_mjcf(path, root, orbit, lock_prismatic, model_name)
+    raise ModelError("file", source, f"root element <{root.tag}> is neither URDF's <robot> "
+                                     "nor MJCF's <mujoco>")
 
 
 # ----------------------------------------------------------------------------- URDF
@@ -287,8 +285,8 @@ def _joint(el: ET.Element, ignored: Counter) -> _Joint:
     return _Joint(name, kind, ends[0], ends[1], xyz, R, axis, limits, damping)
 
 
-def _from_urdf(robot: ET.Element, source: str, orbit: Orbit,
-               lock_prismatic: bool) -> Spacecraft:
+def _from_urdf(robot: ET.Element, source: str, orbit: Orbit, lock_prismatic: bool,
+               name: str) -> Spacecraft:
     """Links and joints of a URDF robot to chainsat bodies and hinges (see the module doc)."""
     ignored: Counter = Counter()
     links: dict[str, _Link] = {}
@@ -387,8 +385,12 @@ def _from_urdf(robot: ET.Element, source: str, orbit: Orbit,
     carries = {top: props[top][0] > 0.0 for top in tops}  # mass in it or below it
     for top in reversed(tops[1:]):  # depth-first order: children after their parents
         carries[group[inboard[top].parent]] |= carries[top]
+    below_top: dict[str, list[str]] = {top: [] for top in tops}
+    for top in tops[1:]:
+        below_top[group[inboard[top].parent]].append(top)
     dropped: list[str] = []
     gone: set[str] = set()
+    crosses: dict[str, str] = {}  # body -> the massless cross between its two joints
     kept = []
     for top in tops:
         if top != roots[0] and group[inboard[top].parent] in gone:
@@ -399,9 +401,17 @@ def _from_urdf(robot: ET.Element, source: str, orbit: Orbit,
                 gone.add(top)
                 dropped.append(top)
                 continue
+            # two revolute joints through a massless cross at one point: a universal hinge
+            kids = below_top[top]
+            if (len(kids) == 1 and kids[0] in moving and group[inboard[top].parent] in kept
+                    and np.max(np.abs(pose[kids[0]][0] - pose[top][0])) <= 1e-9):
+                crosses[kids[0]] = top
+                continue
             raise ModelError(f"link {top!r}", "no mass", f"has no <inertial> mass and moves on "
                              f"joint {inboard[top].name!r} with moving joints below it; it "
-                             "cannot be merged through a fixed joint: give it an <inertial>")
+                             "cannot be merged through a fixed joint, nor be the cross of a "
+                             "universal hinge (one moving joint below it, at the same point): "
+                             "give it an <inertial>")
         kept.append(top)
     if dropped:
         warn(f"{source}: massless link{'s' * (len(dropped) > 1)} "
@@ -425,7 +435,7 @@ def _from_urdf(robot: ET.Element, source: str, orbit: Orbit,
     # a body is named for its top link, or for its first link with mass if the top has none
     label = {top: top if links[top].mass > 0.0 else
              next(n for n in members[top] if links[n].mass > 0.0) for top in kept}
-    bodies, hinges = [], []
+    parts = []
     ref = {}  # each body's chainsat reference point in the root frame
     for top in kept:
         m, com, inertia = props[top]
@@ -434,30 +444,33 @@ def _from_urdf(robot: ET.Element, source: str, orbit: Orbit,
         inertia[np.abs(inertia) < 1e-13 * np.abs(inertia).max()] = 0.0
         if top == roots[0]:
             ref[top] = com
-            bodies.append(Body(label[top], m, inertia))
+            parts.append(_Part(label[top], m, inertia, np.zeros(3), None, {}, f"link {top!r}",
+                               ""))
             continue
         j = inboard[top]
-        parent = group[j.parent]
-        anchor, R = pose[top]
+        joints_in = [inboard[crosses[top]], j] if top in crosses else [j]
+        parent = group[joints_in[0].parent]
+        anchor = pose[top][0]
         ref[top] = anchor
-        at = tuple(float(x) for x in anchor - ref[parent])
-        try:
-            if top in moving:
-                axis = R @ j.axis
+        hinge: dict = {"at": anchor - ref[parent], "kind": "fixed"}
+        if top in moving:
+            axes = []
+            for jj in joints_in:
+                axis = pose[jj.child][1] @ jj.axis
                 axis[np.abs(axis) < 1e-15] = 0.0  # round-off of the frame rotations
-                hinge = Hinge(0.0, j.damping, "revolute", (tuple(float(x) for x in axis),),
-                              at, limits=(j.limits,) if j.limits else None)
-            else:
-                hinge = Hinge(kind="fixed", at=at)
-        except ModelError as err:
-            raise ModelError(f"joint {j.name!r} {err.field}", err.value, err.rule) from None
-        try:
-            bodies.append(Body(label[top], m, inertia,
-                               c=tuple(float(x) for x in com - anchor), parent=label[parent]))
-        except ModelError as err:
-            raise ModelError(f"link {top!r} ({err.field})", err.value, err.rule) from None
-        hinges.append(hinge)
-    return Spacecraft(tuple(bodies), tuple(hinges), orbit, name="imported")
+                axes.append(tuple(map(float, axis)))
+            ranges = [jj.limits for jj in joints_in]
+            hinge.update(kind="universal" if len(axes) == 2 else "revolute", axes=tuple(axes),
+                         damping=tuple(jj.damping for jj in joints_in) if len(axes) == 2
+                         else j.damping,
+                         limits=tuple(ranges) if all(ranges) else None)
+            if any(ranges) and not all(ranges):
+                warn(f"{source}: joints {joints_in[0].name!r} and {j.name!r} form one universal "
+                     "hinge and only one has limits; imported without limits", ChainsatWarning)
+        parts.append(_Part(label[top], m, inertia, com - anchor, label[parent], hinge,
+                           f"link {top!r}", " and ".join(f"joint {jj.name!r}"
+                                                         for jj in joints_in)))
+    return _assemble(parts, orbit, name)
 
 
 # ----------------------------------------------------------------------------- MJCF
@@ -527,8 +540,8 @@ def _compile(path: str | os.PathLike):
     return model, list(dict.fromkeys(caught))
 
 
-def _from_mjcf(path: str | os.PathLike, root: ET.Element, orbit: Orbit,
-               lock_prismatic: bool) -> Spacecraft:
+def _from_mjcf(path: str | os.PathLike, root: ET.Element, orbit: Orbit, lock_prismatic: bool,
+               name: str) -> Spacecraft:
     """An MJCF model compiled by MuJoCo to chainsat bodies and hinges."""
     source = str(path)
     try:
@@ -537,7 +550,7 @@ def _from_mjcf(path: str | os.PathLike, root: ET.Element, orbit: Orbit,
         raise err.with_source(source) from None
     m, mujoco_warnings = _compile(path)
     try:
-        sc = _from_compiled(m, orbit, lock_prismatic, source)
+        sc = _from_compiled(m, orbit, lock_prismatic, source, name)
     except ModelError as err:  # the one line; what MuJoCo warned about is not repeated
         raise err.with_source(source) from None
     if mujoco_warnings:
@@ -545,7 +558,8 @@ def _from_mjcf(path: str | os.PathLike, root: ET.Element, orbit: Orbit,
     return sc
 
 
-def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str) -> Spacecraft:
+def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str,
+                   name: str) -> Spacecraft:
     names = [m.body(i).name or f"body{i}" for i in range(m.nbody)]
     roots = [i for i in range(1, m.nbody) if m.body_parentid[i] == 0]
     if len(roots) != 1:
@@ -561,7 +575,7 @@ def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str) -> Spacec
     for i in order[1:]:
         Q[i] = Q[m.body_parentid[i]] @ quat_to_matrix(m.body_quat[i])
     ref = {}   # each body's chainsat reference point in its own MuJoCo frame
-    bodies, hinges = [], []
+    parts = []
     for i in order:
         mass = float(m.body_mass[i])
         if mass <= 0.0:
@@ -578,7 +592,8 @@ def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str) -> Spacec
                 raise ModelError(f"joint {m.joint(joints[0]).name!r}", "root",
                                  "the root body floats; it can have no joint but a free one")
             ref[i] = np.array(m.body_ipos[i])
-            bodies.append(Body(names[i], mass, inertia))
+            parts.append(_Part(names[i], mass, inertia, np.zeros(3), None, {},
+                               f"body {names[i]!r}", ""))
             continue
         if lock_prismatic and _SLIDE in kinds:
             warn(f"{source}: prismatic (slide) joints of body {names[i]!r} locked at zero",
@@ -607,51 +622,70 @@ def _from_compiled(m, orbit: Orbit, lock_prismatic: bool, source: str) -> Spacec
                        if m.jnt_limited[j] and int(m.jnt_type[j]) == _HINGE else None
                        for j in joints)
         lim = limits if limits and all(x is not None for x in limits) else None
-        try:
-            if kinds == [_HINGE]:
-                hinge = Hinge(k[0], d[0], kind="revolute", axes=(axes[0],), limits=lim)
-            elif kinds == [_HINGE, _HINGE]:
-                hinge = Hinge(tuple(k), tuple(d), kind="universal",
-                              axes=(axes[0], axes[1]), limits=lim)
-            elif kinds == [_BALL]:
-                hinge = Hinge(k[0], tuple(d), kind="spherical")
-            elif not kinds:
-                hinge = Hinge(kind="fixed")
-            else:
-                raise ModelError(f"body {names[i]!r}", f"{len(kinds)} joints",
-                                 "one hinge, two hinges (universal), one ball or none (fixed)")
-        except ModelError as err:
-            if err.field.startswith("body "):
-                raise
-            joint = m.joint(joints[0]).name if joints else names[i]
-            raise ModelError(f"joint {joint!r} {err.field}", err.value, err.rule) from None
+        if kinds == [_HINGE]:
+            hinge = {"stiffness": k[0], "damping": d[0], "kind": "revolute", "axes": (axes[0],),
+                     "limits": lim}
+        elif kinds == [_HINGE, _HINGE]:
+            hinge = {"stiffness": tuple(k), "damping": tuple(d), "kind": "universal",
+                     "axes": (axes[0], axes[1]), "limits": lim}
+        elif kinds == [_BALL]:
+            hinge = {"stiffness": k[0], "damping": tuple(d), "kind": "spherical"}
+        elif not kinds:
+            hinge = {"kind": "fixed"}
+        else:
+            raise ModelError(f"body {names[i]!r}", f"{len(kinds)} joints",
+                             "one hinge, two hinges (universal), one ball or none (fixed)")
         p = m.body_parentid[i]
         # the hinge point in the parent's MuJoCo frame, then relative to the parent's reference
         at_parent = np.array(m.body_pos[i]) + quat_to_matrix(m.body_quat[i]) @ anchor
         at = Q[p] @ (at_parent - ref[p])
         ref[i] = anchor
         c = Q[i] @ (np.array(m.body_ipos[i]) - anchor)
-        hinge = Hinge(hinge.stiffness, hinge.damping, hinge.kind, hinge.axes,
-                      at=tuple(float(x) for x in at), limits=hinge.limits)
-        bodies.append(Body(names[i], mass, inertia, c=tuple(float(x) for x in c),
-                           parent=names[p]))
-        hinges.append(hinge)
-    return Spacecraft(tuple(bodies), tuple(hinges), orbit, name="imported")
+        hinge["at"] = at
+        joint = f"joint {m.joint(joints[0]).name!r}" if joints else f"body {names[i]!r}"
+        parts.append(_Part(names[i], mass, inertia, c, names[p], hinge, f"body {names[i]!r}",
+                           joint))
+    return _assemble(parts, orbit, name)
 
 
-def _as_chain_if_possible(sc: Spacecraft) -> Spacecraft:
-    """Write a chain with l_m (the paper's fields) instead of parent and at_m."""
-    if any(p != k - 1 for k, p in enumerate(sc.parents) if k):
-        return sc
-    bodies = list(sc.bodies)
-    hinges = list(sc.hinges)
-    for k in range(1, len(bodies)):
-        b = bodies[k - 1]
-        bodies[k - 1] = Body(b.name, b.mass, b.inertia, l=hinges[k - 1].at, c=b.c)
-        h = hinges[k - 1]
-        hinges[k - 1] = Hinge(h.stiffness, h.damping, h.kind,
-                              h.axes if h.kind in ("revolute", "universal") else None,
-                              limits=h.limits)
-    last = bodies[-1]
-    bodies[-1] = Body(last.name, last.mass, last.inertia, c=last.c)
-    return Spacecraft(tuple(bodies), tuple(hinges), sc.orbit, name=sc.name)
+@dataclass
+class _Part:
+    """A body before validation: the tree form (parent, hinge ``at``), root-frame axes."""
+
+    name: str
+    mass: float
+    inertia: np.ndarray
+    c: np.ndarray
+    parent: str | None
+    hinge: dict           # Hinge's fields, ``at`` included; empty for the root
+    what_body: str        # "link 'x'": where an error lies in the source
+    what_hinge: str
+
+
+def _vec(v) -> tuple[float, ...]:
+    return tuple(float(x) for x in v)
+
+
+def _assemble(parts: list[_Part], orbit: Orbit, name: str) -> Spacecraft:
+    """The spacecraft, each body and hinge validated once; a chain (each body hanging from the
+    one before) keeps the chain fields (the paper's l, no parent, no at)."""
+    index = {p.name: k for k, p in enumerate(parts)}
+    chain = all(index.get(p.parent) == k - 1 for k, p in enumerate(parts) if k)
+    bodies, hinges = [], []
+    for k, p in enumerate(parts):
+        fields = dict(p.hinge)
+        at = fields.pop("at", None)
+        try:
+            if chain:
+                l = parts[k + 1].hinge["at"] if k + 1 < len(parts) else (0.0, 0.0, 0.0)
+                bodies.append(Body(p.name, p.mass, p.inertia, l=_vec(l), c=_vec(p.c)))
+            else:
+                bodies.append(Body(p.name, p.mass, p.inertia, c=_vec(p.c), parent=p.parent))
+        except ModelError as err:
+            raise ModelError(f"{p.what_body} ({err.field})", err.value, err.rule) from None
+        if k:
+            try:
+                hinges.append(Hinge(**fields, at=None if chain else _vec(at)))
+            except ModelError as err:
+                raise ModelError(f"{p.what_hinge} {err.field}", err.value, err.rule) from None
+    return Spacecraft(tuple(bodies), tuple(hinges), orbit, name=name)
