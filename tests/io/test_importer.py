@@ -160,3 +160,20 @@ def test_mjcf_hinge_range_becomes_the_hinge_limits(tmp_path):
                     .replace('<joint name="el" type="hinge" axis="0 1 0"',
                              '<joint name="el" type="hinge" axis="0 1 0" range="-0.5 0.5"'))
     assert import_model(path, ORBIT).hinges[1].limits == ((-1.0, 2.0), (-0.5, 0.5))
+
+
+def test_mjcf_missing_meshes_are_left_out_unless_a_mass_comes_from_them(tmp_path):
+    from chainsat.errors import ChainsatWarning
+
+    text = ('<mujoco><compiler meshdir="meshes"/><asset><mesh name="s" file="gone.stl"/>'
+            '</asset><worldbody><body name="a"><freejoint/>{inertial}'
+            '<geom type="mesh" mesh="s"/></body></worldbody></mujoco>')
+    path = tmp_path / "m.xml"
+    path.write_text(text.format(inertial='<inertial pos="0 0 0" mass="3" '
+                                         'diaginertia="1 2 2.5"/>'))
+    with pytest.warns(ChainsatWarning, match="gone.stl"):
+        sc = import_model(path, ORBIT)
+    assert sc.total_mass == 3.0
+    path.write_text(text.format(inertial=""))
+    with pytest.raises(ModelError, match=r"m\.xml: body 'a' mesh = 'gone.stl': takes its mass"):
+        import_model(path, ORBIT)

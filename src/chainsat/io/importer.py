@@ -20,9 +20,10 @@ independent check of the mass properties in the test suite instead.
 
 MJCF is richer (defaults, includes, inertia from geoms, compiler options): MuJoCo (the
 ``import`` extra) compiles it, after a check that no file it would read (the model, an
-``<include>``, an asset) is a FIFO or device, and with its warnings caught (a warning it would
-print becomes one chainsat warning). Static bodies are kept (``fusestatic`` off) so that a
-body without joints becomes a ``fixed`` hinge.
+``<include>``, an asset) is a FIFO or device, with the meshes whose files are missing left out
+(unless a body takes its mass from one), and with its warnings caught (a warning it would
+print becomes one chainsat warning, and none is shown beside an error). Static bodies are
+kept (``fusestatic`` off) so that a body without joints becomes a ``fixed`` hinge.
 
 Frames: chainsat's body frames coincide with the orbital frame when every hinge coordinate
 is zero, so all of them are parallel in the reference configuration. We take the root link's
@@ -531,13 +532,46 @@ def _compile(path: str | os.PathLike):
     try:
         spec = mujoco.MjSpec.from_file(str(path))
         spec.compiler.fusestatic = False
+        gone = _drop_missing_meshes(spec, Path(path).parent, mujoco)
         model = spec.compile()
+    except ModelError as err:
+        raise err.with_source(str(path)) from None
     except (ValueError, RuntimeError, mujoco.FatalError) as err:  # type: ignore[attr-defined]
         message = " ".join(str(err).split())
         raise ModelError("file", str(path), f"MuJoCo cannot compile it: {message}") from None
     finally:
         mujoco.set_mju_user_warning(previous)
-    return model, list(dict.fromkeys(caught))
+    return model, list(dict.fromkeys(caught)), gone
+
+
+def _drop_missing_meshes(spec, base: Path, mujoco) -> list[str]:
+    """Delete the meshes whose files are absent and the geoms that show them, unless a body
+    takes its mass from such a geom (then refuse: there is no mass without the file)."""
+    missing = {}
+    for mesh in list(spec.meshes):
+        if not mesh.file:
+            continue
+        file = Path(mesh.file)
+        places = [file] if file.is_absolute() else [base / spec.meshdir / file, base / file]
+        if not any(p.exists() for p in places):
+            missing[mesh.name or file.stem] = mesh
+    if not missing:
+        return []
+    rule = spec.compiler.inertiafromgeom
+    for geom in list(spec.geoms):
+        if geom.meshname not in missing:
+            continue
+        body = geom.parent
+        if rule == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE or (
+                rule == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_AUTO
+                and not body.explicitinertial):
+            raise ModelError(f"body {body.name!r} mesh", missing[geom.meshname].file,
+                             "takes its mass from this mesh, whose file is missing; give the "
+                             "body an <inertial> or provide the file")
+        spec.delete(geom)
+    for mesh in missing.values():
+        spec.delete(mesh)
+    return [m.file for m in missing.values()]
 
 
 def _from_mjcf(path: str | os.PathLike, root: ET.Element, orbit: Orbit, lock_prismatic: bool,
@@ -548,11 +582,14 @@ def _from_mjcf(path: str | os.PathLike, root: ET.Element, orbit: Orbit, lock_pri
         _check_mjcf_files(path, root)
     except ModelError as err:
         raise err.with_source(source) from None
-    m, mujoco_warnings = _compile(path)
+    m, mujoco_warnings, gone = _compile(path)
     try:
         sc = _from_compiled(m, orbit, lock_prismatic, source, name)
     except ModelError as err:  # the one line; what MuJoCo warned about is not repeated
         raise err.with_source(source) from None
+    if gone:
+        warn(f"{source}: mesh files not found, their geometry left out (it never enters the "
+             f"dynamics): {', '.join(gone)}", ChainsatWarning)
     if mujoco_warnings:
         warn(f"{source}: MuJoCo: {'; '.join(mujoco_warnings)}", ChainsatWarning)
     return sc
