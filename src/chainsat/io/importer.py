@@ -11,12 +11,14 @@ Reading that subset directly
 - keeps the URDF meaning of a link without ``<inertial>``: no mass (MuJoCo's compiler invents
   one from the collision geometry at 1000 kg/m^3);
 - merges massless links into their parent through fixed joints as Pinocchio and MuJoCo do,
-  and costs O(N) in the links (MuJoCo's compile grows about as N^3: 1,000 links took 11 s).
+  in one pass over the links (MuJoCo's compile grows about as N^3; here a 1,000-link chain
+  imports in 1.7 s and a 5,000-link one in 11 s, most of it the validation of each body).
 
-The kept URDF libraries were weighed: ``urdf_parser_py`` and ``yourdfpy`` are not installed
-here, bring lxml (and trimesh for yourdfpy) and offer nothing for this subset that the
-standard parser lacks; Pinocchio's parser (urdfdom) is a 400 MB install. Pinocchio is the
-independent check of the mass properties in the test suite instead.
+Kept URDF parsers were weighed: ``urdf_parser_py`` (last release 2021) and ``yourdfpy``
+(kept; needs lxml and trimesh, built around meshes and scene graphs) would parse the same few
+elements, while the merging of links and the change of frames are chainsat's own either way;
+Pinocchio's parser (urdfdom) is a 400 MB install. Pinocchio is the independent check of the
+mass properties in the test suite instead.
 
 MJCF is richer (defaults, includes, inertia from geoms, compiler options): MuJoCo (the
 ``import`` extra) compiles it, after a check that no file it would read (the model, an
