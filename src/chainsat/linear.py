@@ -219,6 +219,9 @@ def equilibrium(sc: Spacecraft, guess: np.ndarray | None = None) -> np.ndarray:
     if np.max(np.abs(jac(phi))) > 1e-10:
         raise RuntimeError(f"equilibrium search failed: {sol.message}")
     phi[np.abs(phi) < 1e-14] = 0.0  # round-off residue (e.g. 1e-78) is not an angle
+    # without a spring the potential is 2 pi-periodic in an angle: report it in (-pi, pi]
+    turned = (np.asarray(arrays.k) == 0.0) & ~((phi > -np.pi) & (phi <= np.pi))
+    phi[turned] = np.pi - (np.pi - phi[turned]) % (2.0 * np.pi) + 0.0
     return phi
 
 
