@@ -93,3 +93,17 @@ def test_mass_properties_match_pinocchio(key):
     # centroidal inertia, root-link axes at the neutral configuration (all joints at zero)
     scale = np.abs(data.Ig.inertia).max()
     np.testing.assert_allclose(inertia, data.Ig.inertia, rtol=0, atol=1e-13 * scale)
+
+
+def test_cli_imports_panda_with_its_fingers_locked(tmp_path, capsys):
+    from chainsat.cli import main
+
+    out = tmp_path / "panda.toml"
+    args = ["import", str(ROBOTS / FILES["panda"]), "--orbit", "altitude_km=500", "-o", str(out)]
+    assert main(args) == 2 and not out.exists()  # prismatic fingers: refused by name
+    assert "panda_finger_joint1" in capsys.readouterr().err
+    assert main([*args, "--lock-prismatic", "-q"]) == 0
+    assert "7 revolute, 3 fixed" in capsys.readouterr().err
+    sc = chainsat.load(out)
+    assert sc.total_mass == pytest.approx(robot("panda").total_mass, rel=1e-15)
+    assert [h.limits for h in sc.hinges] == [h.limits for h in robot("panda").hinges]
