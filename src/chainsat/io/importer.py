@@ -101,11 +101,13 @@ def import_model(path: str | os.PathLike, orbit: Orbit, name: str | None = None,
     -------
     Spacecraft
         Links to bodies (mass, mass centre, full inertia tensor); massless links merged into
-        their parent through fixed joints; revolute and continuous joints to revolute hinges
-        with their axes, limits (``Hinge.limits``) and dampers; fixed joints merge the links
-        they join into one body. MJCF: joint stiffness and damping to hinge springs and
-        dampers, two hinge joints of one body at one anchor to a universal hinge, ball joints to
-        spherical hinges, a body without joints to a fixed hinge. The root link is B0.
+        their parent through fixed joints (keeping their frames for the joints below them);
+        revolute and continuous joints to revolute hinges with their axes, limits
+        (``Hinge.limits``) and dampers, two of them through a massless cross at one point to
+        a universal hinge; a link with mass on a fixed joint to a fixed hinge. MJCF: joint
+        stiffness and damping to hinge springs and dampers, two hinge joints of one body at
+        one anchor to a universal hinge, ball joints to spherical hinges, a body without
+        joints to a fixed hinge. The root link is B0.
 
     Raises
     ------
