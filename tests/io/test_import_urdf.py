@@ -225,3 +225,22 @@ def test_two_revolute_joints_through_a_massless_cross_at_one_point_are_a_univers
     assert [h.kind for h in imported.hinges] == ["universal"]
     assert imported.hinges[0].limits == ((-1.0, 1.0), (-1.0, 1.0))
     np.testing.assert_allclose(frequencies(imported), frequencies(direct), rtol=1e-9)
+
+
+def test_fixed_links_that_are_no_body_on_their_own_merge_into_their_parent(tmp_path):
+    # a sensor frame with mass but no inertia, and a root whose own inertia is singular
+    # (rank one, as some stock quadrupeds ship it) that takes the trunk fixed to it
+    singular = ('<inertial><mass value="0.001"/><inertia ixx="1e-6" ixy="1e-6" ixz="1e-6" '
+                'iyy="1e-6" iyz="1e-6" izz="1e-6"/></inertial>')
+    point = ('<inertial><mass value="0.01"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" '
+             'izz="0"/></inertial>')
+    path = write(tmp_path, "".join([
+        f'<link name="base">{singular}</link>', '<link name="trunk">' + inertial(5.0) + "</link>",
+        f'<link name="optical_frame">{point}</link>',
+        '<link name="arm">' + inertial(1.0, xyz="0.5 0 0") + "</link>",
+        joint("b", "fixed", "base", "trunk", "0 0 0.1"),
+        joint("o", "fixed", "trunk", "optical_frame", "0.2 0 0"),
+        joint("a", "fixed", "trunk", "arm", "0 0.3 0")]))
+    sc = import_model(path, ORBIT)
+    assert sc.body_names == ["base", "arm"] and [h.kind for h in sc.hinges] == ["fixed"]
+    assert sc.bodies[0].mass == pytest.approx(5.011, rel=1e-15)

@@ -47,7 +47,15 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ChainsatWarning, ModelError, warn
-from ..model import Body, Hinge, Orbit, Spacecraft, check_name
+from ..model import (
+    MASS_RANGE_KG,
+    MIN_INERTIA_KG_M2,
+    Body,
+    Hinge,
+    Orbit,
+    Spacecraft,
+    check_name,
+)
 from ..rotations import quat_to_matrix
 
 #: Largest URDF or MJCF file read, bytes (a 5,000-link URDF is about 5 MB).
@@ -290,6 +298,22 @@ def _joint(el: ET.Element, ignored: Counter) -> _Joint:
     return _Joint(name, kind, ends[0], ends[1], xyz, R, axis, limits, damping)
 
 
+def _central(m: float, first: np.ndarray, about_root: np.ndarray) -> tuple[float, np.ndarray]:
+    """Mass and inertia about the mass centre from the sums about the root frame's origin."""
+    if m == 0.0:
+        return 0.0, np.zeros((3, 3))
+    c = first / m
+    return m, about_root - m * (c @ c * np.eye(3) - np.outer(c, c))
+
+
+def _is_body(m: float, inertia: np.ndarray) -> bool:
+    """Whether a mass and central inertia make a chainsat body (the ranges of Body)."""
+    if not MASS_RANGE_KG[0] <= m <= MASS_RANGE_KG[1]:
+        return False
+    sym = 0.5 * (inertia + inertia.T)
+    return bool(np.linalg.eigvalsh(sym)[0] >= MIN_INERTIA_KG_M2)
+
+
 def _from_urdf(robot: ET.Element, source: str, orbit: Orbit, lock_prismatic: bool,
                name: str) -> Spacecraft:
     """Links and joints of a URDF robot to chainsat bodies and hinges (see the module doc)."""
@@ -344,21 +368,28 @@ def _from_urdf(robot: ET.Element, source: str, orbit: Orbit, lock_prismatic: boo
         raise ModelError("robot", source, "its joints form a loop")
 
     # bodies: a massless link merges into its parent through a fixed (or locked prismatic)
-    # joint, and so do the links fixed to a body that has no mass yet (a massless root or a
-    # massless link on a moving joint keeps its frame and takes their mass); a link with mass
-    # on a fixed joint stays a body of its own, on a fixed hinge
+    # joint, and so does any fixed link that is no body on its own (mass below chainsat's
+    # range, inertia not positive definite) or whose parent is none yet (a massless root or a
+    # massless link on a moving joint keeps its frame and takes the mass fixed to it); a link
+    # that is a body on a fixed joint stays one, on a fixed hinge
     moving = {j.child for j in joints if j.kind in ("revolute", "continuous")}
     group: dict[str, str] = {}
-    group_mass: dict[str, float] = {}
+    sums: dict[str, list] = {}  # per body so far: mass, first moment, inertia about the root
     for name in order:
+        link = links[name]
+        p, R = pose[name]
+        r = p + R @ link.com
+        own = [link.mass, link.mass * r,
+               R @ link.inertia @ R.T + link.mass * (r @ r * np.eye(3) - np.outer(r, r))]
         up = group[inboard[name].parent] if name != roots[0] else None
-        if up is not None and name not in moving and (links[name].mass == 0.0
-                                                      or group_mass[up] == 0.0):
+        if up is not None and name not in moving and (
+                link.mass == 0.0 or not _is_body(link.mass, link.inertia)
+                or not _is_body(*_central(*sums[up]))):
             group[name] = up
-            group_mass[up] += links[name].mass
+            sums[up] = [a + b for a, b in zip(sums[up], own, strict=True)]
         else:
             group[name] = name
-            group_mass[name] = links[name].mass
+            sums[name] = own
     members: dict[str, list[str]] = {}
     for name in order:
         members.setdefault(group[name], []).append(name)
