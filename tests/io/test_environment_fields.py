@@ -7,6 +7,8 @@ import math
 from datetime import UTC, datetime
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import chainsat.model as model
 from chainsat.errors import ModelError
@@ -91,6 +93,8 @@ def test_fields_read_in_si_and_round_trip_exactly():
     assert sc.bodies[1].residual_dipole == (0.0, 0.0, 0.0)
     again = loads(dumps(sc))
     assert again == sc
+    assert repr(sc).endswith("; environment: exponential atmosphere (at rest), solar pressure "
+                             "(cylindrical shadow), dipole field; 1 plates)")
     assert "raan_deg = 30.0\n" in dumps(sc)  # degrees written as given, not 29.999999999999996
 
 
@@ -231,3 +235,38 @@ def test_copies_keep_the_environment():
     sc = loads(text())
     assert sc.with_initial(None).surfaces == sc.surfaces
     assert sc.with_orbit(sc.orbit).environment == sc.environment
+
+
+_angle = st.floats(0.0, 360.0, allow_nan=False)
+_fraction = st.floats(0.0, 1.0, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(incl=st.floats(0.0, 180.0, allow_nan=False), raan=_angle, argp=_angle, nu=_angle,
+       micro=st.integers(0, 999_999), spec=_fraction, diff=_fraction,
+       normal=st.tuples(*[st.floats(-1.0, 1.0, allow_nan=False)] * 3).filter(
+           lambda v: 0.1 < math.sqrt(sum(x * x for x in v))))
+def test_random_orientations_epochs_and_plates_round_trip_exactly(incl, raan, argp, nu, micro,
+                                                                 spec, diff, normal):
+    norm = math.sqrt(sum(x * x for x in normal))
+    orbit = model.Orbit("altitude_km", 500.0, inclination=math.radians(incl),
+                        raan=math.radians(raan), arg_perigee=math.radians(argp),
+                        true_anomaly=math.radians(nu),
+                        epoch=datetime(2027, 3, 20, 12, 0, 0, micro, tzinfo=UTC), j2=True)
+    plate = model.Surface("hub", 2.5, tuple(x / norm for x in normal), (0.1, 0.2, 0.3),
+                          absorbed=max(0.0, 1.0 - spec * 0.5 - diff * 0.5),
+                          specular=spec * 0.5, diffuse=diff * 0.5)
+    sc = model.Spacecraft((model.Body("hub", 10.0, (1.0, 1.0, 1.0)),), (), orbit,
+                          surfaces=(plate,))
+    assert loads(dumps(sc)) == sc
+
+
+def test_the_model_report_lists_the_environment():
+    pytest.importorskip("plotly")
+    page = loads(text()).to_html()
+    for row in ("<td>97.4°, 30°, 10°</td>", "<td>2027-03-20 12:00:00 UTC</td>",
+                "<td>two-body + J2</td>", "<td>1, 12 m² in all</td>",
+                "<td>residual dipoles</td><td>hub</td>"):
+        assert row in page
+    assert "epoch (t = 0)" not in loads(text(orbit="", environment="", dipole="",
+                                             surface="")).to_html()

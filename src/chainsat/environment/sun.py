@@ -47,8 +47,18 @@ def sun_position(t_j2000_s: np.ndarray | float) -> np.ndarray:
 
 
 def solar_pressure(distance: np.ndarray | float) -> np.ndarray:
-    """Solar radiation pressure at ``distance`` (m) from the sun, N/m^2: 4.56e-6 (1 AU /
-    d)^2."""
+    """Solar radiation pressure on a black surface facing the sun, N/m^2: 4.56e-6 (1 AU /
+    d)^2.
+
+    Parameters
+    ----------
+    distance : array_like
+        Distance from the sun, m.
+
+    Returns
+    -------
+    ndarray
+    """
     return SOLAR_PRESSURE_1AU * (AU_M / np.asarray(distance, dtype=float)) ** 2
 
 
@@ -56,8 +66,10 @@ def shadow_cylindrical(r: np.ndarray, sun: np.ndarray, radius: float) -> np.ndar
     """Illumination 0 or 1 behind a cylindrical shadow of the planet (the sun at infinity).
 
     In shadow when r . s_hat < 0 and the distance from the sun line |r - (r . s_hat) s_hat|
-    < R (Vallado Algorithm 34, cylindrical case); it has no penumbra, and its umbra is
-    slightly longer than the true one (by about 1 s per entry in LEO).
+    < R (Vallado Algorithm 34, cylindrical case). It has no penumbra: its edge lies in the
+    middle of the true penumbra (where the conical model has half the disc lit), which lasts
+    about 8 s per crossing at 500 km with the sun in the orbit plane (angular width
+    2 asin(R_sun / 1 AU) along the orbit).
 
     Parameters
     ----------
