@@ -64,6 +64,35 @@ class HingeLoads:
         return iter((self.force, self.torque))
 
 
+@dataclass(frozen=True, eq=False)
+class CompiledRHS:
+    """A compiled right-hand side and what the compiled integrator needs to run it.
+
+    ``rhs(args, y, out)`` writes dy/dt into ``out`` (the calling convention of
+    :func:`chainsat.fast.integrator.run`); the integrated state is the dynamics' own state
+    followed by ``extra_state`` (e.g. the true anomaly on an eccentric orbit), whose absolute
+    tolerances are ``extra_atol``; the caller keeps only the first ``size`` entries.
+
+    Attributes
+    ----------
+    rhs : numba dispatcher
+    args : tuple
+        Its packed model, scratch and constant inputs.
+    size : int
+        Length of the dynamics' state.
+    extra_state, extra_atol : (k,) arrays
+    first_budget : int
+        Steps in the first chunk of the loop (from a cost model; later chunks are timed).
+    """
+
+    rhs: object
+    args: tuple
+    size: int
+    extra_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    extra_atol: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    first_budget: int = 2_000
+
+
 class Dynamics(ABC):
     """The equations of one spacecraft behind every analysis (see the module docstring).
 
@@ -156,6 +185,14 @@ class Dynamics(ABC):
             hinge_torque: np.ndarray | None = None) -> np.ndarray:
         """dy/dt at time t (s) and state y, with applied torques (N m) besides the model's
         springs and dampers; ``None`` is no torque."""
+
+    def compiled_rhs(self, body_torque: np.ndarray | None = None,
+                     hinge_torque: np.ndarray | None = None, atol: float = 1e-12,
+                     **options: str) -> CompiledRHS | None:
+        """The compiled right-hand side for constant inputs, or None (no compiled kernel for
+        this model, or numba missing); run by :func:`chainsat.simulation.driver.run_compiled`.
+        ``atol`` is the tolerance of any state the run appends (as for the angles)."""
+        return None
 
     @abstractmethod
     def linearize(self, warn: bool = True) -> LinearModel:
@@ -292,6 +329,24 @@ class SpatialDynamics(Dynamics):
                      np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
                      data.IA, data.tmp, data.out)
         return data.out.copy()
+
+    def compiled_rhs(self, body_torque: np.ndarray | None = None,
+                     hinge_torque: np.ndarray | None = None, atol: float = 1e-12,
+                     **options: str) -> CompiledRHS:
+        """The O(N) kernel (:mod:`chainsat.dynamics.articulated`): on a circular orbit in the
+        gravity-gradient field the plain one, otherwise the true anomaly as one more state
+        (its tolerance ``atol``, that of the angles). Torques as in :meth:`rhs`."""
+        from . import articulated as ab
+
+        model, sc = self.spatial_model, self.spacecraft
+        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
+        bt, ht = np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0])
+        data = model.create_data(float)
+        if sc.orbit.is_circular and self.mu == 0.0:
+            return CompiledRHS(ab.rhs_args, (model.ints, model.props, float(model.omega), bt,
+                                             ht, data.ws, data.IA, data.tmp), self.size)
+        return CompiledRHS(ab.rhs_orbit_args, orbit_args(model, sc.orbit, self.mu, bt, ht, data),
+                           self.size, np.array([sc.orbit.true_anomaly]), np.array([float(atol)]))
 
     def linearize(self, warn: bool = True) -> LinearModel:
         from .linearization import linearize_spatial
@@ -544,6 +599,32 @@ class PlanarDynamics(Dynamics):
                           ).copy()
         return np.concatenate([y[n:], self.system.accel(y[:n], y[n:], bt, ht)])
 
+    def compiled_rhs(self, body_torque: np.ndarray | None = None,
+                     hinge_torque: np.ndarray | None = None, atol: float = 1e-12,
+                     formulation: str = "auto", **options: str) -> CompiledRHS | None:
+        """The compiled planar kernel (:func:`chainsat.fast.integrator.planar_rhs`: the O(N)
+        recursion or the O(N^2) coefficient form, ``formulation`` as in
+        :func:`chainsat.fast.solve`) for ``exact`` and ``paper`` (Lagrange route); None for
+        the other models or without numba. Torques as in :meth:`rhs`."""
+        if self.model not in ("exact", "paper") or self.paper_route != "lagrange":
+            return None
+        try:
+            from ..fast import FastModel
+            from ..fast.integrator import planar_rhs
+        except ImportError:
+            return None
+        n = self.n
+        bt, ht = self._torques(body_torque, hinge_torque)
+        fm = FastModel.from_arrays(self.spacecraft.arrays, formulation)
+        data = fm.create_data()
+        dense = fm.formulation == "dense"
+        args = (dense, fm.props, fm.omega, data.ws, fm.a, fm.b, fm.W, data.Mw,
+                np.ascontiguousarray(bt, dtype=float), np.ascontiguousarray(ht, dtype=float),
+                self.model == "exact")
+        # first chunk from a cost model (~40 ns per body per evaluation), later ones timed
+        first = int(0.1 / (4e-8 * (n * n if dense else n) + 3e-7))
+        return CompiledRHS(planar_rhs, args, 2 * n, first_budget=first)
+
     def linearize(self, warn: bool = True, phi: np.ndarray | None = None) -> LinearModel:
         """The planar linear model in relative angles (Eq. 57), about ``phi`` (rad) or the
         equilibrium; see :func:`chainsat.linearize`."""
@@ -585,6 +666,16 @@ class PlanarDynamics(Dynamics):
         b3 = np.zeros((nt, n, 3))
         b3[:, :, 2] = np.broadcast_to(bt, (nt, n))
         return b3, np.broadcast_to(ht, (nt, n))[:, 1:]
+
+
+def orbit_args(model: SpatialModel, orbit, mu: float, body_torque: np.ndarray,
+               hinge_torque: np.ndarray, data) -> tuple:
+    """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
+    Keplerian orbit, true anomaly as the last state) for constant torques."""
+    return (model.ints, model.props, float(orbit.rate), float(orbit.eccentricity), float(mu),
+            float(orbit.radius), np.ascontiguousarray(body_torque, dtype=float),
+            np.ascontiguousarray(hinge_torque, dtype=float), data.ws, data.IA, data.tmp,
+            int(model.layout.size))
 
 
 def _broadcast(name: str, value, shape: tuple[int, ...], unit: str) -> np.ndarray:

@@ -45,7 +45,14 @@ from ..dynamics.system import PlanarDynamics
 from ..errors import ModelError, SimulationError
 from ..model import InitialState, Spacecraft, SpatialInitialState, finite_array
 from .base import SimulationResult
-from .driver import METHODS, _format_state, _NonFinite, _progress_bar, _run_scipy  # noqa: F401
+from .driver import (  # noqa: F401 (METHODS, _progress_bar: the names callers knew)
+    METHODS,
+    _format_state,
+    _NonFinite,
+    _progress_bar,
+    _run_scipy,
+    run_compiled,
+)
 from .inputs import TorqueInput, torque_input
 from .options import MAX_SAMPLES, Inputs, OutputTimes, Solver  # noqa: F401 (MAX_SAMPLES: re-export)
 from .options import time_grid as _time_grid  # noqa: F401 (the name callers knew)
@@ -151,61 +158,25 @@ def choose_backend(backend: str, model: str, method: str, body: TorqueInput,
     return "compiled" if ok and _fast_module() is not None else "scipy"
 
 
-def _run_compiled(sc: Spacecraft, system: _System, y0: np.ndarray, t_eval: np.ndarray,
-                  rtol: float, atol: np.ndarray, body: TorqueInput, hinge: TorqueInput,
+def _run_compiled(dyn: PlanarDynamics, y0: np.ndarray, t_eval: np.ndarray, rtol: float,
+                  atol: np.ndarray, body: TorqueInput, hinge: TorqueInput,
                   formulation: str = "auto", max_steps: int = 10_000_000,
                   progress: bool | None = None) -> tuple[np.ndarray, np.ndarray, str, str]:
-    try:
-        from .. import fast  # type: ignore[attr-defined]
-    except ImportError as err:
+    """The planar chain through the one compiled driver (:func:`.driver.run_compiled`)."""
+    if _fast_module() is None:
         raise ModelError("backend", "compiled",
-                         f"chainsat.fast is not available ({err}); use backend='scipy'") from None
-    if system.name not in ("exact", "paper"):
+                         "chainsat.fast is not available (numba missing); use backend='scipy'")
+    if dyn.model not in ("exact", "paper"):
         raise ModelError("backend", "compiled",
-                         f"supports the 'exact' and 'paper' models, not {system.name!r}")
+                         f"supports the 'exact' and 'paper' models, not {dyn.model!r}")
     if not (body.is_constant and hinge.is_constant):
         raise ModelError("backend", "compiled",
                          "supports constant torques only; use backend='scipy' for callables")
-    omega = sc.orbit.rate
-    t_end = float(t_eval[-1])
-    bar = _progress_bar(progress, t_end * omega / (2 * np.pi))
-    shown = [0.0]
-
-    def advance(t: float) -> None:
-        done = t * omega / (2 * np.pi)
-        bar.update(done - shown[0])
-        shown[0] = done
-
-    try:
-        res = fast.solve(sc.arrays, y0, t_eval, rtol, atol, system.quadratic, body.value,
-                         hinge.value, formulation=formulation, max_steps=max_steps,
-                         progress=None if bar is None else advance)
-    finally:
-        if bar is not None:
-            bar.close()
-    y = np.asarray(res.y, dtype=float)
-    good = len(y)
-    if res.status == 0:
-        return t_eval, y, "complete", f"integrated (compiled backend): {res.message}"
-    t_out = t_eval[:good]
-    if res.status == -4:  # Ctrl-C / SIGTERM: keep the samples and the state reached
-        if res.t > (t_out[-1] if good else -1.0):
-            t_out = np.append(t_out, res.t)
-            y = np.vstack([y, res.y_last])
-        return (t_out, y, "interrupted",
-                f"interrupted; stopped at t = {res.t:.9g} s ({res.t * omega / (2 * np.pi):.6g} "
-                f"orbits) with {_format_state(sc, res.y_last)}; the result holds the "
-                f"{len(t_out)} samples computed up to then")
-    msg = res.message
-    if res.status == -2:
-        msg = f"more than {max_steps} steps (is the problem stiff? try method='Radau'); {msg}"
-    elif res.status == -5:
-        msg = (f"{msg} Check the inputs for extreme values (masses, lengths, torques, "
-               "tolerances)")
-    return (t_out, y, "failed",
-            f"compiled backend failed (status {res.status}: {msg}); stopped at t = "
-            f"{res.t:.9g} s ({res.t * omega / (2 * np.pi):.6g} orbits) with "
-            f"{_format_state(sc, res.y_last)}; the result holds the {good} samples computed")
+    kernel = dyn.compiled_rhs(body.value, hinge.value, formulation=formulation)
+    if kernel is None:
+        raise ModelError("backend", "compiled", "the literal paper route has no compiled "
+                         "kernel; use paper_route='lagrange' or backend='scipy'")
+    return run_compiled(kernel, y0, t_eval, rtol, atol, max_steps, progress, dyn.spacecraft)
 
 
 #: The keywords :func:`simulate` took before its option objects, and what replaces each.
@@ -489,8 +460,8 @@ def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool |
         y = np.hstack([(x + system.lin.phi_eq) @ T.T, dx @ T.T])
         t_out, status, message = grid, "complete", "closed-form modal superposition"
     elif backend == "compiled":
-        t_out, y, status, message = _run_compiled(sc, system, y0, grid, rtol, atol_vec, body,
-                                                  hinge, formulation, max_steps, progress)
+        t_out, y, status, message = _run_compiled(dyn, y0, grid, rtol, atol_vec, body, hinge,
+                                                  formulation, max_steps, progress)
     else:
         def fun(t: float, yy: np.ndarray) -> np.ndarray:
             theta, dtheta = yy[:n], yy[n:]

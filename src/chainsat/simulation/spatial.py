@@ -14,11 +14,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..dynamics import articulated as ab
 from ..dynamics.coordinates import initial_state
-from ..dynamics.spatial_model import SpatialData, SpatialModel
+from ..dynamics.spatial_model import SpatialModel
+from ..dynamics.system import orbit_args  # noqa: F401 (the name callers knew)
 from ..errors import ModelError
-from ..model import Orbit, Spacecraft, SpatialInitialState
+from ..model import Spacecraft, SpatialInitialState
 from .options import OutputTimes, Solver
 from .spatial_result import SpatialSimulationResult
 
@@ -83,7 +83,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Complete, or marked incomplete with what was computed (failure or Ctrl-C).
     """
     from ..dynamics.system import SpatialDynamics
-    from .driver import _run_scipy
+    from .driver import _run_scipy, run_compiled
 
     times = times or OutputTimes()
     solver = solver or Solver()
@@ -102,7 +102,6 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     hinge_at = applied(ht, ht_const, (nh,), "hinge_torque")
     body_at(0.0, y_init)  # a bad callable fails here, before integrating
     hinge_at(0.0, y_init)
-    data = model.create_data(float)
     orbit = sc.orbit
     if y0 is not None:  # the exported model file reproduces this run
         sc = sc.with_initial(spatial_initial(lay, y_init))
@@ -118,8 +117,9 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                          "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
     if backend == "compiled":
-        t, y, status, message = _run_compiled_spatial(model, data, bt, ht, y_init, t_eval,
-                                                      solver, atol, progress, sc, mu)
+        kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
+        t, y, status, message = run_compiled(kernel, y_init, t_eval, solver.rtol, atol,
+                                             solver.max_steps, progress, sc)
     else:
         t, y, status, message = _run_scipy(fun, y_init, t_eval, solver.method, solver.rtol,
                                            atol, np.inf, progress, sc, solver.max_steps)
@@ -178,68 +178,3 @@ def sampled(at, constant: bool, t: np.ndarray, y: np.ndarray) -> np.ndarray | No
     if rows and rows[0] is None:
         return None
     return np.array(rows)
-
-
-def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.ndarray,
-               hinge_torque: np.ndarray, data: SpatialData) -> tuple:
-    """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
-    Keplerian orbit, true anomaly as the last state) for constant torques."""
-    return (model.ints, model.props, float(orbit.rate), float(orbit.eccentricity), float(mu),
-            float(orbit.radius), np.ascontiguousarray(body_torque, dtype=float),
-            np.ascontiguousarray(hinge_torque, dtype=float), data.ws, data.IA, data.tmp,
-            int(model.layout.size))
-
-
-def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc, mu):
-    """The compiled DOP853 loop over the three-dimensional kernel: on a circular orbit in the
-    gravity-gradient field the plain kernel, otherwise the true anomaly as one more state
-    (its tolerance that of the angles)."""
-    from ..fast import integrator as fi
-    from .driver import _format_state, _progress_bar
-
-    omega = model.omega
-    bar = _progress_bar(progress, float(t_eval[-1]) * omega / (2 * np.pi))
-    shown = [0.0]
-
-    def advance(t: float) -> None:
-        done = t * omega / (2 * np.pi)
-        bar.update(done - shown[0])
-        shown[0] = done
-
-    size = model.layout.size
-    if sc.orbit.is_circular and mu == 0.0:
-        rhs = ab.rhs_args
-        args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
-                np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp)
-        y_start = np.ascontiguousarray(y0, dtype=float)
-    else:
-        rhs = ab.rhs_orbit_args
-        args = orbit_args(model, sc.orbit, mu, bt, ht, data)
-        y_start = np.append(y0, sc.orbit.true_anomaly)
-        atol = np.append(atol, solver.atol)
-    # the loop starts at its first output time: the state is given at t = 0
-    shift = int(t_eval[0] > 0.0)
-    grid = np.concatenate([[0.0], t_eval]) if shift else t_eval
-    try:
-        res = fi.run(rhs, args, y_start, grid, solver.rtol, atol,
-                     max_steps=solver.max_steps, progress=None if bar is None else advance,
-                     first_budget=2_000)
-    finally:
-        if bar is not None:
-            bar.close()
-    if rhs is not ab.rhs_args:  # drop the true anomaly
-        res = fi.RunResult(res.y[:, :size], res.status, res.message, res.t,
-                           res.y_last[:size], res.nfev, res.nsteps)
-    y = np.asarray(res.y, dtype=float)[shift:]
-    good = len(y)
-    if res.status == fi.OK:
-        return t_eval, y, "complete", f"integrated (compiled backend): {res.message}"
-    t_out = t_eval[:good]
-    if res.t > (t_out[-1] if good else -1.0):
-        t_out = np.append(t_out, res.t)
-        y = np.vstack([y, res.y_last]) if good else res.y_last[None, :]
-    status = "interrupted" if res.status == fi.INTERRUPTED else "failed"
-    return (t_out, y, status,
-            f"{res.message}; stopped at t = {res.t:.9g} s ({res.t * omega / (2 * np.pi):.6g} "
-            f"orbits) with {_format_state(sc, res.y_last)}; the result holds the "
-            f"{len(t_out)} samples computed up to then")
