@@ -46,6 +46,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=11, help="counted runs per command")
     runs = parser.parse_args().runs
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     print("| command | median wall (s) | median CPU (s) | runs |\n|---|---|---|---|")
     for label, args in COMMANDS:
         run_once(args, env)  # warm-up: the OS file cache, numba's disk cache

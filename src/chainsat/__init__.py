@@ -19,13 +19,13 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import Body, Hinge, InitialState, Orbit, Spacecraft, SpatialInitialState
-from .planets import EARTH, Planet
-from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
 
-# Everything heavier (scipy, xarray, python-control, CasADi, numba, Dask) loads on first use,
-# so `import chainsat` and the CLI start fast: name -> submodule that defines it.
+# Everything else (numpy, scipy, xarray, python-control, CasADi, numba, Dask) loads on first
+# use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
+    **{name: "model" for name in
+       ("Body", "Hinge", "InitialState", "Orbit", "Spacecraft", "SpatialInitialState")},
+    "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
@@ -38,7 +38,8 @@ _LAZY = {
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-_SUBMODULES = ("batch", "control", "examples", "fast", "plotting")
+# ``sweep`` is the module chainsat.sweep, which is callable: chainsat.sweep(...) runs the sweep
+_SUBMODULES = ("batch", "control", "examples", "fast", "plotting", "sweep")
 
 
 def __getattr__(name: str):

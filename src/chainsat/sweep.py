@@ -53,6 +53,7 @@ import math
 import os
 import re
 import sys
+import types
 import warnings
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -812,7 +813,18 @@ def _floquet_map(ds, names: list[str], ax) -> None:
                  "solution found)", fontsize=10)
 
 
-# ``chainsat.sweep`` may be exported as this function (shadowing the module attribute), so the
-# helpers stay reachable as ``chainsat.sweep.plot`` / ``chainsat.sweep.write_netcdf`` either way.
+# ``chainsat.sweep`` is this module (the package imports it only on first use) and, called,
+# the function: ``chainsat.sweep(sc, vary=...)``; the helpers stay reachable as
+# ``chainsat.sweep.plot`` / ``chainsat.sweep.write_netcdf``, on the function as well.
 sweep.plot = plot  # type: ignore[attr-defined]
 sweep.write_netcdf = write_netcdf  # type: ignore[attr-defined]
+
+
+class _CallableModule(types.ModuleType):
+    """The module ``chainsat.sweep``, which runs :func:`sweep` when called."""
+
+    def __call__(self, *args: Any, **kwargs: Any):
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

@@ -16,14 +16,15 @@ import argparse
 import math
 import sys
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..dynamics.system import PLANAR_MODELS as MODELS
 from ..errors import ModelError, SimulationError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
-from ..simulation import MODELS, Inputs, OutputTimes, SimulationResult, Solver, simulate
-from ..simulation.integrate import METHODS
+from ..simulation.options import METHOD_NAMES, Inputs, OutputTimes, Solver
 from ._overrides import with_eccentricity
 from ._types import (
     eccentricity,
@@ -35,7 +36,17 @@ from ._types import (
     tolerance,
 )
 
+if TYPE_CHECKING:
+    from ..simulation import SimulationResult
+
 _floats = floats  # comma-separated numbers, checked item by item
+
+
+def simulate(*args, **kwargs):
+    """:func:`chainsat.simulate`, imported on first use (SciPy stays out of ``--help``)."""
+    from ..simulation import simulate as run
+
+    return run(*args, **kwargs)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -91,7 +102,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                      help="relative tolerance (1e-10)")
     num.add_argument("--atol", type=positive_float, default=1e-12,
                      help="absolute tolerance, rad and rad per radian of orbit (1e-12)")
-    num.add_argument("--method", choices=list(METHODS), default="DOP853")
+    num.add_argument("--method", choices=list(METHOD_NAMES), default="DOP853")
     num.add_argument("--samples-per-orbit", type=positive_int, default=200)
     num.add_argument("--backend", choices=("auto", "scipy", "compiled"), default="auto",
                      help="auto (default): compiled for exact/paper with DOP853 and constant "

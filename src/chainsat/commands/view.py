@@ -17,7 +17,7 @@ from ..errors import ModelError
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``view`` subcommand."""
-    from ..simulation import MODELS
+    from ..dynamics.system import PLANAR_MODELS as MODELS
 
     p = sub.add_parser(
         "view", help="self-contained interactive HTML report (model, modes, motion)",

@@ -5,17 +5,23 @@ hinge loads. Every run returns a :class:`SimulationResult`: a :class:`PlanarSimu
 (the paper's variables) or a :class:`SpatialSimulationResult`.
 """
 
-from .base import SimulationResult
-from .integrate import MODELS, initial_state, simulate
-from .options import Inputs, OutputTimes, Solver
-from .result import PlanarSimulationResult
+import importlib
+
+# name -> submodule: loaded on first use, so that the option objects (``options``) and the
+# command line's parsers do not import SciPy
+_LAZY = {
+    "SimulationResult": "base", "MODELS": "integrate", "initial_state": "integrate",
+    "simulate": "integrate", "Inputs": "options", "OutputTimes": "options",
+    "Solver": "options", "PlanarSimulationResult": "result",
+    "SpatialSimulationResult": "spatial_result",  # it loads the compiled 3-D model
+}
 
 
 def __getattr__(name: str):
-    if name == "SpatialSimulationResult":  # lazy: it loads the compiled three-dimensional model
-        from .spatial_result import SpatialSimulationResult
-
-        return SpatialSimulationResult
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
