@@ -24,7 +24,8 @@ from .errors import (
 # use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
     **{name: "model" for name in
-       ("Body", "Hinge", "InitialState", "Orbit", "Spacecraft", "SpatialInitialState")},
+       ("Body", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
+        "SpatialInitialState", "Surface")},
     "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
@@ -35,11 +36,12 @@ _LAZY = {
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
     "Inputs": "simulation.options", "OutputTimes": "simulation.options",
     "Solver": "simulation.options",
+    "EnvironmentSamples": "environment", "environment_samples": "environment",
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
 # ``sweep`` is the module chainsat.sweep, which is callable: chainsat.sweep(...) runs the sweep
-_SUBMODULES = ("batch", "control", "examples", "fast", "plotting", "sweep")
+_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "plotting", "sweep")
 
 
 def __getattr__(name: str):
@@ -63,6 +65,8 @@ __all__ = [
     "Body",
     "ChainsatWarning",
     "Dynamics",
+    "Environment",
+    "EnvironmentSamples",
     "Hinge",
     "InitialState",
     "Inputs",
@@ -82,11 +86,14 @@ __all__ = [
     "Spacecraft",
     "SpatialInitialState",
     "SpatialSimulationResult",
+    "Surface",
     "UnstableConfigurationWarning",
     "control",
     "controllability",
     "dumps",
     "dynamics_of",
+    "environment",
+    "environment_samples",
     "equilibrium",
     "estimate",
     "examples",

@@ -4,9 +4,11 @@ orbiting frame's axes."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import datetime
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from ..model import Spacecraft
 from .atmosphere import corotating_wind, exponential_density, nrlmsis_density
@@ -16,7 +18,9 @@ from .orbit import j2_jerk, orbit_states, orbiting_frame
 from .sun import shadow_conical, shadow_cylindrical, solar_pressure, sun_position
 
 if TYPE_CHECKING:
+    import pandas as pd
     import xarray as xr
+    from matplotlib.axes import Axes
 
 
 def _readonly(*arrays: np.ndarray) -> None:
@@ -91,6 +95,61 @@ class EnvironmentSamples:
                 f"density max {np.max(self.density, initial=0.0):.3g} kg/m^3, |B| max "
                 f"{np.max(np.linalg.norm(self.magnetic_field, axis=-1), initial=0.0):.3g} T)")
 
+    _SCALARS = ("mu_over_r3", "latitude", "longitude", "altitude", "sun_distance",
+                "illumination", "solar_pressure", "density")
+    _VECTORS = ("position", "velocity", "omega", "alpha", "sun", "wind", "magnetic_field")
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per time ``t`` (s); scalars as columns, vectors as ``name_1..name_3``
+        (the frame matrix is left out; see :meth:`to_xarray`)."""
+        import pandas as pd
+
+        columns = {name: getattr(self, name) for name in self._SCALARS}
+        for name in self._VECTORS:
+            for k in range(3):
+                columns[f"{name}_{k + 1}"] = getattr(self, name)[:, k]
+        return pd.DataFrame(columns, index=pd.Index(self.t, name="t"))
+
+    def plot(self, ax: Axes | None = None) -> Axes:
+        """Illumination, density and field strength over time, each scaled to its largest
+        value (the shape of the orbit's environment at a glance)."""
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=(7, 3))
+        for values, label in ((self.illumination, "illumination"),
+                              (self.density, "density"),
+                              (np.linalg.norm(self.magnetic_field, axis=-1), "|B|")):
+            top = np.nanmax(values, initial=0.0) if np.any(np.isfinite(values)) else 0.0
+            if top > 0.0:
+                ax.plot(self.t, values / top, label=f"{label} / {top:.3g}")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("scaled to its maximum (1)")
+        ax.legend(fontsize="small")
+        return ax
+
+    def _repr_html_(self) -> str:
+        from .. import display as d
+
+        def span(values: np.ndarray, spec: str = ".4g") -> tuple[str, str]:
+            if not values.size or not np.any(np.isfinite(values)):
+                return "\u2014", "\u2014"
+            return d.number(float(np.nanmin(values)), spec), d.number(float(np.nanmax(values)),
+                                                                       spec)
+
+        rows = [(name, unit, *span(values)) for name, unit, values in (
+            ("altitude", "km", self.altitude / 1e3),
+            ("illumination", "1", self.illumination),
+            ("solar pressure", "N/m^2", self.solar_pressure),
+            ("density", "kg/m^3", self.density),
+            ("|wind|", "m/s", np.linalg.norm(self.wind, axis=-1)),
+            ("|B|", "T", np.linalg.norm(self.magnetic_field, axis=-1)),
+            ("omega_1 (F_t about t1)", "rad/s", self.omega[:, 0]),
+            ("omega_3 (F_t about t3)", "rad/s", self.omega[:, 2]))]
+        return d.block("EnvironmentSamples", d.text(repr(self)),
+                       d.table(["quantity", "unit", "min", "max"], rows),
+                       d.figure(lambda ax: self.plot(ax=ax), size=(5.0, 2.4)))
+
     def to_xarray(self) -> xr.Dataset:
         """The samples as an :class:`xarray.Dataset` (SI units in ``attrs``), time ``t``."""
         import xarray as xr
@@ -115,10 +174,46 @@ def _to_frame(frame: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     return np.einsum("nji,nj->ni", frame, vectors)
 
 
+#: NRLMSIS is evaluated at most this often (s) along a finer grid, and its log density
+#: interpolated by a cubic spline in between: over ten orbits at 500 km on a 5 s grid, 1e-5
+#: relative error (99th percentile), 2e-3 at most where NRLMSIS itself steps by that much at
+#: UTC midnight (its day of year changes), for a twelfth of the cost.
+NRLMSIS_STEP_S = 60.0
+
+
+def _nrlmsis_on(t: np.ndarray, epoch: datetime, latitude: np.ndarray, longitude: np.ndarray,
+                altitude: np.ndarray, f107: float, ap: float) -> np.ndarray:
+    """NRLMSIS density on the grid ``t``, evaluated every NRLMSIS_STEP_S or so."""
+    nodes = [0] if t.size else []
+    for k in range(1, t.size):
+        if t[k] - t[nodes[-1]] >= NRLMSIS_STEP_S:
+            nodes.append(k)
+    if t.size and nodes[-1] != t.size - 1:
+        nodes.append(t.size - 1)
+    if len(nodes) < 4 or len(nodes) == t.size or np.any(np.diff(t[nodes]) <= 0.0):
+        return nrlmsis_density(epoch, t, latitude, longitude, altitude, f107, ap)
+    idx = np.array(nodes)
+    rho = nrlmsis_density(epoch, t[idx], latitude[idx], longitude[idx], altitude[idx], f107,
+                          ap)
+    return np.exp(CubicSpline(t[idx], np.log(rho))(t))
+
+
+def ballistic_coefficient(sc: Spacecraft) -> float:
+    """C_D A / m of the composite, m^2/kg, in its reference attitude (every body frame along
+    F_t, the flow along -t2): sum over the plates of C_D A max(0, n . t2) (two-sided:
+    |n . t2|), over the total mass. The J2 orbit's drag uses it."""
+    total = 0.0
+    for p in sc.surfaces:
+        facing = abs(p.normal[1]) if p.two_sided else max(p.normal[1], 0.0)
+        total += p.drag_coefficient * p.area * facing
+    return total / sc.total_mass
+
+
 def environment_samples(sc: Spacecraft, t: np.ndarray) -> EnvironmentSamples:
     """Sample the orbit, the sun, the shadow, the atmosphere and the field along ``t``.
 
-    The orbit follows ``sc.orbit`` (Keplerian, two-body + J2 integrated on ``t``, or SGP4);
+    The orbit follows ``sc.orbit`` (Keplerian, two-body + J2 integrated on ``t`` with the
+    composite's drag (:func:`ballistic_coefficient`) when an atmosphere is on, or SGP4);
     the sun (Astronomical Almanac, ~0.01 deg), the shadow (``environment.shadow``), the
     density (``environment.atmosphere``), the co-rotating wind (if
     ``environment.atmosphere_rotates``) and the field (``environment.magnetic_field``) are
@@ -137,7 +232,9 @@ def environment_samples(sc: Spacecraft, t: np.ndarray) -> EnvironmentSamples:
     orbit, env = sc.orbit, sc.environment
     planet = orbit.planet
     t = np.array(t, dtype=float).reshape(-1)
-    r, v, a = orbit_states(orbit, t)
+    drag = orbit.j2 and env.atmosphere != "none"
+    r, v, a = orbit_states(orbit, t, ballistic_coefficient(sc) if drag else 0.0,
+                           planet.rotation_rate if env.atmosphere_rotates else 0.0)
     jerk = j2_jerk(r, v, planet) if (orbit.j2 or orbit.tle is not None) else None
     frame, omega, alpha = orbiting_frame(r, v, a, jerk)
     rn = np.linalg.norm(r, axis=-1)
@@ -171,8 +268,7 @@ def environment_samples(sc: Spacecraft, t: np.ndarray) -> EnvironmentSamples:
     if env.atmosphere == "exponential":
         density = exponential_density(altitude)
     elif env.atmosphere == "nrlmsis":
-        density = nrlmsis_density(orbit.epoch, t, latitude, longitude, altitude, env.f107,
-                                  env.ap)
+        density = _nrlmsis_on(t, orbit.epoch, latitude, longitude, altitude, env.f107, env.ap)
     else:
         density = np.zeros(n)
     air = corotating_wind(r, planet.rotation_rate) if env.atmosphere_rotates else zeros3
