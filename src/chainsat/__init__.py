@@ -1,4 +1,4 @@
-"""chainsat: attitude dynamics of a chain of rigid bodies in a circular orbit.
+"""chainsat: attitude dynamics of hinged rigid bodies (chains and trees) in orbit.
 
 Quick start::
 
@@ -20,22 +20,14 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import (
-    Body,
-    Environment,
-    Hinge,
-    InitialState,
-    Orbit,
-    Spacecraft,
-    SpatialInitialState,
-    Surface,
-)
-from .planets import EARTH, Planet
-from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
 
-# Everything heavier (scipy, xarray, python-control, CasADi, numba, Dask) loads on first use,
-# so `import chainsat` and the CLI start fast: name -> submodule that defines it.
+# Everything else (numpy, scipy, xarray, python-control, CasADi, numba, Dask) loads on first
+# use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
+    **{name: "model" for name in
+       ("Body", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
+        "SpatialInitialState", "Surface")},
+    "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
@@ -50,7 +42,10 @@ _LAZY = {
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "plotting")
+# ``floquet`` and ``sweep`` are modules that are also called as their functions:
+# chainsat.floquet(sc), chainsat.sweep(...)
+_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "floquet", "plotting",
+               "sweep")
 
 
 def __getattr__(name: str):
@@ -108,6 +103,7 @@ __all__ = [
     "equilibrium",
     "estimate",
     "examples",
+    "floquet",
     "hold",
     "linearize",
     "load",

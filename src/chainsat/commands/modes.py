@@ -8,15 +8,22 @@ import sys
 
 import numpy as np
 
+from ..errors import ModelError
 from ..io.model_file import load
 from ..linear import linearize
-from ._types import positive_int
+from ._overrides import with_eccentricity
+from ._types import eccentricity, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``modes`` subcommand."""
     p = sub.add_parser("modes", help="linear model and modal analysis (cycles per orbit)")
     p.add_argument("model", help="TOML model file")
+    p.add_argument("--eccentricity", type=eccentricity, metavar="E",
+                   help="orbit eccentricity, 0 <= E < 1, in place of the model file's (the "
+                        "file's orbit size keeps its meaning), as in simulate and stability"
+                        "; E > 0 has no modes (the vertical is no equilibrium): "
+                        "chainsat stability gives the periodic solution instead")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--3d", dest="three_d", action="store_true",
                    help="the three-dimensional modes (roll, pitch, yaw) even for a planar model; "
@@ -150,16 +157,23 @@ def spatial_report(sc, lin, res) -> str:
            "deg" if lin.n > 3 else ""),
         "coordinates: " + ", ".join(lin.dof_names),
         "",
-        f"{'mode':>4} {'cyc/orbit':>10} {'zeta':>8} {'growth/rad':>10} {'kind':>12} "
-        f"{'motion':>9}  kinetic-energy share per body",
-        " " * 61 + " ".join(f"{n:>6}" for n in sc.body_names),
+        "frequencies are the damped ones (what the motion shows; 0 for an overdamped or "
+        "divergent mode)",
+        f"{'mode':>4} {'cyc/orbit':>10} {'rad/s':>11} {'Hz':>10} {'period s':>10} {'zeta':>8} "
+        f"{'growth/rad':>10} {'kind':>12} {'motion':>9}  kinetic-energy share per body",
+        " " * 95 + " ".join(f"{n:>6}" for n in sc.body_names),
     ]
+    omega = sc.orbit.rate
     for k in range(lin.n):
         shares = " ".join(f"{100 * s:5.1f}%" for s in res.energy_share[k])
         zeta = ("" if np.isnan(res.damping_ratio[k])
                 else f"{round(res.damping_ratio[k], 4) + 0.0:.4f}")  # no "-0.0000"
-        out.append(f"{k + 1:>4} {res.damped_cycles_per_orbit[k]:>10.5f} {zeta:>8} "
-                   f"{res.growth[k]:>10.3g} {res.kinds[k]:>12} {res.labels[k]:>9}  {shares}")
+        f = float(res.damped_cycles_per_orbit[k])
+        rad = f * omega
+        period = f"{2 * np.pi / rad:>10.1f}" if rad > 0 else f"{'-':>10}"
+        out.append(f"{k + 1:>4} {f:>10.5f} {rad:>11.4e} {rad / (2 * np.pi):>10.3e} {period} "
+                   f"{zeta:>8} {res.growth[k]:>10.3g} {res.kinds[k]:>12} {res.labels[k]:>9}  "
+                   f"{shares}")
     out += ["", "mode shapes (magnitude of each complex entry, largest entry 1):"]
     out.append(" " * 22 + "".join(f"{k + 1:>10}" for k in range(lin.n)))
     for j, name in enumerate(lin.dof_names):
@@ -170,7 +184,13 @@ def spatial_report(sc, lin, res) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Load, check, linearize and print."""
-    sc = load(args.model)
+    sc = with_eccentricity(load(args.model), args.eccentricity)
+    if not sc.orbit.is_circular:
+        raise ModelError("orbit.eccentricity", sc.orbit.eccentricity,
+                         "on an eccentric orbit the vertical is no equilibrium and there are no "
+                         "modes; chainsat stability on the same model"
+                         + (f" with --eccentricity {args.eccentricity:g}" if args.eccentricity
+                            else "") + " finds its periodic solution and Floquet multipliers")
     spatial_only = sc.needs_3d
     if (sc.n_bodies > SPARSE_ABOVE and not args.dense and not args.three_d
             and not spatial_only):
@@ -196,8 +216,12 @@ def run(args: argparse.Namespace) -> int:
         doc["stiffness_N_m_per_rad"] = lin.K.tolist()
         doc["phi_eq_deg"] = np.degrees(lin.phi_eq).tolist()
         if res3 is not None:
+            # the keys of modes[]: cycles_per_orbit the undamped natural frequency,
+            # damped_cycles_per_orbit the oscillation (0 for an overdamped mode)
             doc["modes_3d"] = {
-                "cycles_per_orbit": res3.damped_cycles_per_orbit.tolist(),
+                "cycles_per_orbit": [None if not np.isfinite(x) else float(x)
+                                     for x in res3.cycles_per_orbit],
+                "damped_cycles_per_orbit": res3.damped_cycles_per_orbit.tolist(),
                 "growth_per_rad": res3.growth.tolist(),
                 "kind": res3.kinds, "label": res3.labels, "stable": res3.stable,
                 "verdict": res3.verdict(), "coordinates": lin3.dof_names,

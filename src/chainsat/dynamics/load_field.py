@@ -33,8 +33,8 @@ import numpy as np
 from numba import njit
 
 from ..environment.surface_forces import magnetic_torque, plate_drag, plate_solar_pressure
-from ..fast import CACHE_DIR as _CACHE_DIR  # noqa: F401 (numba's cache, set before the kernels)
 from ..model import Spacecraft
+from ..numba_cache import CACHE_DIR as _CACHE_DIR  # noqa: F401 (set before the kernels)
 from . import articulated as ab
 
 NPLATE = 13
@@ -233,6 +233,26 @@ def rhs_environment_args(args, y, out):
     ab.rhs_known(ints, props, omega, 0.0, omega * omega, 0.0, 1.0, y[:last], wrench,
                  hinge_torque, ws, IA, tmp, out[:last])
     out[last] = 1.0
+
+
+def compiled_rhs(model, body_torque: np.ndarray, hinge_torque: np.ndarray, env: tuple):
+    """The :class:`~chainsat.dynamics.system.CompiledRHS` of :func:`rhs_environment_args` for
+    constant torques and an environment ``env`` = (plates, dipoles, table, t0, dt): the time
+    rides along as one more state, integrated exactly (its tolerance is moot)."""
+    from .system import CompiledRHS
+
+    plates, dipoles, table, t0, dt = env
+    n = model.n
+    data = model.create_data(float)
+    args = (model.ints, model.props, float(model.omega),
+            np.ascontiguousarray(body_torque, dtype=float).reshape(n, 3),
+            np.ascontiguousarray(hinge_torque, dtype=float), data.ws, data.IA, data.tmp,
+            np.ascontiguousarray(plates, dtype=float).reshape(-1, NPLATE),
+            np.ascontiguousarray(dipoles, dtype=float).reshape(n, 3),
+            np.ascontiguousarray(table, dtype=float), float(t0), float(dt), np.ones(3),
+            np.zeros(NENV), np.zeros((n, 9)))
+    return CompiledRHS(rhs_environment_args, args, model.layout.size, np.array([0.0]),
+                       np.array([1.0]))
 
 
 def wrenches_at(model, y: np.ndarray, plates: np.ndarray, dipoles: np.ndarray,

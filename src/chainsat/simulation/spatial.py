@@ -14,11 +14,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..dynamics import articulated as ab
 from ..dynamics.coordinates import initial_state
-from ..dynamics.spatial_model import SpatialData, SpatialModel
+from ..dynamics.spatial_model import SpatialModel
+from ..dynamics.system import orbit_args  # noqa: F401 (the name callers knew)
 from ..errors import ModelError
-from ..model import Orbit, Spacecraft, SpatialInitialState
+from ..model import Spacecraft, SpatialInitialState
 from .options import OutputTimes, Solver
 from .spatial_result import SpatialSimulationResult
 
@@ -80,12 +80,12 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     environment : bool, optional
         The environment's loads in the loop (None, default: when the model's environment
         acts on it, :func:`chainsat.dynamics.load_field.active_sources`, and the run can take
-        them, else off with one warning saying why): plate drag and solar pressure of the model's
-        ``[[surface]]`` plates and the residual dipoles' torques, computed inside the
+        them, else off with one warning saying why): plate drag and solar pressure of the
+        model's ``[[surface]]`` plates and the residual dipoles' torques, computed inside the
         compiled right-hand side from the kinematics and the environment sampled along the
         orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
-        gravity-gradient field, compiled backend, constant torques. The result's recorded
-        hinge loads include the environment's loads (``environment_loads``).
+        gravity-gradient field, compiled backend, constant torques. The result's hinge
+        loads include the environment's loads (``environment_loads``).
 
     Returns
     -------
@@ -93,7 +93,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Complete, or marked incomplete with what was computed (failure or Ctrl-C).
     """
     from ..dynamics.system import SpatialDynamics
-    from .driver import _run_scipy
+    from .driver import _run_scipy, run_compiled
 
     times = times or OutputTimes()
     solver = solver or Solver()
@@ -112,7 +112,6 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     hinge_at = applied(ht, ht_const, (nh,), "hinge_torque")
     body_at(0.0, y_init)  # a bad callable fails here, before integrating
     hinge_at(0.0, y_init)
-    data = model.create_data(float)
     orbit = sc.orbit
     if y0 is not None:  # the exported model file reproduces this run
         sc = sc.with_initial(spatial_initial(lay, y_init))
@@ -151,8 +150,14 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                              "circular orbit in the gravity-gradient field")
         env = environment_table(sc, float(t_eval[-1]))
     if backend == "compiled":
-        t, y, status, message = _run_compiled_spatial(model, data, bt, ht, y_init, t_eval,
-                                                      solver, atol, progress, sc, mu, env)
+        if env is not None:
+            from ..dynamics.load_field import compiled_rhs
+
+            kernel = compiled_rhs(model, bt, ht, env)
+        else:
+            kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
+        t, y, status, message = run_compiled(kernel, y_init, t_eval, solver.rtol, atol,
+                                             solver.max_steps, progress, sc)
     else:
         t, y, status, message = _run_scipy(fun, y_init, t_eval, solver.method, solver.rtol,
                                            atol, np.inf, progress, sc, solver.max_steps)
@@ -216,16 +221,6 @@ def sampled(at, constant: bool, t: np.ndarray, y: np.ndarray) -> np.ndarray | No
     return np.array(rows)
 
 
-def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.ndarray,
-               hinge_torque: np.ndarray, data: SpatialData) -> tuple:
-    """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
-    Keplerian orbit, true anomaly as the last state) for constant torques."""
-    return (model.ints, model.props, float(orbit.rate), float(orbit.eccentricity), float(mu),
-            float(orbit.radius), np.ascontiguousarray(body_torque, dtype=float),
-            np.ascontiguousarray(hinge_torque, dtype=float), data.ws, data.IA, data.tmp,
-            int(model.layout.size))
-
-
 #: Environment samples per orbit of the table the load field interpolates (0.5 deg).
 ENVIRONMENT_SAMPLES_PER_ORBIT = 720
 
@@ -255,73 +250,3 @@ def environment_wrenches(model: SpatialModel, env: tuple, t: np.ndarray, y: np.n
         lf.environment_at(table, t0, dt, float(ti), row)
         out[i] = lf.wrenches_at(model, yi, plates, dipoles, row, np.ones(3))
     return out
-
-
-def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc, mu,
-                          env=None):
-    """The compiled DOP853 loop over the three-dimensional kernel: on a circular orbit in the
-    gravity-gradient field the plain kernel, otherwise the true anomaly as one more state
-    (its tolerance that of the angles); with ``env`` (:func:`environment_table`) the load
-    field's kernel, the time as one more state."""
-    from ..fast import integrator as fi
-    from .driver import _format_state, _progress_bar
-
-    omega = model.omega
-    bar = _progress_bar(progress, float(t_eval[-1]) * omega / (2 * np.pi))
-    shown = [0.0]
-
-    def advance(t: float) -> None:
-        done = t * omega / (2 * np.pi)
-        bar.update(done - shown[0])
-        shown[0] = done
-
-    size = model.layout.size
-    if env is not None:
-        from ..dynamics import load_field as lf
-
-        rhs = lf.rhs_environment_args
-        plates, dipoles, table, t0, dt = env
-        n = model.n
-        args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
-                np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp,
-                np.ascontiguousarray(plates, dtype=float).reshape(-1, lf.NPLATE),
-                np.ascontiguousarray(dipoles, dtype=float), table, float(t0), float(dt),
-                np.ones(3), np.zeros(lf.NENV), np.zeros((n, 9)))
-        y_start = np.append(y0, 0.0)
-        atol = np.append(atol, 1.0)  # the time is integrated exactly
-    elif sc.orbit.is_circular and mu == 0.0:
-        rhs = ab.rhs_args
-        args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
-                np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp)
-        y_start = np.ascontiguousarray(y0, dtype=float)
-    else:
-        rhs = ab.rhs_orbit_args
-        args = orbit_args(model, sc.orbit, mu, bt, ht, data)
-        y_start = np.append(y0, sc.orbit.true_anomaly)
-        atol = np.append(atol, solver.atol)
-    # the loop starts at its first output time: the state is given at t = 0
-    shift = int(t_eval[0] > 0.0)
-    grid = np.concatenate([[0.0], t_eval]) if shift else t_eval
-    try:
-        res = fi.run(rhs, args, y_start, grid, solver.rtol, atol,
-                     max_steps=solver.max_steps, progress=None if bar is None else advance,
-                     first_budget=2_000)
-    finally:
-        if bar is not None:
-            bar.close()
-    if rhs is not ab.rhs_args:  # drop the true anomaly or the time
-        res = fi.RunResult(res.y[:, :size], res.status, res.message, res.t,
-                           res.y_last[:size], res.nfev, res.nsteps)
-    y = np.asarray(res.y, dtype=float)[shift:]
-    good = len(y)
-    if res.status == fi.OK:
-        return t_eval, y, "complete", f"integrated (compiled backend): {res.message}"
-    t_out = t_eval[:good]
-    if res.t > (t_out[-1] if good else -1.0):
-        t_out = np.append(t_out, res.t)
-        y = np.vstack([y, res.y_last]) if good else res.y_last[None, :]
-    status = "interrupted" if res.status == fi.INTERRUPTED else "failed"
-    return (t_out, y, status,
-            f"{res.message}; stopped at t = {res.t:.9g} s ({res.t * omega / (2 * np.pi):.6g} "
-            f"orbits) with {_format_state(sc, res.y_last)}; the result holds the "
-            f"{len(t_out)} samples computed up to then")
