@@ -38,7 +38,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics.load_field import active_sources
 from .errors import ModelError
 from .model import Spacecraft
 
@@ -377,6 +376,14 @@ def _free_run(sc: Spacecraft, model, orbits: float, samples_per_orbit: int):
                                                    np.array(masks[s]))
                                     for y, r in zip(states, rows, strict=True)])
     return t, states, wrenches
+
+
+def active_sources(sc: Spacecraft) -> list[str]:
+    """The environment's sources acting on ``sc``
+    (:func:`chainsat.dynamics.load_field.active_sources`)."""
+    from .dynamics.load_field import active_sources as acting
+
+    return acting(sc)
 
 
 def environment_loads(sc: Spacecraft, model, y: np.ndarray, t: np.ndarray,
