@@ -303,3 +303,13 @@ def test_a_run_takes_the_models_environment_by_default_or_says_why_not(tmp_path)
     bare = simulate_spatial(sc, chainsat.OutputTimes(0.01, 400), progress=False,
                             environment=False)
     assert not bare.settings["environment"]
+
+
+def test_importing_chainsat_does_not_load_numba_for_the_budget():
+    import subprocess
+    import sys
+
+    code = "import sys, chainsat; chainsat.disturbances; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
