@@ -146,6 +146,12 @@ def test_planar_eqs_37_39_equal_the_three_dimensional_route(sc, seed):
     expected = np.concatenate([[0.0, 0.0, ddtheta[0]], np.diff(ddtheta)])
     tol = 1e-9 * max(np.max(np.abs(expected)), omega**2)
     np.testing.assert_allclose(dy3[spatial.layout.nq:], expected, rtol=0, atol=tol)
+    if n > 1:  # and the hinge loads of both kinds carry the forces alike
+        lp = planar.hinge_loads(y[None], body_force=force, force_point=point)
+        l3 = spatial.hinge_loads(planar.spatial_states(y)[None], body_force=force,
+                                 force_point=point)
+        np.testing.assert_allclose(lp.force, l3.force, rtol=1e-9,
+                                   atol=1e-9 * np.max(np.abs(l3.force)))
 
 
 def _perturbed(layout, y, j, h):
