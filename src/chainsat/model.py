@@ -410,11 +410,6 @@ class Orbit:
         elif value <= 0.0:
             raise ModelError(f"orbit.{self.kind}", self.value, "must be > 0")
         object.__setattr__(self, "value", value)
-        if e > 0.0 and self.perigee_radius <= self.planet.radius:
-            raise ModelError(f"orbit.{self.kind}", self.value,
-                             f"perigee {self.perigee_radius / 1e3:.1f} km from the centre is "
-                             f"inside {self.planet.name} (radius {self.planet.radius / 1e3:.1f} "
-                             "km)")
         # Kepler's law in logarithms, so that no extreme value overflows on the way
         p = self.planet
         if self.kind == "rate_rad_s":
@@ -429,6 +424,11 @@ class Orbit:
                              f"gives an orbit radius of {math.exp(min(log_r, 700.0)):.3g} m; "
                              f"it must be between {lo:g} and {hi:g} {p.name} radii "
                              f"({lo * p.radius:.3g} to {hi * p.radius:.3g} m)")
+        if e > 0.0 and self.perigee_radius <= self.planet.radius:
+            raise ModelError(f"orbit.{self.kind}", self.value,
+                             f"perigee {self.perigee_radius / 1e3:.1f} km from the centre is "
+                             f"inside {self.planet.name} (radius {self.planet.radius / 1e3:.1f} "
+                             "km)")
 
     @classmethod
     def from_rate(cls, rate: float, planet: Planet = EARTH) -> Orbit:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import rotations as rt
+from . import articulated as ab
 from .spatial_model import SpatialModel, rhs
 
 _H = 1e-30  # complex step
@@ -97,6 +98,36 @@ def equilibrium(model: SpatialModel, y0: np.ndarray | None = None, tol: float = 
     return y, res
 
 
+#: Largest condition number of M^-1 accepted: beyond it the inverse has no correct digit left
+#: worth the name (double precision carries about 16).
+MAX_MASS_CONDITION = 1e14
+
+
+def _mass_matrix(model: SpatialModel, Minv: np.ndarray) -> np.ndarray:
+    """M from M^-1, or a ModelError naming the bodies whose inertias make it singular in
+    double precision (allowed inertias span 36 decades; one chain cannot use all of them)."""
+    with np.errstate(all="ignore"):
+        cond = float(np.linalg.cond(Minv)) if np.all(np.isfinite(Minv)) else np.inf
+    if not cond <= MAX_MASS_CONDITION:
+        from ..errors import ModelError
+
+        moments = [np.linalg.eigvalsh(np.reshape(model.props[k, ab.P_I:ab.P_I + 9], (3, 3)))
+                   for k in range(model.n)]
+        big = max(range(model.n), key=lambda k: moments[k].max())
+        small = min(range(model.n), key=lambda k: moments[k].min())
+        names = model.layout.body_names
+        tensor = np.reshape(model.props[big, ab.P_I:ab.P_I + 9], (3, 3))
+        given = (np.diag(tensor) if np.count_nonzero(tensor - np.diag(np.diag(tensor))) == 0
+                 else tensor)
+        raise ModelError(f"body[{big}].inertia_kg_m2 ({names[big]})", given.tolist(),
+                         f"the mass matrix is singular in double precision (condition number "
+                         f"{cond:.2g} > {MAX_MASS_CONDITION:g}): principal moments span "
+                         f"{moments[small].min():.3g} ({names[small]}) to "
+                         f"{moments[big].max():.3g} kg m^2; bring them closer together")
+    M = np.linalg.inv(Minv)
+    return 0.5 * (M + M.T)
+
+
 def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarray]:
     """M, D, G, K, B of the linear model about the relative equilibrium ``y_eq``.
 
@@ -118,8 +149,7 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
         else:
             ht[j - 3] = 1.0
         Minv[:, j] = _accel(model, y_eq, bt, ht) - f0
-    M = np.linalg.inv(Minv)
-    M = 0.5 * (M + M.T)
+    M = _mass_matrix(model, Minv)
     Ax = np.empty((nv, nv))
     Av = np.empty((nv, nv))
     for j in range(nv):

@@ -92,22 +92,24 @@ def _require(table: dict, key: str, where: str) -> Any:
     return table[key]
 
 
-def _number_list(value: Any, field: str, count: int) -> list[float]:
+def _number(v: Any, field: str) -> float:
+    """One finite number of the file as a float; ModelError naming ``field`` otherwise (a
+    400-digit integer too: TOML integers are unbounded)."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ModelError(field, v, "must be a finite number")
+    try:
+        x = float(v)
+    except OverflowError:
+        raise ModelError(field, v, "is too large for a floating-point number") from None
+    if not math.isfinite(x):
+        raise ModelError(field, v, "must be a finite number")
+    return x
+
+
+def _number_list(value: Any, field: str, count: int, each: str = "body") -> list[float]:
     if not isinstance(value, list) or len(value) != count:
-        raise ModelError(field, value, f"must be a list of {count} numbers (one per body)")
-    out = []
-    for k, v in enumerate(value):
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise ModelError(f"{field}[{k}]", v, "must be a finite number")
-        try:
-            x = float(v)
-        except OverflowError:
-            raise ModelError(f"{field}[{k}]", v, "is too large for a floating-point number"
-                             ) from None
-        if not math.isfinite(x):
-            raise ModelError(f"{field}[{k}]", v, "must be a finite number")
-        out.append(x)
-    return out
+        raise ModelError(field, value, f"must be a list of {count} numbers (one per {each})")
+    return [_number(v, f"{field}[{k}]") for k, v in enumerate(value)]
 
 
 def _hinge(ht: Any, k: int) -> Hinge:
@@ -153,9 +155,7 @@ def _vectors(value: Any, field: str, count: int, width: int) -> np.ndarray:
         if not isinstance(row, list) or len(row) != width:
             raise ModelError(f"{field}[{k}]", row, f"must be a list of {width} numbers")
         for j, v in enumerate(row):
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ModelError(f"{field}[{k}][{j}]", v, "must be a finite number")
-            out[k, j] = float(v)
+            out[k, j] = _number(v, f"{field}[{k}][{j}]")
     return out
 
 
@@ -178,8 +178,10 @@ def _spatial_initial(it: dict, sc: Spacecraft, rate: float) -> SpatialInitialSta
         layout.from_body_states(np.array(initial.quaternion), np.array(initial.omega))
         return initial
     # hinge coordinates: B0 by 3-2-1 angles, each hinge by its own coordinates
-    att = _number_list(it.get("attitude_deg", [0.0, 0.0, 0.0]), "initial.attitude_deg", 3)
-    w0 = _number_list(it.get("omega0_rad_s", [0.0, 0.0, 0.0]), "initial.omega0_rad_s", 3)
+    att = _number_list(it.get("attitude_deg", [0.0, 0.0, 0.0]), "initial.attitude_deg", 3,
+                       "angle: pitch, roll, yaw")
+    w0 = _number_list(it.get("omega0_rad_s", [0.0, 0.0, 0.0]), "initial.omega0_rad_s", 3,
+                      "body axis")
     hinge_deg = it.get("hinge_deg", [[0.0] * _coord_count(h.kind) for h in sc.hinges])
     rates = it.get("hinge_rate_rad_s", [[0.0] * h.ndof for h in sc.hinges])
     for field, value in (("initial.hinge_deg", hinge_deg), ("initial.hinge_rate_rad_s", rates)):
@@ -190,8 +192,9 @@ def _spatial_initial(it: dict, sc: Spacecraft, rate: float) -> SpatialInitialSta
     y[layout.v_start[0]:layout.v_start[0] + 3] = w0
     for k, h in enumerate(sc.hinges, start=1):
         coords = _number_list(hinge_deg[k - 1], f"initial.hinge_deg[{k - 1}]",
-                              _coord_count(h.kind))
-        speeds = _number_list(rates[k - 1], f"initial.hinge_rate_rad_s[{k - 1}]", h.ndof)
+                              _coord_count(h.kind), f"coordinate of a {h.kind} hinge")
+        speeds = _number_list(rates[k - 1], f"initial.hinge_rate_rad_s[{k - 1}]", h.ndof,
+                              f"degree of freedom of a {h.kind} hinge")
         qs, vs = layout.q_start[k], layout.v_start[k]
         if h.kind == "spherical":
             y[qs:qs + 4] = euler321_to_quat(*np.radians(coords))
@@ -226,10 +229,7 @@ def from_dict(data: dict) -> Spacecraft:
     extra = {}
     for key in ("eccentricity", "true_anomaly_deg"):
         if key in orbit_t:
-            v = orbit_t[key]
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ModelError(f"orbit.{key}", v, "must be a finite number")
-            extra[key] = float(v)
+            extra[key] = _number(orbit_t[key], f"orbit.{key}")
     orbit = Orbit(given[0], value, PLANETS[planet_name], extra.get("eccentricity", 0.0),
                   math.radians(extra.get("true_anomaly_deg", 0.0)))
 
@@ -322,7 +322,36 @@ def from_dict(data: dict) -> Spacecraft:
             raise ModelError("initial.angles", angles, "must be 'relative' or 'absolute'")
         initial = InitialState(tuple(phi_rad), tuple(rate), angles == "absolute")
     name = check_name("name", data.get("name", "spacecraft"))
-    return Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name)
+    sc = Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name)
+    if isinstance(initial, InitialState) and not all(h.is_planar for h in hinges):
+        _check_planar_reachable(sc, it)
+    return sc
+
+
+def _check_planar_reachable(sc: Spacecraft, it: dict) -> None:
+    """Planar initial angles (about t3) on hinges that may not turn about t3 (fixed hinges,
+    revolute and universal hinges on other axes): refused here, naming the file's field."""
+    from ..dynamics.coordinates import StateLayout, initial_state
+
+    try:
+        initial_state(sc, StateLayout.from_spacecraft(sc))
+    except ModelError as err:
+        k = int(err.field.rsplit("[", 1)[1].rstrip("]"))
+        hinge = sc.hinges[k - 1]
+        if err.field.split("[")[0].endswith(".omega"):
+            key = "dphi_rad_s" if "dphi_rad_s" in it else "dphi_dtheta"
+            what = "rate"
+        else:
+            key = "phi_rad" if "phi_rad" in it else "phi_deg"
+            what = "angle"
+        value = it.get(key, [0.0] * sc.n_bodies)[k]
+        raise ModelError(f"initial.{key}[{k}]", value,
+                         f"hinge[{k - 1}] ({hinge.kind}"
+                         + (f", axes {[list(a) for a in hinge.axes]}" if hinge.axes else "")
+                         + f") cannot make this planar {what} about t3 between "
+                           f"{sc.bodies[k - 1].name if sc.parents[k] == k - 1 else 'its bodies'}"
+                           f" and {sc.bodies[k].name}; give it 0 or the initial state in hinge "
+                           "coordinates (attitude_deg, hinge_deg)") from None
 
 
 def loads(text: str, source: str = "<string>") -> Spacecraft:
