@@ -73,7 +73,8 @@ def test_sweep_flag_values(tmp_path, capsys, flag, value):
 
 
 @pytest.mark.parametrize(("argv", "words"), [
-    (["--orbits", "1e12"], ["orbits * samples_per_orbit", "GB"]),
+    (["--orbits", "1e12"], ["--orbits", "must be at most 1e+06 orbits"]),
+    (["--orbits", "1e6", "--samples-per-orbit", "1000"], ["orbits * samples_per_orbit", "GB"]),
     (["--samples-per-orbit", "-5"], ["--samples-per-orbit", "must be >= 1"]),
     (["--phi-deg", "1 5"], ["--phi-deg", "separate the values with commas"]),
     (["--phi-deg", "1,,2,3,4,5"], ["--phi-deg", "item 2 is empty"]),

@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as done:  # usage error (2) or --help (0): a status, like the rest
         return int(done.code or 0) if not isinstance(done.code, str) else 2
     except ModelError as err:  # a flag value that breaks its rule
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 2
     _received.clear()
     try:
@@ -159,20 +159,33 @@ def _dispatch(args: argparse.Namespace) -> int:
     return status
 
 
+#: Longest error line printed, characters (values in messages are shortened already; this
+#: bounds what is left, such as a message quoting two long paths).
+MAX_ERROR_CHARS = 1000
+
+
+def _error(err: BaseException) -> None:
+    """Print ``chainsat: error: ...`` on stderr: one line, at most MAX_ERROR_CHARS long."""
+    text = _one_line(f"chainsat: error: {err}")
+    if len(text) > MAX_ERROR_CHARS:
+        text = text[:MAX_ERROR_CHARS - 3] + "..."
+    print(text, file=sys.stderr)
+
+
 def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args) or 0)
     except ModelError as err:
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 2
     except ChainsatWarning as err:  # a warning turned into an error (-W error, PYTHONWARNINGS)
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 2
     except MissingExtraError as err:
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 1
     except SimulationError as err:
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 3
     except KeyboardInterrupt:
         print("chainsat: terminated (SIGTERM)" if _received else "chainsat: interrupted",

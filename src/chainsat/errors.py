@@ -38,8 +38,7 @@ def shorten(value: Any) -> Any:
     if isinstance(value, Shortened):
         return value
     try:
-        if hasattr(value, "tolist") and getattr(value, "ndim", 0):
-            value = value.tolist()
+        value = _plain(value)
         text = repr(value)
     except Exception:  # a value whose repr fails is still named by its type
         return Shortened(f"<{type(value).__name__}>")
@@ -51,6 +50,17 @@ def shorten(value: Any) -> Any:
     size = f" ({len(value)} items)" if isinstance(value, list | tuple | dict) else (
         f" ({len(value)} characters)" if isinstance(value, str | bytes) else "")
     return Shortened(short + size)
+
+
+def _plain(value: Any) -> Any:
+    """NumPy arrays and scalars as Python lists and numbers (``nan``, not ``np.float64(nan)``),
+    also inside lists and tuples."""
+    if hasattr(value, "tolist") and type(value).__module__ == "numpy":
+        return value.tolist()
+    if isinstance(value, list | tuple) and len(value) <= 10_000:
+        items = [_plain(v) for v in value]
+        return items if isinstance(value, list) else tuple(items)
+    return value
 
 
 class Shortened:

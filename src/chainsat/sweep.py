@@ -66,6 +66,10 @@ from .errors import ChainsatWarning, ModelError, require
 from .io import model_file
 from .model import Spacecraft
 
+#: Most samples (grid points or Monte Carlo draws) one sweep runs: its result arrays stay far
+#: below a computer's memory, and a longer one is better split (each file is complete).
+MAX_SWEEP_SAMPLES = 10**7
+
 Analysis = Literal["modes", "response", "floquet"]
 ANALYSES: tuple[str, ...] = get_args(Analysis)
 DISTRIBUTIONS = {"uniform": 2, "normal": 2, "lognormal": 2}
@@ -517,6 +521,17 @@ def _execute_threads(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list
         numba.set_num_threads(previous)
 
 
+def check_sample_count(orbits: float, samples_per_orbit: int) -> None:
+    """Refuse a natural response whose output grid (``orbits * samples_per_orbit`` points, each
+    sample's integration) would not fit in memory (the limit of one simulation)."""
+    from .simulation.options import MAX_SAMPLES
+
+    count = orbits * samples_per_orbit + 1.0
+    if not count <= MAX_SAMPLES:
+        raise ModelError("orbits * samples_per_orbit", f"{orbits:g} * {samples_per_orbit}",
+                         f"{count:.3g} output samples per response; at most {MAX_SAMPLES:.0e}")
+
+
 def sweep(
     sc: Spacecraft,
     *,
@@ -586,17 +601,27 @@ def sweep(
         raise ModelError("workers", workers, "must be an integer >= 1")
     if scheduler is not None:
         check_scheduler(scheduler)
+    if "response" in kinds or "floquet" in kinds:
+        check_sample_count(orbits, samples_per_orbit)
     if grid:
         names = list(grid)
         axes = [np.asarray(v, dtype=float).ravel() for v in grid.values()]
         for name, ax in zip(names, axes, strict=True):
             if ax.size == 0 or not np.all(np.isfinite(ax)):
                 raise ModelError(f"grid[{name}]", list(ax), "must be a non-empty list of numbers")
+        points = math.prod(ax.size for ax in axes)
+        if points > MAX_SWEEP_SAMPLES:
+            raise ModelError("grid", " x ".join(str(ax.size) for ax in axes),
+                             f"{points} grid points; a sweep runs at most {MAX_SWEEP_SAMPLES} "
+                             "(split it into several)")
         mesh = np.meshgrid(*axes, indexing="ij")
         values = np.column_stack([g.ravel() for g in mesh])
     else:
         if samples < 1:
             raise ModelError("samples", samples, "Monte Carlo needs samples >= 1")
+        if samples > MAX_SWEEP_SAMPLES:
+            raise ModelError("samples", samples, f"a sweep runs at most {MAX_SWEEP_SAMPLES} "
+                             "samples (split it into several)")
         names = list(vary)
         values = _draw(vary, samples, seed)
     _check_names(sc, names)

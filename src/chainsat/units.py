@@ -17,6 +17,18 @@ from .errors import ModelError
 
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+#: Largest angle accepted on the command line, degrees (100 turns): beyond it sines and
+#: cosines lose their digits and no maneuver or initial state means it.
+MAX_ANGLE_DEG = 36000.0
+
+
+def checked_angle(field: str, text: str, rad: float) -> float:
+    """``rad`` if finite and within +-:data:`MAX_ANGLE_DEG`, else ModelError naming ``field``
+    and the text as given."""
+    if not (math.isfinite(rad) and abs(rad) <= math.radians(MAX_ANGLE_DEG)):
+        raise ModelError(field, text, f"must be a finite angle within +-{MAX_ANGLE_DEG:g} deg "
+                                      "(100 turns)")
+    return rad
 
 
 def parse_angle(field: str, text: str) -> float:
@@ -36,7 +48,7 @@ def parse_angle(field: str, text: str) -> float:
     m = re.fullmatch(rf"\s*({NUMBER})\s*(deg|rad)\s*", text)
     if not m:
         raise ModelError(field, text, "must be a number with a unit, e.g. 20deg or 0.35rad")
-    return float(m.group(1)) * ANGLE_UNITS[m.group(2)]
+    return checked_angle(field, text, float(m.group(1)) * ANGLE_UNITS[m.group(2)])
 
 
 def parse_angles(field: str, text: str, body_names: Sequence[str]) -> dict[int, float]:

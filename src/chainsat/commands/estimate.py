@@ -15,6 +15,7 @@ from ..errors import ModelError
 from ..io.atomic import atomic_write_bytes
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
+from . import _types
 from ._output import wrote
 
 
@@ -27,7 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                                     "e.g. phi0=10deg; three-dimensional "
                                                     "models as 'chainsat maneuver --to': "
                                                     "B0.roll=5deg")
-    p.add_argument("--duration", required=True, help="slew and hold time: 0.1orbit, 600s")
+    p.add_argument("--duration", required=True, type=_types.duration,
+                   help="slew and hold time: 0.1orbit, 600s")
     p.add_argument("--hold-torque", metavar="TORQUES",
                    help="constant external torques to hold against, N m: B0=0.01 "
                         "(three-dimensional models: B0.x=0.01, body axes)")
@@ -35,7 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="offset attitude to hold against gravity, e.g. phi1=10deg")
     p.add_argument("--actuators", default="default", help="as for 'chainsat maneuver'")
     p.add_argument("--torque-limit", metavar="LIMITS", help="N m, for the optimizer and LQR")
-    p.add_argument("--intervals", type=int, default=40, help="optimizer intervals (40)")
+    p.add_argument("--intervals", type=_types.intervals, default=40,
+                   help="optimizer intervals (40)")
     p.add_argument("--no-lqr", action="store_true", help="skip the LQR closed-loop rows")
     p.add_argument("--csv", help="write the table to this CSV file")
     p.add_argument("--json", action="store_true", help="machine-readable output")

@@ -8,6 +8,7 @@ import sys
 
 from ..errors import ModelError
 from ..model import ORBIT_KINDS, Orbit
+from . import _types
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -17,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("source", help="URDF or MJCF file")
     p.add_argument("--orbit", required=True, metavar="KIND=VALUE",
                    help=f"the orbit, one of {', '.join(ORBIT_KINDS)}, e.g. altitude_km=500")
-    p.add_argument("--eccentricity", type=float, default=0.0)
+    p.add_argument("--eccentricity", type=_types.eccentricity, default=0.0)
     p.add_argument("-o", "--out", required=True, metavar="MODEL.toml", help="model file to write")
     p.add_argument("--name", help="model name (default: the source file's stem)")
     p.set_defaults(func=run)

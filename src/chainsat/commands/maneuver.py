@@ -21,6 +21,7 @@ from ..errors import ModelError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
 from ..linear import linearize
+from . import _types
 from ._output import figure_format, wrote
 
 
@@ -36,20 +37,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "<ball-jointed body>.pitch|roll|yaw")
     p.add_argument("--from", dest="start", metavar="ANGLES",
                    help="start angles (default: the equilibrium, at rest)")
-    p.add_argument("--duration", required=True, help="maneuver time: 0.25orbit, 600s, 10min")
+    p.add_argument("--duration", required=True, type=_types.duration,
+                   help="maneuver time: 0.25orbit, 600s, 10min")
     p.add_argument("--actuators", default="default",
                    help="comma-separated: B0 (G_E on B0), H1 or B0-B1 (hinge torque), 'all'; "
                         "default B0 and every hinge (Sec. VII)")
     p.add_argument("--objective", default="torque2",
                    help="torque2 (integral of squared torques) or energy (electrical energy: "
                         "integral of |torque x rate| + loss-coefficient x torque^2)")
-    p.add_argument("--loss-coefficient", type=float, default=0.0, metavar="C",
+    p.add_argument("--loss-coefficient", type=_types.nonnegative_float, default=0.0, metavar="C",
                    help="motor copper loss R/k_t^2 in W/(N m)^2 for --objective energy (0)")
     p.add_argument("--torque-limit", metavar="LIMITS",
                    help="N m, one value for all or per actuator: B0=0.02,H1=0.005")
     p.add_argument("--hinge-limit", metavar="ANGLE",
                    help="|phi_n| limit for every hinge angle, e.g. 60deg")
-    p.add_argument("--intervals", type=int, default=60, help="collocation intervals (60)")
+    p.add_argument("--intervals", type=_types.intervals, default=60,
+                   help="collocation intervals (60)")
     p.add_argument("--paper-model", action="store_true",
                    help="optimize on Eq. (45) without the centripetal terms")
     p.add_argument("--no-replay", action="store_true", help="skip the open-loop replay")

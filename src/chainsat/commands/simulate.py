@@ -24,14 +24,13 @@ from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
 from ..simulation import MODELS, Inputs, OutputTimes, SimulationResult, Solver, simulate
 from ..simulation.integrate import METHODS
+from . import _types
 from ._overrides import with_eccentricity
 from ._types import (
     eccentricity,
     floats,
-    nonnegative_int,
     orbits,
     positive_float,
-    positive_int,
     tolerance,
 )
 
@@ -92,7 +91,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     num.add_argument("--atol", type=positive_float, default=1e-12,
                      help="absolute tolerance, rad and rad per radian of orbit (1e-12)")
     num.add_argument("--method", choices=list(METHODS), default="DOP853")
-    num.add_argument("--samples-per-orbit", type=positive_int, default=200)
+    num.add_argument("--samples-per-orbit", type=_types.samples_per_orbit, default=200)
     num.add_argument("--backend", choices=("auto", "scipy", "compiled"), default="auto",
                      help="auto (default): compiled for exact/paper with DOP853 and constant "
                           "torques, else scipy")
@@ -103,7 +102,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     num.add_argument("--linear-solution", choices=("integrate", "modal"), default="integrate",
                      help="for --model linear: integrate, or closed-form modal superposition")
     rep = p.add_argument_group("extra reports (printed after the summary)")
-    rep.add_argument("--spectrum", type=nonnegative_int, metavar="K", default=0,
+    rep.add_argument("--spectrum", type=_types.count, metavar="K", default=0,
                      help="the K strongest spectral lines of each body's phi_0p, cycles/orbit")
     rep.add_argument("--band", type=_floats, metavar="LO,HI",
                      help="largest spectral amplitude of each body's phi_0p between LO and HI "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 
@@ -11,7 +12,9 @@ import numpy as np
 from ..errors import ModelError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
-from ._types import nonnegative_int, orbits, positive_int, seed, tolerance
+from ..sweep import MAX_SWEEP_SAMPLES
+from . import _types
+from ._types import orbits, seed, tolerance
 
 _LAW = re.compile(r"^\s*(?P<law>[a-z]+)\s*\(\s*(?P<a>[^,()]+)\s*,\s*(?P<b>[^,()]+)\s*\)\s*$")
 
@@ -30,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="grid axis: evenly spaced values, or NAME=v1,v2,... (repeat for a map)")
     p.add_argument("--vary", action="append", default=[], metavar="NAME=LAW(A,B)",
                    help="Monte Carlo law: uniform(lo,hi), normal(mean,sd), lognormal(mu,sigma)")
-    p.add_argument("--samples", type=nonnegative_int, default=0,
+    p.add_argument("--samples", type=_types.sweep_samples, default=0,
                    help="Monte Carlo sample count")
     p.add_argument("--seed", type=seed, default=0,
                    help="Monte Carlo seed, 0 to 2**63 - 1 (default 0)")
@@ -48,13 +51,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "used are recorded in the output file's attributes.")
     resp.add_argument("--orbits", type=orbits, default=5.0,
                       help="response length in orbits (default 5)")
-    resp.add_argument("--samples-per-orbit", type=positive_int, default=100,
+    resp.add_argument("--samples-per-orbit", type=_types.samples_per_orbit, default=100,
                       help="response output points per orbit (default 100; simulate: 200)")
     resp.add_argument("--rtol", type=tolerance, default=1e-9,
                       help="integration rtol (default 1e-9; simulate: 1e-10)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run on this Dask scheduler (default: local processes)")
-    p.add_argument("--workers", type=positive_int, default=None,
+    p.add_argument("--workers", type=_types.workers, default=None,
                    help="local processes, or threads for the response of a planar chain "
                         "(default: cores)")
     p.add_argument("--out", required=True, help="NetCDF output file")
@@ -71,14 +74,29 @@ def _grid_axis(text: str) -> tuple[str, np.ndarray]:
     name, spec = (s.strip() for s in text.split("=", 1))
     try:
         if ":" in spec:
-            start, stop, count = spec.split(":")
-            if int(count) < 1:
+            start, stop, count_text = spec.split(":")
+            count = int(count_text)
+            if count < 1:
                 raise ValueError
-            return name, np.linspace(float(start), float(stop), int(count))
-        return name, np.array([float(v) for v in spec.split(",")])
+            values = None
+        else:
+            values = np.array([float(v) for v in spec.split(",")])
+            count = values.size
     except ValueError:
         raise ModelError("--grid", text, "must be NAME=START:STOP:COUNT (COUNT >= 1) "
                          "or NAME=v1,v2,...") from None
+    if count > MAX_SWEEP_SAMPLES:
+        raise ModelError("--grid", text, f"{count} values; at most {MAX_SWEEP_SAMPLES} (the "
+                         "most samples a sweep runs)")
+    if values is None:
+        try:
+            ends = float(start), float(stop)
+        except ValueError:
+            ends = (math.nan,)
+        if not all(math.isfinite(x) for x in ends):
+            raise ModelError("--grid", text, "START and STOP must be finite numbers")
+        values = np.linspace(*ends, count)
+    return name, values
 
 
 def _law(text: str) -> tuple[str, tuple[str, float, float]]:

@@ -13,6 +13,7 @@ import math
 import sys
 
 from ..errors import ModelError
+from . import _types
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,7 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "orbital frame, its modes animated and, with --simulate, its motion.")
     p.add_argument("model", help="TOML model file")
     p.add_argument("-o", "--out", required=True, metavar="REPORT.html", help="page to write")
-    p.add_argument("--simulate", type=float, metavar="ORBITS",
+    p.add_argument("--simulate", type=_types.orbits, metavar="ORBITS",
                    help="also simulate this many orbits from the file's initial state")
     p.add_argument("--dynamics", choices=MODELS, default="exact",
                    help="model for --simulate (default exact)")

@@ -8,25 +8,35 @@ from collections.abc import Sequence
 
 from ..errors import ModelError
 from ..units import NUMBER as _NUM
-from ..units import parse_angle
+from ..units import checked_angle, parse_angle
 from ..units import parse_angles as parse_angle_map  # one angle syntax for every command
 
 __all__ = ["parse_angle", "parse_angle_map", "parse_body_torques", "parse_duration",
            "parse_torque", "parse_torque_limits"]
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
+#: Longest maneuver or slew, orbits (the transcriptions resolve a few orbits at most; beyond
+#: this the times overflow the optimizer's scaling).
+MAX_DURATION_ORBITS = 1000.0
 
 
-def parse_duration(field: str, text: str, period: float) -> float:
-    """``"0.25orbit"``, ``"600s"``, ``"10min"``, ``"1.5h"`` -> s (orbit = the orbital period)."""
+def parse_duration(field: str, text: str, period: float | None) -> float:
+    """``"0.25orbit"``, ``"600s"``, ``"10min"``, ``"1.5h"`` -> s (orbit = the orbital period).
+
+    With ``period=None`` only the syntax and the sign are checked (an ``orbit`` counts 1 s),
+    as the command line does before the model is read.
+    """
     m = re.fullmatch(rf"\s*({_NUM})\s*(orbits?|s|min|h)\s*", text)
     if not m:
         raise ModelError(field, text, "must be a time with a unit: 0.25orbit, 600s, 10min, 1h")
     value = float(m.group(1))
     unit = m.group(2)
-    seconds = value * (period if unit.startswith("orbit") else _TIME_UNITS[unit])
+    seconds = value * ((period or 1.0) if unit.startswith("orbit") else _TIME_UNITS[unit])
     if not (math.isfinite(seconds) and seconds > 0):
-        raise ModelError(field, text, "must be > 0")
+        raise ModelError(field, text, "must be a finite time > 0")
+    if period is not None and seconds > MAX_DURATION_ORBITS * period:
+        raise ModelError(field, text, f"must be at most {MAX_DURATION_ORBITS:g} orbits "
+                                      f"({MAX_DURATION_ORBITS * period:.4g} s)")
     return seconds
 
 
@@ -50,7 +60,10 @@ def parse_torque(field: str, text: str) -> float:
     m = re.fullmatch(rf"\s*({_NUM})\s*(N\s*m|Nm)?\s*", text)
     if not m:
         raise ModelError(field, text, "must be a torque in N m, e.g. 0.01 or 0.01Nm")
-    return float(m.group(1))
+    value = float(m.group(1))
+    if not math.isfinite(value):
+        raise ModelError(field, text, "must be a finite torque in N m")
+    return value
 
 
 def parse_body_torques(field: str, text: str, body_names: Sequence[str]) -> list[float]:
@@ -127,7 +140,8 @@ def parse_spatial_target(field: str, text: str) -> dict[str, object]:
             m = re.fullmatch(rf"\s*({_NUM})\s*", value)
             if not m:
                 raise ModelError(f"{field}.{key}", value, f"must be a number (in {unit})")
-            angle = float(m.group(1)) * (math.pi / 180.0 if unit == "deg" else 1.0)
+            angle = checked_angle(f"{field}.{key}", value, float(m.group(1))
+                                  * (math.pi / 180.0 if unit == "deg" else 1.0))
         else:
             angle = parse_angle(f"{field}.{key}", value)
         out[f"{name}{dot}{part}"] = angle

@@ -42,7 +42,9 @@ def path(name: str) -> Path:
     """
     stem = name[:-5] if name.endswith(".toml") else name
     if stem not in names():
-        raise KeyError(f"no bundled example {name!r}; examples: {', '.join(names())}")
+        from ..errors import shorten
+
+        raise KeyError(f"no bundled example {shorten(name)!r}; examples: {', '.join(names())}")
     return _DIR / f"{stem}.toml"
 
 
