@@ -24,6 +24,7 @@ from typing import NoReturn
 from . import __version__, commands
 from .errors import ChainsatWarning, MissingExtraError, ModelError, SimulationError
 from .errors import one_line as _one_line
+from .io.atomic import reading
 from .io.netcdf import recording_command
 
 #: Exit status after SIGTERM (128 + 15), as a shell reports a process the signal ended.
@@ -142,8 +143,11 @@ def _main(args: argparse.Namespace, argv: list[str]) -> int:
 
         warnings.formatwarning = one_line
         command = ["chainsat", *argv]
+        # no output of the command may replace one of its inputs (checked by every writer)
+        inputs = [(key.upper(), value) for key in ("model", "source")
+                  if isinstance(value := getattr(args, key, None), str)]
         try:
-            with recording_command(command):  # NetCDF history names the command line
+            with recording_command(command), reading(inputs):  # history names the command
                 return _dispatch(args)
         finally:
             warnings.formatwarning = old_format

@@ -37,13 +37,13 @@ def test_output_that_is_a_directory_or_fifo_is_left_alone(tmp_path, capsys):
     folder = tmp_path / "x.html"
     folder.mkdir()
     code, err = _run(capsys, MODEL, "-o", str(folder))
-    assert code == 2 and "not a regular file" in err
+    assert code == 2 and "is a directory" in err
     if not hasattr(os, "mkfifo"):
         pytest.skip("no FIFOs on this platform")
     fifo = tmp_path / "y.html"
     os.mkfifo(fifo)
     code, err = _run(capsys, MODEL, "-o", str(fifo))
-    assert code == 2 and "not a regular file" in err
+    assert code == 2 and "is a FIFO" in err
     assert fifo.is_fifo()
 
 

@@ -39,19 +39,37 @@ def _orbit(text: str, e: float) -> Orbit:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Compile the source with MuJoCo, convert, write the model file."""
+    """Compile the source with MuJoCo, convert, check and write the model file.
+
+    Exit status 0 written; 2 bad input (the output path and the name are checked before the
+    source is read, the model before it is written); 5 the file could not be written (the
+    model is kept in a rescue file named in the message).
+    """
     from ..io.importer import import_model
-    from ..io.model_file import save
-    from ..io.outputs import check_outputs
+    from ..io.model_file import dumps, loads, save
+    from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
+    from ..model import check_name
 
     orbit = _orbit(args.orbit, args.eccentricity)
     out = args.out
     if not out.endswith(".toml"):
         raise ModelError("--out", out, "must be a .toml model file")
+    if args.name is not None:
+        check_name("--name", args.name)
     # not a directory, device or FIFO, and a folder a file can be created in: before parsing
     check_outputs([("--out", out, "text")])
     sc = import_model(args.source, orbit, args.name)
-    save(sc, out)
+    loads(dumps(sc), f"the model imported from {args.source}")  # what is written reads back
+
+    def write(path: str) -> str:
+        save(sc, path)
+        return "chainsat model"
+
+    _, failure = write_outputs([Output("--out", out, "text", write)],
+                               lambda path: save(sc, path), rescue_suffix=".toml")
+    if failure:
+        print(f"chainsat: error: {failure}", file=sys.stderr)
+        return EXIT_OUTPUT
     kinds = ", ".join(f"{h.kind}" for h in sc.hinges) or "none"
     print(f"wrote {out} (chainsat model: {sc.n_bodies} bodies, hinges: {kinds}; total mass "
           f"{sc.total_mass:g} kg)", file=sys.stderr)

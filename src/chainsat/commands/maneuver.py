@@ -173,14 +173,24 @@ def run(args: argparse.Namespace) -> int:
         from ..view import check_output_path, require_plotly
 
         require_plotly()
-        check_output_path(args.html)
+        check_output_path(args.html, "--html")
     try:
         res = design()
     except ManeuverError as err:
         if args.out and err.partial is not None:
-            best = _best_iterate_path(args.out)
-            write_dataset(err.partial.to_xarray(), best)
-            wrote(best, _format(best) + ", best iterate, NOT a solution")
+            best = str(_best_iterate_path(args.out))
+            partial = err.partial
+
+            def best_iterate(path: str) -> str:
+                write_dataset(partial.to_xarray(), path)
+                return _format(path) + ", best iterate, NOT a solution"
+
+            done, failure = write_outputs([Output("--out", best, "netcdf", best_iterate)],
+                                          None)
+            for path, fmt in done:
+                wrote(path, fmt)
+            if failure:
+                print(f"chainsat: error: {failure}", file=sys.stderr)
         raise
     replay = None if args.no_replay else res.replay()
     doc = _report(res, replay, tol)

@@ -9,10 +9,9 @@ in the orbital frame with its numbers, the modes table and animated mode shapes,
 from __future__ import annotations
 
 import argparse
-import math
 import sys
+from pathlib import Path
 
-from ..errors import ModelError
 from . import _types
 
 
@@ -36,8 +35,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Check the output and input, compute, write the page."""
+    """Check the output and input, compute, write the page.
+
+    Exit status 0 written; 2 bad input or output path (before computing); 5 the page could not
+    be written after computing (it is kept in a rescue file named in the message); 130/143 the
+    simulation was interrupted (the page is written with the motion computed so far and says
+    so at its top).
+    """
     from ..io.model_file import load
+    from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
     from ..view import EXTRA_MESSAGE, check_output_path
 
     try:
@@ -46,8 +52,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"chainsat: error: {EXTRA_MESSAGE}", file=sys.stderr)
         return 2
     out = check_output_path(args.out)
-    if args.simulate is not None and not (math.isfinite(args.simulate) and args.simulate > 0):
-        raise ModelError("--simulate", args.simulate, "must be a finite number of orbits > 0")
+    check_outputs([("--out", args.out, "text")])
     sc = load(args.model)
     sc.physical_check()
     res = None
@@ -55,8 +60,27 @@ def run(args: argparse.Namespace) -> int:
         from ..simulation import simulate
 
         res = simulate(sc, args.simulate, args.dynamics, progress=False)
-    from ..view import write_report
+    interrupted = res is not None and res.status == "interrupted"
+    from ..view import report_html, write_page
 
-    write_report(out, sc, modes=args.modes, simulation=res)
-    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
+    page = report_html(sc, modes=args.modes, simulation=res)
+
+    def write(path: str) -> str:
+        write_page(path, page)
+        return f"{Path(path).stat().st_size / 1e6:.1f} MB"
+
+    def rescue(path: str) -> None:
+        write_page(path, page)
+
+    done, failure = write_outputs([Output("--out", str(out), "text", write)], rescue,
+                                  rescue_suffix=".html")
+    for path, size in done:
+        print(f"wrote {path} ({size})" + (" [INCOMPLETE]" if interrupted else ""))
+    if failure:
+        print(f"chainsat: error: {failure}", file=sys.stderr)
+        return EXIT_OUTPUT
+    if interrupted:
+        print("chainsat: interrupted; the page shows the motion computed until then",
+              file=sys.stderr)
+        return 130
     return 0

@@ -9,19 +9,24 @@ Rules (``docs/simulation.md``, "What is kept when something fails"):
   ``.NAME.chainsat-PID-XXXXXXXX.part``, which is renamed onto the target when complete. A
   process killed while writing (SIGKILL, power loss) can leave such a file; the next write to
   the same target removes those whose process is gone, and they are always safe to delete.
+- No output replaces an input of the same command: while :func:`reading` holds the inputs
+  (the command line wraps every command in it), a path that resolves to one of them
+  (symbolic links followed) is refused, before computing and again when writing.
 - NetCDF is serialised in memory first, so a full disk is an ordinary ``OSError`` from one
   ``write`` (HDF5 failing inside its own file handling crashed the process).
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import errno
 import importlib.util
 import os
 import re
 import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +51,31 @@ def _kind(mode: int) -> str:
     return "not a regular file"
 
 
+_INPUTS: contextvars.ContextVar[tuple[tuple[str, Path], ...]] = contextvars.ContextVar(
+    "chainsat_inputs", default=())
+
+
+@contextlib.contextmanager
+def reading(inputs: Iterable[tuple[str, str | os.PathLike | None]]) -> Iterator[None]:
+    """Within this block no write replaces one of ``inputs``, (name, path) pairs such as
+    ``("MODEL", "m.toml")``; None paths are skipped. Nested blocks add to the outer ones."""
+    resolved = tuple((name, Path(os.path.realpath(os.fspath(path)))) for name, path in inputs
+                     if path is not None and os.fspath(path) != "")
+    token = _INPUTS.set(_INPUTS.get() + resolved)
+    try:
+        yield
+    finally:
+        _INPUTS.reset(token)
+
+
+def _refuse_inputs(target: Path, flag: str, text: str) -> None:
+    real = Path(os.path.realpath(target))
+    for name, path in _INPUTS.get():
+        if real == path or (real.exists() and path.exists() and os.path.samefile(real, path)):
+            raise ModelError(flag, text, f"is the input {name} ({path}); give the output "
+                                         "another name")
+
+
 def resolve_target(path: str | os.PathLike, flag: str = "path") -> Path:
     """The file a write to ``path`` replaces: ``path`` itself, or a symlink's final target.
 
@@ -61,6 +91,7 @@ def resolve_target(path: str | os.PathLike, flag: str = "path") -> Path:
     if "\x00" in text:
         raise ModelError(flag, text, "must not contain a NUL character")
     target = Path(os.path.realpath(text)) if os.path.islink(text) else Path(text)
+    _refuse_inputs(target, flag, text)
     try:
         mode = target.stat().st_mode
     except FileNotFoundError:

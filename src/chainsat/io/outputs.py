@@ -121,13 +121,14 @@ def _reason(err: BaseException) -> str:
 
 
 def write_outputs(outputs: Sequence[Output], rescue: Callable[[str], object] | None,
-                  ) -> tuple[list[tuple[str, str]], str | None]:
+                  rescue_suffix: str = ".nc") -> tuple[list[tuple[str, str]], str | None]:
     """Write every requested file; on a failure keep the result in a rescue file.
 
     Parameters
     ----------
     outputs : the files, in order.
     rescue : writes the whole result (NetCDF) at the path it is given, or None.
+    rescue_suffix : the rescue file's suffix (``.nc``; ``.toml`` for a model, ``.html``).
 
     Returns
     -------
@@ -152,7 +153,7 @@ def write_outputs(outputs: Sequence[Output], rescue: Callable[[str], object] | N
             return written, one_line("; ".join(failures))
         if rescue is not None:
             stem = next((o.path for o in outputs if o.kind == "netcdf"), outputs[0].path)
-            for target in rescue_paths(stem):
+            for target in rescue_paths(stem, rescue_suffix):
                 try:
                     rescue(str(target))
                 except (OSError, ValueError, RuntimeError) as err:

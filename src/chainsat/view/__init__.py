@@ -115,7 +115,10 @@ def report_html(sc: Spacecraft, *, modal: Any = None, modes: bool = True,
         sections.append(sec.motion_section(sc, motion, key="simulation"))
     for k, extra in enumerate(motions):
         sections.append(sec.motion_section(sc, extra, key=f"motion{k + 1}"))
-    return build_page(title or f"chainsat report: {sc.name}", sections)
+    partial = simulation is not None and simulation.status != "complete"
+    return build_page(title or f"chainsat report: {sc.name}"
+                      + (" (PARTIAL: the simulation did not finish)" if partial else ""),
+                      sections)
 
 
 def _vertical_pose(sc: Spacecraft) -> ChainPose:

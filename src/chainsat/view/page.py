@@ -15,7 +15,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import ModelError
-from ..io.atomic import atomic_write_bytes
+from ..io.atomic import atomic_write_bytes, resolve_target
 from .sections import Section
 
 EXTRA_MESSAGE = ("the HTML report needs Plotly: pip install 'chainsat[view]' (the 'view' "
@@ -82,22 +82,22 @@ def unpacked(page: str, element_id: str) -> str:
     return gzip.decompress(base64.b64decode(page[start:end])).decode("utf-8")
 
 
-def check_output_path(path: str | os.PathLike) -> Path:
-    """``path`` as a Path if an HTML report may be written there, else a ModelError.
+def check_output_path(path: str | os.PathLike, flag: str = "--out") -> Path:
+    """``path`` as a Path if an HTML report may be written there, else a ModelError naming
+    ``flag``.
 
     It must end in ``.html`` or ``.htm`` and be either absent or a regular file (never a
-    directory, device or FIFO); a file already there is replaced only when the page is
-    complete.
+    directory, device or FIFO, see :func:`chainsat.io.atomic.resolve_target`); a file already
+    there is replaced only when the page is complete.
     """
     p = Path(path)
     if p.suffix.lower() not in (".html", ".htm"):
-        raise ModelError("--out", str(path), "must end in .html or .htm")
-    if p.exists() and not p.is_file():
-        raise ModelError("--out", str(path), "exists and is not a regular file")
+        raise ModelError(flag, str(path), "must end in .html or .htm")
+    resolve_target(p, flag)
     for parent in p.parents:
         if parent.exists():
             if not parent.is_dir():
-                raise ModelError("--out", str(path), f"{parent} is not a directory")
+                raise ModelError(flag, str(path), f"{parent} is not a directory")
             break
     return p
 

@@ -427,10 +427,19 @@ def spatial_motion(res: Any) -> Motion:
                              for k, label in enumerate(hinge_labels(sc))}))
     h = res.jacobi()
     panels.append(Panel("Jacobi integral h − h(0)", "J", {"h - h(0)": h - h[0]}))
-    notes = (f"three-dimensional model; {res.orbits[-1]:.3g} orbits, {res.t.size} samples; "
-             f"status {res.status}: {res.message}",)
+    notes = (*_partial(res), f"three-dimensional model; {res.orbits[-1]:.3g} orbits, "
+             f"{res.t.size} samples; status {res.status}: {res.message}")
     return Motion(res.t, spatial_pose(sc, res.spatial_states), tuple(panels), res.omega,
                   "Simulation", notes)
+
+
+def _partial(res: Any) -> tuple[str, ...]:
+    """A first note saying that a run which did not finish shows only part of the motion."""
+    if res.status == "complete":
+        return ()
+    why = "interrupted" if res.status == "interrupted" else "stopped by a failure"
+    return (f"PARTIAL RESULT: the simulation was {why}; the motion shown is what was computed "
+            "until then, not the whole run requested",)
 
 
 def simulation_motion(res: Any) -> Motion:
@@ -455,8 +464,8 @@ def simulation_motion(res: Any) -> Motion:
                             {h: force[:, j] for j, h in enumerate(res.hinge_names)}))
     h = res.jacobi()[:m]
     panels.append(Panel("Jacobi integral h − h(0)", "J", {"h - h(0)": h - h[0]}))
-    notes = (f"model {res.model}; {res.orbits[m - 1]:.3g} orbits, {m} samples; status "
-             f"{res.status}: {res.message}",)
+    notes = (*_partial(res), f"model {res.model}; {res.orbits[m - 1]:.3g} orbits, {m} "
+             f"samples; status {res.status}: {res.message}")
     return Motion(res.t[:m], planar_pose(sc, res.phi_abs[:m]), tuple(panels), res.omega,
                   "Simulation", notes)
 
