@@ -154,3 +154,20 @@ def test_full_disk_keeps_the_result_in_a_rescue_file(tmp_path, capsys, monkeypat
         rescued = list(here.glob("chainsat-rescued-*"))
         assert len(rescued) == 1 and str(rescued[0].name) in errors[0], err
         assert rescued[0].stat().st_size > 0
+        if rescued[0].suffix == ".nc":  # one convention for every result file
+            import xarray as xr
+
+            with xr.open_dataset(rescued[0]) as ds:
+                assert ds.attrs["complete"] == 1
+
+
+def test_three_dimensional_results_carry_the_complete_attribute(tmp_path, capsys):
+    import xarray as xr
+
+    out = tmp_path / "b.nc"
+    code, err = _run(capsys, ["simulate", "boom_gimbal", "--orbits", "0.005",
+                              "--samples-per-orbit", "20", "--backend", "scipy",
+                              "--no-progress", "--out", str(out)])
+    assert code == 0, err
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["complete"] == 1 and ds.attrs["status"] == "complete"

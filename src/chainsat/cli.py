@@ -96,7 +96,30 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the process exit status."""
+    """Entry point; returns the process exit status.
+
+    SIGTERM is handled from the first statement on, and Ctrl-C or SIGTERM at any moment (while
+    the command's modules load, the model is read or anything runs) ends the command with one
+    line and status 130 (143 after SIGTERM), never a traceback.
+    """
+    _received.clear()
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread (an embedding application): leave it alone
+        previous = None
+    try:
+        return _start(argv)
+    except KeyboardInterrupt:
+        terminated = signal.SIGTERM in _received
+        print("chainsat: terminated (SIGTERM)" if terminated else "chainsat: interrupted",
+              file=sys.stderr)
+        return EXIT_SIGTERM if terminated else 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _start(argv: list[str] | None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     if command is None and "--version" in argv:
@@ -109,16 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     except ModelError as err:  # a flag value that breaks its rule
         _error(err)
         return 2
-    _received.clear()
-    try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:  # not the main thread (an embedding application): leave it alone
-        previous = None
-    try:
-        return _main(args, argv)
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+    return _main(args, argv)
 
 
 def _main(args: argparse.Namespace, argv: list[str]) -> int:

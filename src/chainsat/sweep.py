@@ -460,15 +460,42 @@ def _draw(vary: Mapping[str, Sequence], samples: int, seed: int) -> np.ndarray:
     return np.column_stack(cols) if cols else np.zeros((samples, 0))
 
 
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C reaches the whole process group, but only the parent
+    decides (it ends the workers and keeps what is done)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _end_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and end the workers now (their chunks are abandoned)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in processes:
+        proc.join(timeout=1.0)
+        if proc.is_alive():
+            proc.kill()
+
+
 def _execute(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str], options: Options,
              scheduler: str | None, workers: int | None, progress: bool, total: int
-             ) -> dict[int, dict[str, Any]]:
-    """Run the chunks serially, on a local process pool or on a Dask cluster."""
+             ) -> tuple[dict[int, dict[str, Any]], bool]:
+    """Run the chunks serially, on a local process pool or on a Dask cluster.
+
+    Returns the results of the chunks done, by first sample, and whether Ctrl-C or SIGTERM
+    (KeyboardInterrupt) stopped the run: then the workers are ended at once and the chunks
+    not finished are missing.
+    """
     from tqdm.auto import tqdm
 
     results: dict[int, dict[str, Any]] = {}
     bar = tqdm(total=total, unit="sample", disable=not progress, file=sys.stderr,
                desc="sweep")
+    interrupted = False
     try:
         if scheduler is not None:
             dist = require("distributed", "cluster", "chainsat sweep --scheduler (Dask)")
@@ -484,31 +511,48 @@ def _execute(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str], o
                 futures = {client.submit(run_chunk, doc_f, names, vals, options,
                                          pure=False): (start, len(vals))
                            for start, vals in tasks}
-                for fut in dask_completed(futures):
-                    start, size = futures[fut]
-                    results[start] = fut.result()
-                    bar.update(size)
+                try:
+                    for fut in dask_completed(futures):
+                        start, size = futures[fut]
+                        results[start] = fut.result()
+                        bar.update(size)
+                except KeyboardInterrupt:
+                    interrupted = True
+                    client.cancel(list(futures))
         elif (workers or os.cpu_count() or 1) <= 1 or len(tasks) <= 1:
-            for start, vals in tasks:
-                results[start] = run_chunk(doc, names, vals, options)
-                bar.update(len(vals))
+            try:
+                for start, vals in tasks:
+                    results[start] = run_chunk(doc, names, vals, options)
+                    bar.update(len(vals))
+            except KeyboardInterrupt:
+                interrupted = True
         else:
             nproc = min(workers or os.cpu_count() or 1, len(tasks))
-            with ProcessPoolExecutor(nproc, mp_context=get_context("forkserver")) as pool:
+            pool = ProcessPoolExecutor(nproc, mp_context=get_context("forkserver"),
+                                       initializer=_ignore_sigint)
+            try:
                 futs = {pool.submit(run_chunk, doc, names, vals, options): (start, len(vals))
                         for start, vals in tasks}
                 for fut in as_completed(futs):
                     start, size = futs[fut]
                     results[start] = fut.result()
                     bar.update(size)
+            except KeyboardInterrupt:
+                interrupted = True
+                _end_pool(pool)
+            except BaseException:
+                _end_pool(pool)
+                raise
+            else:
+                pool.shutdown(wait=True)
     finally:
         bar.close()
-    return results
+    return results, interrupted
 
 
 def _execute_threads(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list[str],
                      options: Options, workers: int | None, progress: bool, total: int
-                     ) -> dict[int, dict[str, Any]]:
+                     ) -> tuple[dict[int, dict[str, Any]], bool]:
     """Run the chunks in this process, each on ``workers`` numba threads (default all)."""
     import numba
 
@@ -519,6 +563,30 @@ def _execute_threads(tasks: list[tuple[int, np.ndarray]], doc: dict, names: list
         return _execute(tasks, doc, names, options, None, 1, progress, total)
     finally:
         numba.set_num_threads(previous)
+
+
+#: Status of a sample an interruption left undone.
+NOT_RUN = "not run (interrupted)"
+
+
+def _not_run(template: dict[str, Any], size: int) -> dict[str, Any]:
+    """Placeholder results of ``size`` samples shaped like ``template``'s: NaN numbers,
+    empty strings, status :data:`NOT_RUN`."""
+    out = {}
+    for key, arr in template.items():
+        arr = np.asarray(arr)
+        shape = (size, *arr.shape[1:])
+        if key == "status":
+            out[key] = np.array([NOT_RUN] * size, dtype=object)
+        elif arr.dtype.kind in "fc":
+            out[key] = np.full(shape, np.nan, dtype=arr.dtype)
+        elif arr.dtype.kind == "b":
+            out[key] = np.zeros(shape, dtype=bool)
+        elif arr.dtype.kind in "iu":
+            out[key] = np.zeros(shape, dtype=arr.dtype)
+        else:
+            out[key] = np.full(shape, "", dtype=object)
+    return out
 
 
 def check_sample_count(orbits: float, samples_per_orbit: int) -> None:
@@ -629,8 +697,10 @@ def sweep(
     doc = model_file.to_dict(sc)
     total = values.shape[0]
     nworkers = 1 if scheduler is None and workers == 1 else (workers or os.cpu_count() or 1)
-    per_task = 64 if "response" not in kinds else 4
-    size = chunk or max(1, min(per_task * 64, math.ceil(total / (4 * nworkers)), 4096))
+    # a 3-D modal sample costs ~0.1 s (linearization by complex steps), a planar one ~1 ms
+    per_task = 4 if "response" in kinds else 2 if _modes_in_3d(doc) else 64
+    # chunks of a few seconds at most: an interruption keeps every chunk done
+    size = chunk or max(1, min(per_task * 8, math.ceil(total / (4 * nworkers)), 4096))
     # Planar chains integrate as compiled ensembles, threads over the samples of a chunk
     # (chainsat.sweep_response): in this process, or in large chunks on a cluster. Other
     # models integrate one sample at a time: small chunks spread over processes.
@@ -649,9 +719,17 @@ def sweep(
             size = max(1, min(4096, math.ceil(total / (2 * nworkers))))
     tasks = [(s, values[s:s + size]) for s in range(0, total, size)]
     if batched and scheduler is None:
-        results = _execute_threads(tasks, doc, names, options, workers, progress, total)
+        results, interrupted = _execute_threads(tasks, doc, names, options, workers, progress,
+                                                total)
     else:
-        results = _execute(tasks, doc, names, options, scheduler, workers, progress, total)
+        results, interrupted = _execute(tasks, doc, names, options, scheduler, workers,
+                                        progress, total)
+    if not results:  # interrupted before any chunk finished: nothing to keep
+        raise KeyboardInterrupt
+    template = next(iter(results.values()))
+    for start, vals in tasks:  # chunks an interruption left undone: NaN, status says so
+        if start not in results:
+            results[start] = _not_run(template, len(vals))
     merged = {key: np.concatenate([results[s][key] for s, _ in tasks])
               for key in results[tasks[0][0]]}
     n = sc.n_bodies
@@ -747,7 +825,9 @@ def sweep(
         data_vars["floquet_kind"] = (dims, merged["floquet_kind"].reshape(shape).astype(str),
                                      {"long_name": "stable, parametric resonance, divergence "
                                                    "or flutter"})
-    attrs = {"title": f"chainsat sweep of {sc.name}",
+    done = int(np.count_nonzero(merged["status"] != NOT_RUN))
+    attrs = {"title": f"chainsat sweep of {sc.name}", "complete": int(not interrupted),
+             "samples_done": done,
              "model": sc.name, "kind": "grid" if grid else "monte carlo",
              "analysis": ",".join(kinds), "parameters": ",".join(names), "seed": int(seed),
              "orbits": float(orbits), "samples_per_orbit": int(samples_per_orbit),

@@ -182,7 +182,9 @@ def run(args: argparse.Namespace) -> int:
             partial = err.partial
 
             def best_iterate(path: str) -> str:
-                write_dataset(partial.to_xarray(), path)
+                ds = partial.to_xarray()
+                ds.attrs["complete"] = 0  # not a solution
+                write_dataset(ds, path)
                 return _format(path) + ", best iterate, NOT a solution"
 
             done, failure = write_outputs([Output("--out", best, "netcdf", best_iterate)],

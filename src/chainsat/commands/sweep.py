@@ -118,8 +118,9 @@ def run(args: argparse.Namespace) -> int:
 
     Exit status: 0 written; 2 bad input or output paths (checked before any sample runs);
     5 a file could not be written after the sweep (the results are kept in a rescue file
-    named in the message); 130/143 interrupted (nothing is written: samples finish out of
-    order). Failed samples do not fail the sweep: they are recorded in ``status``.
+    named in the message); 130/143 interrupted (the samples done are written, the others
+    have status "not run (interrupted)" and the file ``complete = 0``; nothing if none was
+    done). Failed samples do not fail the sweep: they are recorded in ``status``.
     """
     from ..sweep import check_scheduler, plot, sweep, write_netcdf
 
@@ -158,8 +159,9 @@ def run(args: argparse.Namespace) -> int:
         outputs.append(Output("--plot", args.plot, "figure", figure))
     done, failure = write_outputs(outputs, netcdf)
     files = [file_record(path, fmt) for path, fmt in done]
+    complete = bool(ds.attrs.get("complete", 1))
     for record in files:
-        wrote(record["path"], record["format"])
+        wrote(record["path"], record["format"], complete)
     doc = counts(ds)
     if args.json:
         import json
@@ -175,6 +177,10 @@ def run(args: argparse.Namespace) -> int:
     if failure:
         print(f"chainsat: error: {failure}", file=sys.stderr)
         return EXIT_OUTPUT
+    if not complete:
+        print(f"chainsat: interrupted after {ds.attrs['samples_done']} of {doc['samples']} "
+              "samples; the others are marked 'not run (interrupted)'", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -61,7 +61,9 @@ def cf_dataset(ds: Any) -> Any:
     """A shallow copy of ``ds`` with the CF global attributes and coordinate encodings set.
 
     ``history`` gets one line, ``<UTC time> chainsat <version>: <command line>``, in front of
-    any history the Dataset already has.
+    any history the Dataset already has. ``complete`` (1, or 0 for a run that did not finish)
+    is in every chainsat file: a Dataset that does not say is complete (its producer marks a
+    partial one).
     """
     out = ds.copy(deep=False)
     stamp = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -70,6 +72,7 @@ def cf_dataset(ds: Any) -> Any:
     attrs = {"Conventions": CONVENTIONS, "source": f"chainsat {version()}",
              "history": f"{line}\n{previous}" if previous else line}
     out.attrs = {**attrs, **{k: v for k, v in out.attrs.items() if k not in attrs}}
+    out.attrs["complete"] = int(bool(out.attrs.get("complete", 1)))
     for name in out.coords:
         out[name].encoding = {**out[name].encoding, "_FillValue": None}
     return out

@@ -178,7 +178,8 @@ class SpatialSimulationResult(SimulationResult):
         from ..io.model_file import dumps
 
         attrs = {"title": f"chainsat three-dimensional simulation of {sc.name}",
-                 "Conventions": "CF-1.10", "status": self.status, "message": self.message,
+                 "Conventions": "CF-1.10", "complete": int(self.complete),
+                 "status": self.status, "message": self.message,
                  "orbital_rate_rad_s": self.omega, "spacecraft_toml": dumps(sc),
                  **{f"setting_{k}": str(v) for k, v in self.settings.items()}}
         return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -1,0 +1,155 @@
+"""Ctrl-C and SIGTERM: one line, status 130/143, workers ended, what is done kept.
+
+In-process checks inject the KeyboardInterrupt where a signal would raise it (start-up, a
+sweep's second chunk, a simulation that returns interrupted); one subprocess check sends a
+real SIGTERM to a two-worker sweep and times its exit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import chainsat
+from chainsat import cli, examples
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _main(capsys, argv):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        code = cli.main(["-q", *argv])
+    return code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize("where", ["chainsat.cli.build_parser",  # importing the command
+                                   "chainsat.commands.modes.load"])  # reading the model
+@pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupt_during_start_up_is_one_line(capsys, monkeypatch, where, signum, status):
+    def interrupted(*args, **kwargs):
+        if signum == signal.SIGTERM:
+            cli._on_sigterm(signum, None)  # what the handler does when SIGTERM arrives
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(where, interrupted)
+    code, err = _main(capsys, ["modes", "table1"])
+    assert code == status, err
+    assert err.strip().splitlines() == [
+        "chainsat: terminated (SIGTERM)" if status == 143 else "chainsat: interrupted"]
+
+
+def test_an_interrupted_sweep_keeps_the_chunks_done(monkeypatch):
+    import importlib
+
+    sw = importlib.import_module("chainsat.sweep")  # the module (chainsat.sweep: the function)
+
+    real = sw.run_chunk
+    calls = []
+
+    def second_interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sw, "run_chunk", second_interrupted)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sc = chainsat.load(examples.path("table1"))
+        ds = sw.sweep(sc, grid={"B1.mass_kg": np.linspace(20.0, 40.0, 6)}, workers=1, chunk=2)
+    status = ds["status"].values
+    assert ds.attrs["complete"] == 0 and ds.attrs["samples_done"] == 2
+    assert list(status[:2]) == ["ok", "ok"] and set(status[2:]) == {sw.NOT_RUN}
+    assert np.all(np.isfinite(ds["eigenvalue"].values[:2]))
+    assert np.all(np.isnan(ds["eigenvalue"].values[2:]))
+
+
+def test_an_interrupted_view_says_the_page_is_partial(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("plotly")
+    import chainsat.simulation as simulation
+
+    real = simulation.simulate
+
+    def interrupted(sc, orbits, *args, **kwargs):
+        res = real(sc, 0.02, *args, **kwargs)
+        return dataclasses.replace(res, status="interrupted", message="interrupted (Ctrl-C)")
+
+    monkeypatch.setattr(simulation, "simulate", interrupted)
+    out = tmp_path / "r.html"
+    code, err = _main(capsys, ["view", "table1", "--no-modes", "--simulate", "400", "-o",
+                               str(out)])
+    assert code == 130, err
+    page = out.read_text(encoding="utf-8")
+    assert "PARTIAL RESULT: the simulation was interrupted" in page
+    assert "(PARTIAL: the simulation did not finish)" in page
+    assert "interrupted" in err
+
+
+def _children(pid: int) -> set[int]:
+    """Every descendant process of ``pid`` (Linux /proc)."""
+    found, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        for task in Path(f"/proc/{p}/task").glob("*"):
+            try:
+                kids = (task / "children").read_text().split()
+            except OSError:
+                continue
+            for k in map(int, kids):
+                if k not in found:
+                    found.add(k)
+                    todo.append(k)
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+def test_sigterm_ends_a_two_worker_sweep_and_its_workers(tmp_path):
+    out = tmp_path / "s.nc"
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "chainsat", "-q", "sweep", "table1", "--vary",
+         "B1.mass_kg=uniform(20,40)", "--samples", "2000000", "--workers", "2", "--no-progress",
+         "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+        cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + 120
+        workers: set[int] = set()
+        while time.monotonic() < deadline and len(workers) < 2:  # wait for the pool
+            time.sleep(0.2)
+            workers = _children(proc.pid)
+            assert proc.poll() is None, proc.communicate()
+        time.sleep(2.0)
+        workers = _children(proc.pid)
+        start = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+        took = time.monotonic() - start
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    text = err.decode()
+    assert proc.returncode == 143, text
+    assert "Traceback" not in text, text
+    assert took < 10.0, took  # about a second unloaded
+    time.sleep(1.0)
+    alive = [p for p in workers if Path(f"/proc/{p}").exists()
+             and "zombie" not in Path(f"/proc/{p}/status").read_text().lower()]
+    assert alive == [], alive
+    assert not list(tmp_path.glob(".*.part"))
+    if out.exists():  # the chunks done are kept, marked incomplete
+        import xarray as xr
+
+        with xr.open_dataset(out) as ds:
+            assert ds.attrs["complete"] == 0
+            assert 0 < ds.attrs["samples_done"] < 2000000
