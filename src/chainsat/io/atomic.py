@@ -141,6 +141,23 @@ def check_output(path: str | os.PathLike, flag: str = "path", *,
     return target
 
 
+def check_input_file(path: str | os.PathLike, field: str = "file",
+                     max_bytes: int | None = None) -> Path:
+    """``path`` as a Path if it is a regular file that can be read without blocking (not a
+    FIFO, device or directory) and, given ``max_bytes``, not larger; ModelError otherwise."""
+    p = Path(path)
+    try:
+        st = p.stat()
+    except OSError as err:
+        raise ModelError(field, str(path), f"cannot be read ({err.strerror or err})") from None
+    if not stat.S_ISREG(st.st_mode):  # a FIFO or device would block or never end
+        raise ModelError(field, str(path), f"is not a regular file ({_kind(st.st_mode)})")
+    if max_bytes is not None and st.st_size > max_bytes:
+        raise ModelError(field, str(path), f"is {st.st_size} bytes; at most {max_bytes} bytes "
+                                           "are read")
+    return p
+
+
 def figure_formats() -> dict[str, str]:
     """File suffixes matplotlib can save (without the dot) and their descriptions."""
     from matplotlib.backend_bases import FigureCanvasBase

@@ -17,6 +17,7 @@ y along track, z the orbit normal). Units are SI in both formats.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 
@@ -28,7 +29,67 @@ from ..rotations import quat_to_matrix
 _FREE, _BALL, _SLIDE, _HINGE = 0, 1, 2, 3
 
 
+#: Most bodies (URDF links, MJCF bodies) imported: MuJoCo's compiler takes about N^3 time
+#: (11 s for 1,000 links, 13 min for 5,000) inside one call that no signal interrupts.
+MAX_IMPORT_BODIES = 1000
+#: Largest URDF or MJCF file read (and each included file), bytes.
+MAX_SOURCE_BYTES = 64 * 2**20
+_FILE_ATTRIBUTES = ("file", "filename")
+
+
+def check_sources(path: str | os.PathLike) -> int:
+    """Refuse, before MuJoCo reads anything, what would block or take too long: a source, an
+    ``<include>`` or a referenced mesh, texture or height field that is not a regular file
+    (a FIFO would hang the compiler), and trees of more than :data:`MAX_IMPORT_BODIES`
+    bodies. Returns the number of bodies (URDF links, MJCF bodies) found.
+    """
+    import xml.etree.ElementTree as ET
+
+    from .atomic import check_input_file
+
+    bodies = 0
+    todo, seen = [Path(path)], set()
+    while todo:
+        source = todo.pop()
+        check_input_file(source, "file" if source == Path(path) else "<include file>",
+                         MAX_SOURCE_BYTES)
+        if source.resolve() in seen:
+            continue
+        seen.add(source.resolve())
+        try:
+            root = ET.parse(source).getroot()
+        except ET.ParseError as err:
+            raise ModelError("file", str(source), f"is not XML: {err}") from None
+        bodies += sum(1 for e in root.iter() if e.tag in ("link", "body"))
+        base = source.parent
+        dirs = {"mesh": base, "hfield": base, "texture": base, "skin": base}
+        for compiler in root.iter("compiler"):
+            for key, tags in (("assetdir", dirs), ("meshdir", ("mesh", "skin")),
+                              ("texturedir", ("texture",))):
+                if compiler.get(key):
+                    for tag in tags:
+                        dirs[tag] = base / compiler.get(key)
+        for element in root.iter():
+            for attr in _FILE_ATTRIBUTES:
+                name = element.get(attr)
+                if not name or name.startswith("package://"):
+                    continue
+                ref = Path(name) if os.path.isabs(name) else (
+                    base / name if element.tag == "include" else dirs.get(element.tag, base)
+                    / name)
+                if element.tag == "include":
+                    todo.append(ref)
+                elif ref.exists():  # a missing file is MuJoCo's to report
+                    check_input_file(ref, f"<{element.tag} {attr}>")
+    if bodies > MAX_IMPORT_BODIES:
+        raise ModelError("file", str(path), f"has {bodies} bodies; chainsat imports at most "
+                         f"{MAX_IMPORT_BODIES} (MuJoCo's compiler grows as N^3 and cannot be "
+                         "interrupted)")
+    return bodies
+
+
 def _compile(path: str | os.PathLike):
+    check_sources(path)
     try:
         import mujoco
     except ImportError:

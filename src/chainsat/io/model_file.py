@@ -35,9 +35,7 @@ from __future__ import annotations
 
 import math
 import os
-import stat
 import tomllib
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -60,7 +58,7 @@ from ..model import (
     format_epoch,
 )
 from ..planets import PLANETS
-from .atomic import atomic_write_bytes
+from .atomic import atomic_write_bytes, check_input_file
 
 _TOP = {"name", "orbit", "body", "hinge", "initial", "environment", "surface"}
 _ORIENTATION = ("inclination_deg", "raan_deg", "arg_perigee_deg")
@@ -481,14 +479,8 @@ def load(path: str | os.PathLike) -> Spacecraft:
     -------
     Spacecraft
     """
-    path = Path(path)
+    path = check_input_file(path, "file", MAX_FILE_BYTES)
     try:
-        st = path.stat()
-        if not stat.S_ISREG(st.st_mode):  # a FIFO or device would block or never end
-            raise ModelError("file", str(path), "is not a regular file")
-        if st.st_size > MAX_FILE_BYTES:
-            raise ModelError("file", str(path), f"is {st.st_size} bytes; model files are at "
-                             f"most {MAX_FILE_BYTES} bytes")
         raw = path.read_bytes()
     except OSError as err:
         raise ModelError("file", str(path), f"cannot be read ({err.strerror or err})") from None
