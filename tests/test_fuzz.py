@@ -261,3 +261,29 @@ def test_flag_extremes_are_one_line_errors(tmp_path, capsys, argv, words):
     lines = err.strip().splitlines()
     assert len(lines) == 1 and len(lines[0]) < 1000, err
     assert all(w in lines[0] for w in words), err
+
+
+def test_every_angle_round_trips_exactly():
+    # about 9 % of doubles in radians have no decimal in degrees that converts back to them:
+    # those are written in radians, the others as the shortest decimal in degrees
+    import dataclasses
+    import math
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sc = chainsat.load(examples.path("eccentric_resonance"))
+    rng = random.Random(7)
+    for k in range(400):
+        angles = ([rng.uniform(-7.0, 7.0) for _ in range(4)] if k % 2 else
+                  [math.radians(round(rng.uniform(-360.0, 360.0), 2)) for _ in range(4)])
+        angles[1] = abs(angles[1]) % math.pi  # inclination in [0, pi]
+        orbit = dataclasses.replace(sc.orbit, true_anomaly=angles[0], inclination=angles[1],
+                                    raan=angles[2], arg_perigee=angles[3])
+        craft = sc.with_orbit(orbit)
+        back = model_file.loads(model_file.dumps(craft))
+        assert model_file.to_dict(back) == model_file.to_dict(craft)
+        assert (back.orbit.true_anomaly, back.orbit.inclination, back.orbit.raan,
+                back.orbit.arg_perigee) == tuple(angles)
+    text = model_file.dumps(sc.with_orbit(dataclasses.replace(
+        sc.orbit, true_anomaly=math.radians(-42.29))))
+    assert "true_anomaly_deg = -42.29\n" in text

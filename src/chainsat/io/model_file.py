@@ -62,8 +62,11 @@ from .atomic import atomic_write_bytes, check_input_file
 
 _TOP = {"name", "orbit", "body", "hinge", "initial", "environment", "surface"}
 _ORIENTATION = ("inclination_deg", "raan_deg", "arg_perigee_deg")
-_ORBIT = (set(ORBIT_KINDS) | {"planet", "eccentricity", "true_anomaly_deg", "epoch", "j2",
-                              "tle"} | set(_ORIENTATION))
+#: The orbit's angles; each is also accepted in radians (``true_anomaly_rad``), which the writer
+#: uses when no decimal in degrees converts back to the same double.
+_ORBIT_ANGLES = ("true_anomaly_deg", *_ORIENTATION)
+_ORBIT = (set(ORBIT_KINDS) | {"planet", "eccentricity", "epoch", "j2", "tle"}
+          | set(_ORBIT_ANGLES) | {k[:-4] + "_rad" for k in _ORBIT_ANGLES})
 _BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m", "parent", "residual_dipole_A_m2"}
 _ENVIRONMENT = {"atmosphere", "f107", "ap", "atmosphere_rotates", "solar_pressure", "shadow",
                 "magnetic_field"}
@@ -224,7 +227,7 @@ def _tle_orbit(orbit_t: dict) -> Orbit:
     for key, value in orbit_t.items():
         if key in ("tle", "epoch", "planet"):
             continue
-        what = ("orientation" if key in _ORIENTATION or key == "true_anomaly_deg"
+        what = ("orientation" if key[:-4] + "_deg" in _ORBIT_ANGLES
                 else "J2 (SGP4 includes it)" if key == "j2" else "size and shape")
         raise ModelError(f"orbit.{key}", value, f"an orbit given by a TLE takes its {what} "
                                                 "from the TLE; omit it")
@@ -246,19 +249,22 @@ def _orbit(orbit_t: dict) -> Orbit:
     value = orbit_t[given[0]]
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ModelError(f"orbit.{given[0]}", value, "must be a number")
-    extra = {}
-    for key in ("eccentricity", "true_anomaly_deg", *_ORIENTATION):
-        if key in orbit_t:
-            extra[key] = _number(orbit_t[key], f"orbit.{key}")
+    e = _number(orbit_t["eccentricity"], "orbit.eccentricity") if (
+        "eccentricity" in orbit_t) else 0.0
+    rad = {}  # each angle in rad, from its _deg or its _rad field
+    for key in _ORBIT_ANGLES:
+        in_rad = key[:-4] + "_rad"
+        if key in orbit_t and in_rad in orbit_t:
+            raise ModelError("orbit", f"{key} and {in_rad}", "give the angle once")
+        if in_rad in orbit_t:
+            rad[key] = _number(orbit_t[in_rad], f"orbit.{in_rad}")
+        elif key in orbit_t:
+            rad[key] = math.radians(_number(orbit_t[key], f"orbit.{key}"))
     j2 = orbit_t.get("j2", False)
     if not isinstance(j2, bool):
         raise ModelError("orbit.j2", j2, "must be true or false")
-    return Orbit(given[0], value, PLANETS[planet_name], extra.get("eccentricity", 0.0),
-                 math.radians(extra.get("true_anomaly_deg", 0.0)),
-                 math.radians(extra.get("inclination_deg", 0.0)),
-                 math.radians(extra.get("raan_deg", 0.0)),
-                 math.radians(extra.get("arg_perigee_deg", 0.0)),
-                 orbit_t.get("epoch"), j2)
+    return Orbit(given[0], value, PLANETS[planet_name], e,
+                 *(rad.get(key, 0.0) for key in _ORBIT_ANGLES), orbit_t.get("epoch"), j2)
 
 
 def _environment(data: dict) -> Environment:
@@ -518,7 +524,7 @@ def to_dict(sc: Spacecraft) -> dict:
         doc["initial"] = {"quaternion": [list(q) for q in sc.initial.quaternion],
                           "omega_rad_s": [list(w) for w in sc.initial.omega]}
     elif sc.initial is not None:
-        deg = [math.degrees(x) for x in sc.initial.phi]
+        deg = [_deg_out(x) for x in sc.initial.phi]
         exact_deg = all(math.radians(d) == r for d, r in zip(deg, sc.initial.phi, strict=True))
         # Degrees where they convert back bit for bit, radians otherwise: exact round trip.
         doc["initial"] = {
@@ -560,11 +566,16 @@ def _orbit_out(o: Orbit) -> dict:
         out["planet"] = o.planet.name
     if o.eccentricity:
         out["eccentricity"] = o.eccentricity
-    if o.true_anomaly:
-        out["true_anomaly_deg"] = _deg_out(o.true_anomaly)
-    for key, attr in zip(_ORIENTATION, ("inclination", "raan", "arg_perigee"), strict=True):
-        if getattr(o, attr):
-            out[key] = _deg_out(getattr(o, attr))
+    for key, attr in zip(_ORBIT_ANGLES, ("true_anomaly", "inclination", "raan", "arg_perigee"),
+                         strict=True):
+        angle = getattr(o, attr)
+        if angle:
+            deg = _deg_out(angle)
+            # degrees where they convert back bit for bit, radians otherwise: exact round trip
+            if math.radians(deg) == angle:
+                out[key] = deg
+            else:
+                out[key[:-4] + "_rad"] = angle
     if o.epoch is not None:
         out["epoch"] = format_epoch(o.epoch)
     if o.j2:
