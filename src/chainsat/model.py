@@ -41,6 +41,8 @@ Tensor3 = tuple[Vector3, Vector3, Vector3]
 
 def _is_number(value: object) -> bool:
     # bool is an int in Python and "300" converts with float(): neither is a number here.
+    if type(value) is float or type(value) is int:  # the common case, without the ABC check
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
@@ -132,6 +134,20 @@ def finite_array(name: str, value: object, n: int, unit: str = "") -> np.ndarray
 
 def _inertia(name: str, value: object) -> Tensor3:
     """Accept principal moments [I11, I22, I33] or a full symmetric 3x3 tensor."""
+    if (isinstance(value, list | tuple) and len(value) == 3
+            and all(type(x) is float or type(x) is int for x in value)):
+        # principal moments (a model file's usual form): the checks below without NumPy,
+        # which a 100,000-body chain would otherwise spend most of its loading time in
+        moments = [_finite(name, x) for x in value]
+        if max(abs(x) for x in moments) > MAX_INERTIA_KG_M2:
+            raise ModelError(name, value, f"must be at most {MAX_INERTIA_KG_M2:g} kg m^2")
+        if min(moments) <= 0.0:
+            raise ModelError(name, value, "inertia tensor must be positive definite (kg m^2)")
+        if min(moments) < MIN_INERTIA_KG_M2:
+            raise ModelError(name, value, f"principal moments must be >= {MIN_INERTIA_KG_M2:g} "
+                                          "kg m^2")
+        a, b, c = moments
+        return ((a, 0.0, 0.0), (0.0, b, 0.0), (0.0, 0.0, c))
     try:
         flat = (np.ravel(np.asarray(value, dtype=object)) if not isinstance(value, str)
                 else [value])
@@ -346,7 +362,8 @@ class Hinge:
             raise ModelError("hinge.axes", axes, f"must be {n_axes} axes") from None
         if len(axes) != n_axes:
             raise ModelError("hinge.axes", axes, f"a {self.kind} hinge has {n_axes} axes")
-        axes = tuple(_unit_axis(f"hinge.axes[{k}]", a) for k, a in enumerate(axes))
+        axes = tuple(a if a is T3_AXIS else _unit_axis(f"hinge.axes[{k}]", a)  # t3: checked
+                     for k, a in enumerate(axes))
         if self.kind == "universal":
             cross = np.linalg.norm(np.cross(axes[0], axes[1]))
             if cross < 1e-6:
@@ -1056,9 +1073,11 @@ class Spacecraft:
         if len(self.bodies) < 1:
             raise ModelError("body", len(self.bodies), "need at least one body")
         names = [b.name for b in self.bodies]
-        for name in names:
-            if names.count(name) > 1:
+        seen: set[str] = set()
+        for name in names:  # a set: a 100,000-body chain is checked in milliseconds
+            if name in seen:
                 raise ModelError("body.name", name, "body names must be unique")
+            seen.add(name)
         if len(self.hinges) != len(self.bodies) - 1:
             raise ModelError(
                 "hinge", len(self.hinges),
@@ -1098,12 +1117,13 @@ class Spacecraft:
         if not isinstance(self.environment, Environment):
             raise ModelError("environment", self.environment, "must be an Environment")
         object.__setattr__(self, "surfaces", tuple(self.surfaces))
+        known = set(names)
         for k, surface in enumerate(self.surfaces):
             if not isinstance(surface, Surface):
                 raise ModelError(f"surface[{k}]", surface, "must be a Surface")
-            if surface.body not in names:
+            if surface.body not in known:
                 raise ModelError(f"surface[{k}].body", surface.body,
-                                 f"unknown body; the bodies are {', '.join(names)}")
+                                 f"unknown body; the model has {name_bodies(names)}")
         env = self.environment
         need = env.needs_epoch
         if need and self.orbit.epoch is None:
