@@ -232,6 +232,45 @@ def _ours(module: str) -> bool:
     return module == "chainsat" or module.startswith("chainsat.")
 
 
+def available_memory() -> float:
+    """Memory a computation may use, bytes: the physical memory, or the address-space limit
+    of this process (``ulimit -v``, ``RLIMIT_AS``) if lower; inf where neither is known."""
+    import os
+
+    limits = []
+    try:
+        limits.append(float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")))
+    except (ValueError, OSError, AttributeError):
+        pass
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            limits.append(float(soft))
+    except (ImportError, ValueError, OSError):
+        pass
+    return min(limits, default=float("inf"))
+
+
+def check_memory(need: float, field: str, value: Any, what: str) -> None:
+    """Refuse, before allocating, a computation that needs ``need`` bytes when less is
+    available: one ModelError naming ``field``, ``value`` and both sizes.
+
+    Parameters
+    ----------
+    need : float
+        Estimated peak bytes.
+    field, value : the input that sets the size (``"body"``, ``"20000 bodies"``).
+    what : str
+        What would be built, for the message ("the dense N x N coefficients ...").
+    """
+    have = available_memory()
+    if need > have:
+        raise ModelError(field, value, f"{what} would need ~{need / 1e9:.3g} GB, more than the "
+                                       f"{have / 1e9:.3g} GB of memory available")
+
+
 class SimulationError(RuntimeError):
     """An integration that could not go on; carries the partial result."""
 

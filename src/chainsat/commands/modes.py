@@ -43,7 +43,6 @@ def dense_seconds(n: int) -> float:
 
 def sparse_report(sc, k: int) -> tuple[str, dict]:
     """The k lowest modes of a long chain by :func:`chainsat.fast.lowest_modes`."""
-    from ..dynamics import exact
     from ..fast import lowest_modes
     from ..linear import equilibrium
 
@@ -53,7 +52,7 @@ def sparse_report(sc, k: int) -> tuple[str, dict]:
     vertical = not (np.any(arrays.l[:, 1]) or np.any(arrays.c[:, 1])
                     or np.any(arrays.Ip[:, 0, 1]))
     phi_eq = np.zeros(n) if vertical else equilibrium(sc)
-    theta = exact.relative_to_absolute(n) @ phi_eq
+    theta = np.cumsum(phi_eq)  # T phi of Eq. (47), without the (n, n) matrix T
     res = lowest_modes(arrays, k, theta)
     omega = sc.orbit.rate
     lines = [

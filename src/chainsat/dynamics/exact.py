@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import check_memory
 from ..model import ChainArrays
 
 
@@ -53,6 +54,11 @@ def suffix_masses(m: np.ndarray) -> np.ndarray:
     return np.concatenate([np.cumsum(m[::-1])[::-1][1:], [0.0]])
 
 
+#: Peak bytes of :func:`mass_geometry` per pair of bodies (measured: about 32 float arrays of
+#: shape (n, n) alive at once).
+DENSE_BYTES_PER_PAIR = 32 * 8
+
+
 def mass_geometry(m: np.ndarray, l: np.ndarray, c: np.ndarray) -> np.ndarray:
     """W_kj = sum_p m_p v_pk v_pj^T, shape (n, n, 2, 2), in closed form.
 
@@ -61,6 +67,9 @@ def mass_geometry(m: np.ndarray, l: np.ndarray, c: np.ndarray) -> np.ndarray:
     S_cc[k, j] = m_k delta_kj - m_k m_j / m.
     """
     n = m.shape[0]
+    # about 32 (n, n) float arrays at the peak (the four 2x2 blocks and their products)
+    check_memory(DENSE_BYTES_PER_PAIR * n * n, "body", f"{n} bodies",
+                 "the planar equations' dense N x N coefficients (Eq. 45)")
     total = m.sum()
     mu = suffix_masses(m)
     idx = np.arange(n)
@@ -371,6 +380,9 @@ def mass_centre_vectors(m: np.ndarray, l: np.ndarray, c: np.ndarray) -> np.ndarr
     """v_pk, shape (n, n, 2): e_p = sum_k R(theta_k) v_pk, body p's mass centre from the
     composite mass centre (the paper's e_p, Eqs. 13-14). O(N^2) memory; for diagnostics."""
     n = m.shape[0]
+    # about 32 (n, n) float arrays at the peak (the four 2x2 blocks and their products)
+    check_memory(DENSE_BYTES_PER_PAIR * n * n, "body", f"{n} bodies",
+                 "the planar equations' dense N x N coefficients (Eq. 45)")
     total = m.sum()
     mu = suffix_masses(m)
     idx = np.arange(n)

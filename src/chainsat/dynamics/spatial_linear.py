@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import rotations as rt
+from ..errors import check_memory
 from . import articulated as ab
 from .spatial_model import SpatialModel, rhs
 
@@ -138,6 +139,9 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
     lay = model.layout
     nv, n = lay.nv, lay.n
     nh = nv - 3
+    # M^-1, M, Ax, Av, K, D, G, their sums and B: about 12 (nv, nv) float arrays
+    check_memory(12 * 8.0 * nv * (nv + 3 * n), "body", f"{n} bodies",
+                 f"the three-dimensional linear model's dense {nv} x {nv} matrices")
     f0 = _accel(model, y_eq)
     # accelerations are linear in the inputs: unit generalized forces give M^-1 exactly
     Minv = np.empty((nv, nv))

@@ -12,14 +12,13 @@ and :func:`chainsat.simulation.spatial.simulate_spatial` take them.
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..errors import ModelError
+from ..errors import ModelError, available_memory
 from ..model import Spacecraft
 
 #: The SciPy solvers a :class:`Solver` may name (DOP853 also runs compiled).
@@ -167,8 +166,5 @@ def time_grid(sc: Spacecraft, orbits: float, samples_per_orbit: int,
 
 
 def memory_bytes() -> float:
-    """Physical memory, bytes (inf where the system does not say)."""
-    try:
-        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):
-        return math.inf
+    """Memory available, bytes (:func:`chainsat.errors.available_memory`)."""
+    return available_memory()
