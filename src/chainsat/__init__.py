@@ -1,4 +1,4 @@
-"""chainsat: attitude dynamics of a chain of rigid bodies in a circular orbit.
+"""chainsat: attitude dynamics of hinged rigid bodies (chains and trees) in orbit.
 
 Quick start::
 
@@ -19,13 +19,14 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import Body, Hinge, InitialState, Orbit, Spacecraft, SpatialInitialState
-from .planets import EARTH, Planet
-from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
 
-# Everything heavier (scipy, xarray, python-control, CasADi, numba, Dask) loads on first use,
-# so `import chainsat` and the CLI start fast: name -> submodule that defines it.
+# Everything else (numpy, scipy, xarray, python-control, CasADi, numba, Dask) loads on first
+# use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
+    **{name: "model" for name in
+       ("Body", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
+        "SpatialInitialState", "Surface")},
+    "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
@@ -35,10 +36,14 @@ _LAZY = {
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
     "Inputs": "simulation.options", "OutputTimes": "simulation.options",
     "Solver": "simulation.options",
+    "EnvironmentSamples": "environment", "environment_samples": "environment",
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-_SUBMODULES = ("batch", "control", "examples", "fast", "plotting")
+# ``floquet`` and ``sweep`` are modules that are also called as their functions:
+# chainsat.floquet(sc), chainsat.sweep(...)
+_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "floquet", "plotting",
+               "sweep")
 
 
 def __getattr__(name: str):
@@ -62,6 +67,8 @@ __all__ = [
     "Body",
     "ChainsatWarning",
     "Dynamics",
+    "Environment",
+    "EnvironmentSamples",
     "Hinge",
     "InitialState",
     "Inputs",
@@ -81,14 +88,18 @@ __all__ = [
     "Spacecraft",
     "SpatialInitialState",
     "SpatialSimulationResult",
+    "Surface",
     "UnstableConfigurationWarning",
     "control",
     "controllability",
     "dumps",
     "dynamics_of",
+    "environment",
+    "environment_samples",
     "equilibrium",
     "estimate",
     "examples",
+    "floquet",
     "hold",
     "linearize",
     "load",

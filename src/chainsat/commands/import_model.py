@@ -5,22 +5,29 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
+from collections import Counter
 
 from ..errors import ModelError
-from ..model import ORBIT_KINDS, Orbit
-from . import _types
+from ..model import ORBIT_KINDS, Orbit, check_name
+from ._types import eccentricity
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``import`` subcommand."""
     p = sub.add_parser("import", help="write a chainsat model file from a URDF or MJCF file "
-                                      "(needs the 'import' extra: MuJoCo's compiler)")
-    p.add_argument("source", help="URDF or MJCF file")
+                                      "(MJCF needs the 'import' extra: MuJoCo's compiler)")
+    p.add_argument("source", help="URDF or MJCF file (URDF meshes are never read)")
     p.add_argument("--orbit", required=True, metavar="KIND=VALUE",
                    help=f"the orbit, one of {', '.join(ORBIT_KINDS)}, e.g. altitude_km=500")
-    p.add_argument("--eccentricity", type=_types.eccentricity, default=0.0)
+    p.add_argument("--eccentricity", type=eccentricity, default=0.0, metavar="E",
+                   help="orbit eccentricity, 0 <= E < 1 (default 0, circular); --orbit then "
+                        "gives the mean motion, period, semi-major axis or perigee altitude")
     p.add_argument("-o", "--out", required=True, metavar="MODEL.toml", help="model file to write")
     p.add_argument("--name", help="model name (default: the source file's stem)")
+    p.add_argument("--lock-prismatic", action="store_true",
+                   help="lock prismatic (slide) joints at zero as fixed hinges (chainsat hinges "
+                        "only rotate; without this they are refused)")
     p.set_defaults(func=run)
 
 
@@ -39,7 +46,8 @@ def _orbit(text: str, e: float) -> Orbit:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Compile the source with MuJoCo, convert, check and write the model file.
+    """Read the source (URDF directly, MJCF through MuJoCo), convert, check and write the
+    model file.
 
     Exit status 0 written; 2 bad input (the output path and the name are checked before the
     source is read, the model before it is written); 5 the file could not be written (the
@@ -48,8 +56,9 @@ def run(args: argparse.Namespace) -> int:
     from ..io.importer import import_model
     from ..io.model_file import dumps, loads, save
     from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
-    from ..model import check_name
 
+    if args.name is not None:
+        check_name("--name", args.name)
     orbit = _orbit(args.orbit, args.eccentricity)
     out = args.out
     if not out.endswith(".toml"):
@@ -58,8 +67,10 @@ def run(args: argparse.Namespace) -> int:
         check_name("--name", args.name)
     # not a directory, device or FIFO, and a folder a file can be created in: before parsing
     check_outputs([("--out", out, "text")])
-    sc = import_model(args.source, orbit, args.name)
-    loads(dumps(sc), f"the model imported from {args.source}")  # what is written reads back
+    sc = import_model(args.source, orbit, args.name, lock_prismatic=args.lock_prismatic)
+    with warnings.catch_warnings():  # the import said it; the check must not say it twice
+        warnings.simplefilter("ignore")
+        loads(dumps(sc), out)  # what the other commands will read back: refused before writing
 
     def write(path: str) -> str:
         save(sc, path)
@@ -70,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
     if failure:
         print(f"chainsat: error: {failure}", file=sys.stderr)
         return EXIT_OUTPUT
-    kinds = ", ".join(f"{h.kind}" for h in sc.hinges) or "none"
+    counts = Counter(h.kind for h in sc.hinges)
+    kinds = ", ".join(f"{n} {kind}" for kind, n in counts.items()) or "none"
     print(f"wrote {out} (chainsat model: {sc.n_bodies} bodies, hinges: {kinds}; total mass "
           f"{sc.total_mass:g} kg)", file=sys.stderr)
     return 0

@@ -16,14 +16,15 @@ import argparse
 import math
 import sys
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..dynamics.system import PLANAR_MODELS as MODELS
 from ..errors import ModelError, SimulationError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
-from ..simulation import MODELS, Inputs, OutputTimes, SimulationResult, Solver, simulate
-from ..simulation.integrate import METHODS
+from ..simulation.options import METHOD_NAMES, Inputs, OutputTimes, Solver
 from . import _types
 from ._overrides import with_eccentricity
 from ._types import (
@@ -34,15 +35,27 @@ from ._types import (
     tolerance,
 )
 
+if TYPE_CHECKING:
+    from ..simulation import SimulationResult
+
 _floats = floats  # comma-separated numbers, checked item by item
+
+
+def simulate(*args, **kwargs):
+    """:func:`chainsat.simulate`, imported on first use (SciPy stays out of ``--help``)."""
+    from ..simulation import simulate as run
+
+    return run(*args, **kwargs)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` subcommand."""
     p = sub.add_parser(
         "simulate", help="integrate the equations of motion (time response, Fig. 3)",
-        description="Integrate the planar attitude equations from the model file's initial "
-                    "conditions (or those given here) and write the result.")
+        description="Integrate the attitude equations from the model file's initial "
+                    "conditions (or those given here) and write the result: the paper's planar "
+                    "chain, or in three dimensions (roll, pitch, yaw) for trees, ball joints, "
+                    "skew hinges, eccentric orbits and --3d.")
     p.add_argument("model", help="TOML model file")
     p.add_argument("--orbits", type=orbits, default=10.0,
                    help="duration in orbits (10)")
@@ -50,7 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="orbit eccentricity, 0 <= E < 1, in place of the model file's (the "
                         "file's orbit size keeps its meaning); E > 0 runs the "
                         "three-dimensional model")
-    p.add_argument("--model", dest="dynamics", choices=MODELS, default="exact",
+    p.add_argument("--model", "--dynamics", dest="dynamics", choices=MODELS, default="exact",
                    help="paper: Eq. (45), no quadratic-rate terms; exact: all rate terms, "
                         "gravity gradient; inverse-square: point-mass field at each body's "
                         "true position; linear: Eq. (57). Default exact.")
@@ -90,7 +103,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                      help="relative tolerance (1e-10)")
     num.add_argument("--atol", type=positive_float, default=1e-12,
                      help="absolute tolerance, rad and rad per radian of orbit (1e-12)")
-    num.add_argument("--method", choices=list(METHODS), default="DOP853")
+    num.add_argument("--method", choices=list(METHOD_NAMES), default="DOP853")
     num.add_argument("--samples-per-orbit", type=_types.samples_per_orbit, default=200)
     num.add_argument("--backend", choices=("auto", "scipy", "compiled"), default="auto",
                      help="auto (default): compiled for exact/paper with DOP853 and constant "

@@ -117,10 +117,11 @@ def run(args: argparse.Namespace) -> int:
     """Parse, run the sweep, write the NetCDF file (and the plot).
 
     Exit status: 0 written; 2 bad input or output paths (checked before any sample runs);
-    5 a file could not be written after the sweep (the results are kept in a rescue file
-    named in the message); 130/143 interrupted (the samples done are written, the others
-    have status "not run (interrupted)" and the file ``complete = 0``; nothing if none was
-    done). Failed samples do not fail the sweep: they are recorded in ``status``.
+    3 every sample failed (the file is written, with the reasons in ``status``); 5 a file
+    could not be written after the sweep (the results are kept in a rescue file named in the
+    message); 130/143 interrupted (the samples done are written, the others have status
+    "not run (interrupted)" and the file ``complete = 0``; nothing if none was done). Some
+    failed samples do not fail the sweep: they are recorded in ``status``.
     """
     from ..sweep import check_scheduler, plot, sweep, write_netcdf
 
@@ -134,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     ds = sweep(sc, grid=grid or None, vary=vary or None, samples=args.samples, seed=args.seed,
                analysis=analysis, orbits=args.orbits, samples_per_orbit=args.samples_per_orbit,
                rtol=args.rtol, scheduler=args.scheduler, workers=args.workers,
-               progress=not args.no_progress)
+               progress=not args.no_progress and sys.stderr.isatty())  # never into a log
     from ..io.netcdf import format_name
     from ._output import figure_format, file_record, wrote
 
@@ -181,6 +182,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"chainsat: interrupted after {ds.attrs['samples_done']} of {doc['samples']} "
               "samples; the others are marked 'not run (interrupted)'", file=sys.stderr)
         return 130
+    if doc["samples"] and doc["failed"] == doc["samples"]:
+        first = next(iter(doc["failures"]))
+        print(f"chainsat: error: every sample failed ({first})", file=sys.stderr)
+        return 3
     return 0
 
 
