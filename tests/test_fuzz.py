@@ -287,3 +287,39 @@ def test_every_angle_round_trips_exactly():
     text = model_file.dumps(sc.with_orbit(dataclasses.replace(
         sc.orbit, true_anomaly=math.radians(-42.29))))
     assert "true_anomaly_deg = -42.29\n" in text
+
+
+_FLAG_EDGES = ["1e308", "-1e308", "1e400", "-1", "0", "nan", "inf", "-inf", "1" + "0" * 400,
+               "5e-324", "100000000", "0x10", "1,2", "", "1e6", "9223372036854775808"]
+
+
+def test_every_numeric_flag_of_every_command_is_range_checked_when_read():
+    # each typed flag, each edge value: refused in one line naming the flag (exit 2), or read
+    # as a finite number inside the flag's own range; nothing is computed here
+    import argparse
+    import math
+
+    from chainsat.cli import _Parser, build_parser
+    from chainsat.commands import _types
+
+    typed = {getattr(_types, name) for name in dir(_types) if callable(getattr(_types, name))}
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    checked = 0
+    for command, cp in sub.choices.items():
+        for action in cp._actions:
+            if action.type not in typed or not action.option_strings:
+                continue
+            flag = max(action.option_strings, key=len)
+            for value in _FLAG_EDGES:
+                try:
+                    got = _Parser._get_value(cp, action, value)
+                except ModelError as err:
+                    assert flag in str(err) and "\n" not in str(err), (command, flag, err)
+                    continue
+                except argparse.ArgumentError:
+                    continue  # argparse's own one-line usage error (exit 2)
+                checked += 1
+                if isinstance(got, float | int):
+                    assert math.isfinite(got) and abs(got) <= 2**63, (command, flag, value)
+    assert checked > 20  # the edge values that are valid somewhere were read, not refused

@@ -98,6 +98,27 @@ def nonnegative_float(text: str) -> float:
     return value
 
 
+#: Largest motor copper-loss coefficient R/k_t^2, W/(N m)^2 (a kilowatt per milli-newton metre
+#: squared is already no motor).
+MAX_LOSS_COEFFICIENT = 1e9
+
+
+def loss_coefficient(text: str) -> float:
+    """A copper-loss coefficient, W/(N m)^2: finite, 0 to :data:`MAX_LOSS_COEFFICIENT`."""
+    value = nonnegative_float(text)
+    if value > MAX_LOSS_COEFFICIENT:
+        raise _fail(text, f"must be at most {MAX_LOSS_COEFFICIENT:g} W/(N m)^2")
+    return value
+
+
+def absolute_tolerance(text: str) -> float:
+    """An absolute solver tolerance (rad, rad per radian of orbit): finite, > 0 and <= 1."""
+    value = positive_float(text)
+    if value > 1.0:
+        raise _fail(text, "must be <= 1 (an absolute tolerance in rad)")
+    return value
+
+
 def duration(text: str) -> str:
     """A time with a unit (``0.25orbit``, ``600s``, ``10min``, ``1h``), finite and > 0; kept
     as text (an orbit's length is known once the model is read, where the upper end is

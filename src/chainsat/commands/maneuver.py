@@ -51,7 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--objective", default="torque2",
                    help="torque2 (integral of squared torques) or energy (electrical energy: "
                         "integral of |torque x rate| + loss-coefficient x torque^2)")
-    p.add_argument("--loss-coefficient", type=_types.nonnegative_float, default=0.0, metavar="C",
+    p.add_argument("--loss-coefficient", type=_types.loss_coefficient, default=0.0, metavar="C",
                    help="motor copper loss R/k_t^2 in W/(N m)^2 for --objective energy (0)")
     p.add_argument("--torque-limit", metavar="LIMITS",
                    help="N m, one value for all or per actuator: B0=0.02,H1=0.005")

@@ -31,7 +31,6 @@ from ._types import (
     eccentricity,
     floats,
     orbits,
-    positive_float,
     tolerance,
 )
 
@@ -101,7 +100,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     num = p.add_argument_group("integrator")
     num.add_argument("--rtol", type=tolerance, default=1e-10,
                      help="relative tolerance (1e-10)")
-    num.add_argument("--atol", type=positive_float, default=1e-12,
+    num.add_argument("--atol", type=_types.absolute_tolerance, default=1e-12,
                      help="absolute tolerance, rad and rad per radian of orbit (1e-12)")
     num.add_argument("--method", choices=list(METHOD_NAMES), default="DOP853")
     num.add_argument("--samples-per-orbit", type=_types.samples_per_orbit, default=200)
