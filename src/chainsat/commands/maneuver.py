@@ -21,6 +21,7 @@ from ..errors import ModelError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
 from ..linear import linearize
+from . import _types
 from ._output import figure_format, wrote
 from ._overrides import with_eccentricity
 from ._types import eccentricity
@@ -42,20 +43,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "<ball-jointed body>.pitch|roll|yaw")
     p.add_argument("--from", dest="start", metavar="ANGLES",
                    help="start angles (default: the equilibrium, at rest)")
-    p.add_argument("--duration", required=True, help="maneuver time: 0.25orbit, 600s, 10min")
+    p.add_argument("--duration", required=True, type=_types.duration,
+                   help="maneuver time: 0.25orbit, 600s, 10min")
     p.add_argument("--actuators", default="default",
                    help="comma-separated: B0 (G_E on B0), H1 or B0-B1 (hinge torque), 'all'; "
                         "default B0 and every hinge (Sec. VII)")
     p.add_argument("--objective", default="torque2",
                    help="torque2 (integral of squared torques) or energy (electrical energy: "
                         "integral of |torque x rate| + loss-coefficient x torque^2)")
-    p.add_argument("--loss-coefficient", type=float, default=0.0, metavar="C",
+    p.add_argument("--loss-coefficient", type=_types.loss_coefficient, default=0.0, metavar="C",
                    help="motor copper loss R/k_t^2 in W/(N m)^2 for --objective energy (0)")
     p.add_argument("--torque-limit", metavar="LIMITS",
                    help="N m, one value for all or per actuator: B0=0.02,H1=0.005")
     p.add_argument("--hinge-limit", metavar="ANGLE",
                    help="|phi_n| limit for every hinge angle, e.g. 60deg")
-    p.add_argument("--intervals", type=int, default=60, help="collocation intervals (60)")
+    p.add_argument("--intervals", type=_types.intervals, default=60,
+                   help="collocation intervals (60)")
     p.add_argument("--paper-model", action="store_true",
                    help="optimize on Eq. (45) without the centripetal terms")
     p.add_argument("--no-replay", action="store_true", help="skip the open-loop replay")
@@ -180,14 +183,26 @@ def run(args: argparse.Namespace) -> int:
         from ..view import check_output_path, require_plotly
 
         require_plotly()
-        check_output_path(args.html)
+        check_output_path(args.html, "--html")
     try:
         res = design()
     except ManeuverError as err:
         if args.out and err.partial is not None:
-            best = _best_iterate_path(args.out)
-            write_dataset(err.partial.to_xarray(), best)
-            wrote(best, _format(best) + ", best iterate, NOT a solution")
+            best = str(_best_iterate_path(args.out))
+            partial = err.partial
+
+            def best_iterate(path: str) -> str:
+                ds = partial.to_xarray()
+                ds.attrs["complete"] = 0  # not a solution
+                write_dataset(ds, path)
+                return _format(path) + ", best iterate, NOT a solution"
+
+            done, failure = write_outputs([Output("--out", best, "netcdf", best_iterate)],
+                                          None)
+            for path, fmt in done:
+                wrote(path, fmt)
+            if failure:
+                print(f"chainsat: error: {failure}", file=sys.stderr)
         raise
     replay = None if args.no_replay else res.replay()
     doc = _report(res, replay, tol)
