@@ -224,6 +224,20 @@ def test_linear_least_peak_torque_is_bang_bang_for_a_free_body():
     assert 2 * math.sqrt(I33 * th / umax) <= t_min <= 2 * math.sqrt(I33 * th / umax) * 1.03
 
 
+def test_an_unlimited_actuator_is_free_in_the_least_peak_torque():
+    """An infinite limit leaves that actuator unbounded. The hinge torque alone steers the
+    two-body chain (controllable from G_H alone), so with it unlimited the limited main-body
+    torque need not act: the least ratio is 0, the limit of a finite hinge limit grown
+    without bound."""
+    from chainsat.control.gramian import min_peak_ratio
+
+    lin = chainsat.linearize(chainsat.load(TABLE1.parent / "two_body_sec7.toml"), warn=False)
+    start, target, T = lin.phi_eq, lin.phi_eq + np.radians([20.0, -30.0]), 1000.0
+    free = min_peak_ratio(lin, start, target, T, [0, 2], np.array([0.02, math.inf]), 20)
+    wide = min_peak_ratio(lin, start, target, T, [0, 2], np.array([0.02, 1e9]), 20)
+    assert abs(free) < 1e-12 and 0.0 <= wide < 1e-6
+
+
 def test_infeasible_duration_hint_is_checked_on_the_exact_model():
     with pytest.raises(ManeuverError, match=r"solves \(checked\)") as info, \
             pytest.warns(chainsat.ChainsatWarning, match="cannot make this slew"):

@@ -171,7 +171,8 @@ def min_peak_ratio(lin: LinearModel, phi_start: np.ndarray, phi_target: np.ndarr
     Torques linear between ``intervals`` equal steps (as in the maneuver transcription),
     discretized exactly (first-order hold by Van Loan's block exponential); the final state is
     an equality, the peak ratio s is minimized subject to |u_a,k| <= s limit_a. A value <= 1
-    means the linear model can do the slew within the limits in that time.
+    means the linear model can do the slew within the limits in that time. Actuators whose
+    limit is infinite are free (no bound, outside the ratio).
     """
     from scipy.optimize import linprog
 
@@ -200,13 +201,17 @@ def min_peak_ratio(lin: LinearModel, phi_start: np.ndarray, phi_target: np.ndarr
     # scale the rate rows by the duration, and the torques by their limits
     S = np.concatenate([np.ones(n), np.full(n, duration)])
     L = np.tile(np.asarray(limits, float), intervals + 1)
+    # an actuator without a limit is free: unscaled and outside the peak constraint
+    limited = np.isfinite(L)
+    L = np.where(limited, L, 1.0)
     nu = L.size
     c = np.zeros(nu + 1)
     c[-1] = 1.0
     A_eq = np.hstack([S[:, None] * C * L[None, :], np.zeros((2 * n, 1))])
-    eye = np.eye(nu)
-    A_ub = np.vstack([np.hstack([eye, -np.ones((nu, 1))]), np.hstack([-eye, -np.ones((nu, 1))])])
-    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(2 * nu), A_eq=A_eq, b_eq=S * rhs,
+    eye = np.eye(nu)[limited]
+    peak = -np.ones((eye.shape[0], 1))
+    A_ub = np.vstack([np.hstack([eye, peak]), np.hstack([-eye, peak])])
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(2 * eye.shape[0]), A_eq=A_eq, b_eq=S * rhs,
                   bounds=[(None, None)] * nu + [(0, None)], method="highs")
     return float(res.x[-1]) if res.status == 0 else math.inf
 
