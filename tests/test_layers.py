@@ -25,7 +25,7 @@ FLOORS: list[tuple[str, tuple[str, ...]]] = [
     ("formats", ("io.model_file",)),
     ("analyses", ("linear", "modal", "simulation", "floquet", "control", "sweep",
                   "sweep_paths", "sweep_response", "batch", "disturbances")),
-    ("edge", ("", "_providers", "io", "view", "commands", "cli", "__main__", "examples",
+    ("edge", ("", "_providers", "io", "view", "commands", "cli", "_launch", "__main__", "examples",
               "fast.warmup")),
 ]
 

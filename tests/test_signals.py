@@ -153,3 +153,51 @@ def test_sigterm_ends_a_two_worker_sweep_and_its_workers(tmp_path):
         with xr.open_dataset(out) as ds:
             assert ds.attrs["complete"] == 0
             assert 0 < ds.attrs["samples_done"] < 2000000
+
+
+@pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupt_while_the_command_line_loads_is_one_line(capsys, monkeypatch, signum,
+                                                             status):
+    """The console entry point imports chainsat.cli inside its guard: a signal while those
+    modules load is one line and the status, not a traceback."""
+    from chainsat import _launch
+
+    class Loading:  # stands for chainsat.cli while its imports run when the signal comes
+        def __getattr__(self, name):
+            if signum == signal.SIGTERM:
+                _launch._on_sigterm(signum, None)  # raises, as the handler does
+            raise KeyboardInterrupt
+
+    monkeypatch.setitem(sys.modules, "chainsat.cli", Loading())
+    monkeypatch.setattr(_launch, "_terminated", [])
+    assert _launch.main() == status
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "chainsat: terminated (SIGTERM)" if status == 143 else "chainsat: interrupted"]
+
+
+# Sends the process a real SIGINT the moment it starts importing the named module.
+_SIGINT_ON_IMPORT = """
+import os, signal, sys
+TRIP = sys.argv[1]
+class Trip:
+    def find_spec(self, name, path=None, target=None):
+        if name == TRIP:
+            os.kill(os.getpid(), signal.SIGINT)
+        return None
+sys.meta_path.insert(0, Trip())
+sys.argv[1:] = ["-q", "modes", "table1"]
+from chainsat._launch import main
+raise SystemExit(main())
+"""
+
+
+@pytest.mark.parametrize("module", ["chainsat.cli", "chainsat.io.atomic", "chainsat.commands",
+                                    "chainsat.io.model_file", "chainsat.dynamics"])
+def test_a_real_sigint_while_modules_load_is_one_line(tmp_path, module):
+    """A real SIGINT while the command line's modules, the model reader or the dynamics load
+    ends the process with one line and 130, never a traceback."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    proc = subprocess.run([sys.executable, "-c", _SIGINT_ON_IMPORT, module],
+                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip().splitlines() == ["chainsat: interrupted"], proc.stderr

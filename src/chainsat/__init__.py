@@ -10,7 +10,6 @@ Quick start::
 
 from . import _providers  # noqa: F401 (the view, modes... of low-level objects)
 from ._version import __version__ as __version__
-from .disturbances import disturbances  # eager, as sweep
 from .errors import (
     ChainsatWarning,
     ModelError,
@@ -42,10 +41,10 @@ _LAZY = {
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-# ``floquet`` and ``sweep`` are modules that are also called as their functions:
-# chainsat.floquet(sc), chainsat.sweep(...)
-_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "floquet", "plotting",
-               "sweep")
+# ``disturbances``, ``floquet`` and ``sweep`` are modules that are also called as their
+# functions: chainsat.floquet(sc), chainsat.sweep(...), chainsat.disturbances(sc)
+_SUBMODULES = ("batch", "control", "disturbances", "environment", "examples", "fast",
+               "floquet", "plotting", "sweep")
 
 
 def __getattr__(name: str):

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ModelError
+from .hooks import callable_module
 from .model import Spacecraft
 
 __all__ = ["SOURCES", "DisturbanceBudget", "active_sources", "disturbances",
@@ -509,3 +510,7 @@ def disturbances(sc: Spacecraft, orbits: float = 1.0, attitude: str = "held",
                              dyn.hinge_names, np.array(torque), np.array(body_torque),
                              np.array(hinge_mag), np.array(hinge_dof), np.array(momentum),
                              attitude)
+
+
+# ``chainsat.disturbances`` is this module and, called, the function (see hooks.callable_module)
+callable_module(__name__, disturbances)

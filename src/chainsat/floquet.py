@@ -27,8 +27,6 @@ cycles per orbit.
 from __future__ import annotations
 
 import math
-import sys
-import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +38,7 @@ from .dynamics import spatial_linear as sl
 from .dynamics.spatial_linear import to_minimal
 from .dynamics.spatial_model import SpatialModel
 from .errors import ModelError, SimulationError
+from .hooks import callable_module
 from .model import Spacecraft
 from .simulation.spatial import OutputTimes, Solver, orbit_args, simulate_spatial
 
@@ -594,17 +593,4 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
     return FloquetResult(sc, y0, mult, residual, max(iterations, 1), peak)
 
 
-class _CallableModule(types.ModuleType):
-    """This module, callable as its main function.
-
-    ``chainsat.floquet(sc)`` is :func:`floquet`: once the module is imported the package's
-    attribute ``floquet`` is the module itself (Python sets it), so the module answers the
-    call, and ``chainsat.floquet.floquet``, ``from chainsat.floquet import ...`` keep working.
-    """
-
-    def __call__(self, sc: Spacecraft, *args, **kwargs) -> FloquetResult:
-        """:func:`floquet` (same parameters)."""
-        return floquet(sc, *args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule
+callable_module(__name__, floquet)

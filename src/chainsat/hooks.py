@@ -35,3 +35,23 @@ def call(name: str, *args: Any, **kwargs: Any) -> Any:
     except KeyError:
         raise LookupError(f"nothing provides {name!r}: import chainsat first") from None
     return function(*args, **kwargs)
+
+
+def callable_module(module_name: str, function: Callable[..., Any]) -> None:
+    """Make the module ``module_name`` answer a call with ``function``.
+
+    ``chainsat.sweep``, ``chainsat.floquet`` and ``chainsat.disturbances`` are modules and, as
+    documented, functions: once a submodule is imported Python sets the package's attribute of
+    that name to the module, so the module itself must run the function when called, while
+    ``chainsat.sweep.plot`` and ``from chainsat.floquet import ...`` keep working.
+    """
+    import sys
+    import types
+
+    class _CallableModule(types.ModuleType):
+        __doc__ = function.__doc__
+
+        def __call__(self, *args: Any, **kwargs: Any) -> Any:
+            return function(*args, **kwargs)
+
+    sys.modules[module_name].__class__ = _CallableModule

@@ -53,7 +53,6 @@ import math
 import os
 import re
 import sys
-import types
 import warnings
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -64,6 +63,7 @@ from typing import Any, Literal, get_args
 import numpy as np
 
 from .errors import ChainsatWarning, ModelError, require
+from .hooks import callable_module
 from .io import model_file
 from .model import Spacecraft
 from .sweep_paths import _PATH, _set
@@ -925,11 +925,4 @@ sweep.plot = plot  # type: ignore[attr-defined]
 sweep.write_netcdf = write_netcdf  # type: ignore[attr-defined]
 
 
-class _CallableModule(types.ModuleType):
-    """The module ``chainsat.sweep``, which runs :func:`sweep` when called."""
-
-    def __call__(self, *args: Any, **kwargs: Any):
-        return sweep(*args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule
+callable_module(__name__, sweep)
