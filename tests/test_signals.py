@@ -201,3 +201,66 @@ def test_a_real_sigint_while_modules_load_is_one_line(tmp_path, module):
                           capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr.strip().splitlines() == ["chainsat: interrupted"], proc.stderr
+
+
+def _long_urdf(path: Path, links: int) -> Path:
+    body = ['<robot name="long">']
+    for k in range(links):
+        body.append(f'<link name="l{k}"><inertial><mass value="1"/><origin xyz="0 0 0.5"/>'
+                    '<inertia ixx="0.1" iyy="0.1" izz="0.01" ixy="0" ixz="0" iyz="0"/>'
+                    '</inertial></link>')
+        if k:
+            body.append(f'<joint name="j{k}" type="revolute"><parent link="l{k - 1}"/>'
+                        f'<child link="l{k}"/><origin xyz="0 0 1"/><axis xyz="1 0 0"/>'
+                        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>')
+    body.append("</robot>")
+    path.write_text("\n".join(body))
+    return path
+
+
+# Each long-running command with work enough to be still running after the wait below.
+_LONG = {
+    "simulate-3d": ["simulate", "boom_gimbal", "--orbits", "2000", "--out", "run.nc"],
+    "maneuver": ["maneuver", "table1", "--to", "phi0=20deg,phi1=-30deg", "--duration",
+                 "0.25orbit", "--intervals", "3000", "--no-replay", "--out", "m.nc"],
+    "stability": ["stability", "eccentric_resonance", "--rtol", "1e-12",
+                  "--monodromy", "differences"],
+    "import": ["import", "long.urdf", "--orbit", "altitude_km=500", "-o", "long.toml"],
+}
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+@pytest.mark.parametrize("name", list(_LONG))
+def test_sigint_stops_each_long_running_command(tmp_path, name):
+    """SIGINT two seconds into the work: one line, status 130 within seconds, no traceback,
+    no temporary file left, no child process left."""
+    if name == "maneuver":
+        pytest.importorskip("casadi")
+    if name == "import":
+        _long_urdf(tmp_path / "long.urdf", 20000)
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src"), "PYTHONWARNINGS": "ignore"}
+    proc = subprocess.Popen([sys.executable, "-m", "chainsat", "-q", *_LONG[name]],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            cwd=tmp_path)
+    try:
+        time.sleep(2.0)
+        assert proc.poll() is None, ("finished before the signal", proc.communicate())
+        children = _children(proc.pid)
+        start = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        took = time.monotonic() - start
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    text = err.decode()
+    assert proc.returncode == 130, text
+    assert "Traceback" not in text, text
+    lines = [ln for ln in text.splitlines() if ln.startswith("chainsat:")]
+    assert len(lines) == 1 and "interrupted" in lines[0], text
+    assert took < 15.0, took  # about a second unloaded: a hang guard
+    assert not list(tmp_path.glob(".*.part")) and not list(tmp_path.glob("*.part"))
+    time.sleep(0.5)
+    assert [p for p in children if Path(f"/proc/{p}").exists()
+            and "zombie" not in Path(f"/proc/{p}/status").read_text().lower()] == []
