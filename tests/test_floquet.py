@@ -299,3 +299,58 @@ def test_shooting_shows_its_iterations_only_when_asked(monodromy, capfd):
     err = capfd.readouterr().err
     assert "Newton shooting" in err and "residual" in err
     np.testing.assert_allclose(shown.multipliers, quiet.multipliers)
+
+
+def _beletsky_periodic(e: float, k: float, x: np.ndarray):
+    """Periodic pitch solution of Beletsky's equation by Newton shooting in true anomaly from
+    ``x`` = (theta, dtheta/dnu) at perigee; its monodromy from the variational equations."""
+    f = beletsky(e, k)
+    for _ in range(30):
+        sol = solve_ivp(f, (0, 2 * np.pi), np.concatenate([x, [1.0, 0.0, 0.0, 1.0]]),
+                        rtol=1e-12, atol=1e-14, method="DOP853")
+        end = sol.y[:, -1]
+        Phi = np.array([[end[2], end[3]], [end[4], end[5]]])
+        F = end[:2] - x
+        if np.max(np.abs(F)) < 1e-11:
+            return x, np.linalg.eigvals(Phi)
+        x = x - np.linalg.solve(Phi - np.eye(2), F)
+    raise AssertionError("the reference shooting did not converge")
+
+
+@pytest.mark.slow
+def test_the_chart_finds_periodic_solutions_far_from_the_vertical():
+    """Two points of the eccentric_resonance chart where shooting from the vertical fails but a
+    stable periodic pitch libration of 23-27 deg exists (found independently on Beletsky's
+    planar pitch equation in true anomaly): the chart continues to them."""
+    import warnings
+
+    from chainsat.io import model_file
+    from chainsat.sweep import Options, _floquet_continued, run_chunk
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", chainsat.ChainsatWarning)
+        base = chainsat.load(chainsat.examples.path("eccentric_resonance"))
+    I11, I33 = base.bodies[0].inertia[0][0], base.bodies[0].inertia[2][2]
+    names = ["orbit.eccentricity", "B0.inertia_kg_m2[1]"]
+    # I22 = 64.84848, e = 0.2090909: from the vertical with dtheta/dnu = -0.4030427
+    e, i22 = 0.2090909, 64.84848
+    _, mu_ref = _beletsky_periodic(e, (i22 - I11) / I33, np.array([0.0, -0.4030427]))
+    assert np.allclose(np.abs(mu_ref), 1.0, atol=1e-6)  # stable, on the unit circle
+    doc = model_file.to_dict(base)
+    from chainsat.sweep_paths import _set
+
+    for name, v in zip(names, (e, i22), strict=True):
+        _set(doc, name, v)
+    sc = model_file.from_dict(doc)
+    with pytest.raises(chainsat.SimulationError):
+        floquet(sc, peaks=False)  # shooting from the vertical does not reach it
+    res = _floquet_continued(sc, Solver(rtol=1e-9, atol=1e-12), np.array([[e, i22]]), 0, {},
+                             np.ones(2))
+    assert res is not None and res.stable
+    for mu in mu_ref:  # Beletsky's pitch multipliers are among the 3-D body's
+        assert np.min(np.abs(res.multipliers - mu)) < 1e-5
+    # e = 0.1697, I22 = 67.27, through the chart's own chunk: found, |mu| = 1
+    out = run_chunk(model_file.to_dict(base), names, np.array([[0.1697, 67.27]]),
+                    Options(("floquet",), rtol=1e-9, atol=1e-12))
+    assert out["status"][0] == "ok" and out["floquet_kind"][0] == "stable"
+    assert abs(out["floquet_max_multiplier"][0] - 1.0) < 1e-6

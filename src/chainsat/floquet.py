@@ -358,7 +358,7 @@ class _BatchedFlow:
 def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
             max_iter: int = 12, step: float = 1e-6,
             monodromy: str = "batched", peaks: bool = True,
-            progress: bool = False) -> FloquetResult:
+            progress: bool = False, guess: np.ndarray | None = None) -> FloquetResult:
     """Periodic solution of period one orbit and its Floquet multipliers.
 
     Parameters
@@ -384,6 +384,10 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     progress : bool
         Show the shooting iterations and the periodicity residual on stderr (a terminal's
         progress bar; ``chainsat stability`` turns it on when stderr is a terminal).
+    guess : array, optional
+        A state (the layout of :mod:`chainsat.dynamics.coordinates`) to start the shooting
+        from instead of rest on the vertical: the ``y0`` of a periodic solution of a nearby
+        model, for continuation (a stability chart continues from its neighbours).
 
     Returns
     -------
@@ -427,9 +431,14 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
     residual = np.inf
     iterations = 0
     J = None
+    if guess is not None:
+        guess = np.asarray(guess, dtype=float)
+        if guess.shape != (lay.size,):
+            raise ModelError("guess", guess.shape, "must be one state of the model's layout")
+        x = to_minimal(model, y_ref, lay.normalize(guess)) / scale
     if monodromy == "batched" and solver.method == "DOP853" and solver.backend != "scipy":
         return _floquet_batched(sc, model, y_ref, scale, solver, tol, max_iter, step, peaks,
-                                progress=progress)
+                                progress=progress, x0=x)
     bar = _ShootingProgress(max_iter, progress)
     for it in range(1, max_iter + 1):
         iterations = it
@@ -492,7 +501,7 @@ def _not_converged(max_iter: int, residual: float) -> None:
 def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
                      scale: np.ndarray, solver: Solver, tol: float, max_iter: int,
                      step: float, peaks: bool = True, planar: bool = True,
-                     progress: bool = False) -> FloquetResult:
+                     progress: bool = False, x0: np.ndarray | None = None) -> FloquetResult:
     """:func:`floquet` by batches of the compiled flow.
 
     Newton's method on the one-orbit map with Broyden's update of its Jacobian: one batch
@@ -527,7 +536,7 @@ def _floquet_batched(sc: Spacecraft, model: SpatialModel, y_ref: np.ndarray,
         mapped = flow.map(np.vstack([x, x + E]))[:, sub]
         return mapped[0], (mapped[1:] - mapped[0]).T / step
 
-    z = np.zeros(dim)
+    z = np.zeros(dim) if x0 is None else np.asarray(x0, dtype=float)[sub].copy()
     mapped, J = forward(z)
     F = mapped - z
     residual = float(np.max(np.abs(F)))

@@ -309,22 +309,36 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
 
         mmax = np.full(k, np.nan)
         kind = np.array([""] * k, dtype=object)
+        solver = Solver(rtol=options.rtol, atol=options.atol)
+        solved: dict[int, np.ndarray] = {}  # sample -> y0 of its periodic solution
+        failed: list[int] = []
         for i, sc in enumerate(crafts):
             if sc is None or status[i] != "ok":
                 continue
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", ChainsatWarning)
-                    res = floquet(sc, Solver(rtol=options.rtol, atol=options.atol),
-                                  peaks=False)
+                    res = floquet(sc, solver, peaks=False)
             except (SimulationError, ModelError, ArithmeticError, ValueError,
                     np.linalg.LinAlgError) as err:
-                status[i] = f"no periodic solution: {err}"
+                status[i] = f"periodic solution not found: {err}"
+                failed.append(i)
                 continue
+            solved[i] = res.y0
             mmax[i] = float(np.max(np.abs(res.multipliers)))
-            kinds = res.kinds()
-            kind[i] = ("stable" if res.stable else "parametric resonance" if "-1" in kinds
-                       else "divergence" if "+1" in kinds else "flutter")
+            kind[i] = _floquet_kind(res)
+        # Shooting from the vertical misses periodic solutions far from it: continue from the
+        # nearest solved samples of this chunk, then along e from the circular orbit.
+        span = np.ptp(values, axis=0) if k else np.zeros(0)
+        span = np.where(span > 0, span, 1.0)
+        for i in failed:
+            res = _floquet_continued(crafts[i], solver, values, i, solved, span)
+            if res is None:
+                continue
+            status[i] = "ok"
+            solved[i] = res.y0
+            mmax[i] = float(np.max(np.abs(res.multipliers)))
+            kind[i] = _floquet_kind(res)
         out["floquet_max_multiplier"] = mmax
         out["floquet_kind"] = kind
     out["status"] = np.array(status, dtype=object)
@@ -332,6 +346,52 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
 
 
 _SCHEDULER = re.compile(r"^(tcp|tls|ucx|ws|wss|inproc)://[^\s/:]+(:\d{1,5})?/?$")
+
+
+def _floquet_kind(res) -> str:
+    kinds = res.kinds()
+    return ("stable" if res.stable else "parametric resonance" if "-1" in kinds
+            else "divergence" if "+1" in kinds else "flutter")
+
+
+#: steps of the continuation along the eccentricity from the circular orbit
+ECCENTRICITY_STEPS = 8
+
+
+def _floquet_continued(sc: Spacecraft, solver, values: np.ndarray, i: int,
+                       solved: dict[int, np.ndarray], span: np.ndarray):
+    """The periodic solution of sample ``i`` by continuation, or None if none is found.
+
+    First from the periodic solutions of the nearest solved samples (distance in parameter
+    space scaled by each parameter's spread), then along the eccentricity: e from 0 (the
+    vertical, exactly periodic) to the sample's in :data:`ECCENTRICITY_STEPS` steps, each
+    shooting started from the previous solution."""
+    from dataclasses import replace
+
+    from .errors import SimulationError
+    from .floquet import floquet
+
+    errors = (SimulationError, ModelError, ArithmeticError, ValueError, np.linalg.LinAlgError)
+    near = sorted(solved, key=lambda j: float(np.sum(((values[j] - values[i]) / span) ** 2)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ChainsatWarning)
+        for j in near[:2]:
+            try:
+                return floquet(sc, solver, peaks=False, guess=solved[j])
+            except errors:
+                pass
+        e = sc.orbit.eccentricity
+        if e <= 0.0:
+            return None
+        guess = None
+        try:
+            for ek in np.linspace(0.0, e, ECCENTRICITY_STEPS + 1)[1:]:
+                step = replace(sc, orbit=replace(sc.orbit, eccentricity=float(ek)))
+                res = floquet(step, solver, peaks=False, guess=guess)
+                guess = res.y0
+        except errors:
+            return None
+    return res
 
 
 def check_scheduler(address: str) -> str:
