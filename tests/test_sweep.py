@@ -421,3 +421,21 @@ def test_no_progress_bar_into_a_log(tmp_path, capfd):
                  str(out)]) == 0
     err = capfd.readouterr().err
     assert "sample" not in err and "\r" not in err, err
+
+
+def test_monte_carlo_histograms_are_laid_out_as_a_grid(sc):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from chainsat.sweep import HIST_COLUMNS, plot
+
+    ds = sweep(sc, vary={"B1.mass_kg": ("normal", 30.0, 3.0)}, samples=8, analysis="modes")
+    fig = plot(ds)
+    shown = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(shown) == ds.sizes["mode"] == 5
+    columns = {round(ax.get_position().x0, 3) for ax in shown}
+    assert len(columns) == min(5, HIST_COLUMNS)  # wrapped into rows, not one long row
+    width, height = fig.get_size_inches()
+    assert width / height < 3.0
+    for ax in shown:
+        assert ax.xaxis.get_offset_text().get_text() == ""  # no offset under the label

@@ -781,6 +781,10 @@ def _stability_map(ds, names: list[str], ax) -> None:
     ax.set_ylabel(_axis_label(ds, names[1]))
 
 
+#: histogram panels per row of a Monte Carlo figure
+HIST_COLUMNS = 4
+
+
 def plot(ds, ax=None):
     """Stability map (two grid parameters), a line (one) or histograms (Monte Carlo).
 
@@ -834,19 +838,31 @@ def plot(ds, ax=None):
     dim = "body" if var == peak else "mode"
     entries = list(ds[dim].values)
     flat = ds[var].stack(_s=[d for d in ds[var].dims if d != dim])
-    fig, axes = plt.subplots(1, len(entries), figsize=(2.6 * len(entries), 3), squeeze=False)
+    from matplotlib.ticker import MaxNLocator
+
+    # a grid of panels at most HIST_COLUMNS wide (a page, not one long row)
+    cols = min(len(entries), HIST_COLUMNS)
+    rows = -(-len(entries) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.3 * rows + 0.8), squeeze=False,
+                             layout="constrained")
     for j, label in enumerate(entries):
         vals = flat.sel({dim: label}).values
         vals = vals[np.isfinite(vals)]
-        a = axes[0, j]
+        a = axes[j // cols, j % cols]
         if vals.size:
             a.hist(vals, bins=np.histogram_bin_edges(vals, bins="auto"))
         a.set_title(f"mode {label}" if dim == "mode" else str(label), fontsize="small")
-        a.set_xlabel(labels[var], fontsize="small")
-    axes[0, 0].set_ylabel("samples")
+        if j // cols == rows - 1 or j + cols >= len(entries):  # the lowest panel of a column
+            a.set_xlabel(labels[var], fontsize="small")
+        a.tick_params(labelsize="x-small")
+        a.xaxis.set_major_locator(MaxNLocator(4))  # labels that do not run into each other
+        a.ticklabel_format(axis="x", useOffset=False)  # values, not "+2.496e1" by the label
+    for j in range(len(entries), rows * cols):
+        axes[j // cols, j % cols].set_visible(False)
+    for r in range(rows):
+        axes[r, 0].set_ylabel("samples")
     ok = int(ds["ok"].sum())
     fig.suptitle(f"{ds.attrs['model']}: dispersion over {ok} of {int(ds['ok'].size)} samples")
-    fig.tight_layout()
     return fig
 
 

@@ -243,3 +243,32 @@ def test_cli_json_has_the_same_keys_and_values_for_a_planar_run_and_its_3d_run(c
             loads["max_abs_force_N"], rel=1e-7)
     assert planar["jacobi_drift"]["excitation_energy_J"] == pytest.approx(
         spatial["jacobi_drift"]["excitation_energy_J"], rel=1e-7)
+
+
+def test_the_3d_figure_unwraps_shows_hinges_and_flags_aliasing():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    # a body spun about the orbit normal tumbles: pitch runs past +-180 deg
+    Omega = chainsat.Orbit("altitude_km", 500.0).rate
+    spin = chainsat.SpatialInitialState(((1.0, 0.0, 0.0, 0.0),), ((0.0, 0.0, 3.0 * Omega),))
+    sc = chainsat.Spacecraft((chainsat.Body("B0", 10.0, (1.0, 3.0, 3.5)),), (),
+                             chainsat.Orbit("altitude_km", 500.0), spin)
+    res = chainsat.simulate(sc, chainsat.OutputTimes(1.0, 400), spatial=True)
+    assert np.ptp(np.unwrap(np.radians(res.euler_deg[:, 0, 0]))) > 2 * np.pi  # it tumbles
+    fig = res.plot()
+    pitch = next(ln for ln in fig.axes[0].get_lines() if ln.get_label() == "pitch")
+    assert np.max(np.abs(np.diff(pitch.get_ydata()))) < 30.0  # no vertical wrap lines
+    assert np.ptp(pitch.get_ydata()) > 360.0
+    # a chain: one row of hinge angles per hinge, legends beside the axes, not under the title
+    chain = chainsat.load(EXAMPLES / "boom_gimbal.toml")
+    fine = chainsat.simulate(chain, chainsat.OutputTimes(0.2, 400))
+    fig = fine.plot()
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert any("hinge hub-boom" in lab for lab in labels)
+    assert any("hinge boom-instrument" in lab for lab in labels)
+    assert "envelope" not in fig._suptitle.get_text()
+    # the same run sampled 10 times per orbit: the 20-cycle-per-orbit modes cannot be drawn
+    coarse = chainsat.simulate(chain, chainsat.OutputTimes(0.2, 10 * 5))
+    fig = coarse.plot()
+    assert "envelope" in fig._suptitle.get_text()

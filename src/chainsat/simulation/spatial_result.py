@@ -184,34 +184,88 @@ class SpatialSimulationResult(SimulationResult):
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def plot(self, path: str | os.PathLike | None = None):
-        """Roll, pitch and yaw of every body against orbits (Fig. 3 layout: one row per
-        body), and the body rates."""
+        """The response for a reader: one row per body (pitch, roll, yaw from the orbital
+        frame, unwrapped, so a tumble is a ramp and not lines across the axes at +-180 deg,
+        beside the body rates over Omega) and one row of hinge angles (deg, unwrapped) per
+        hinge. A series whose samples zig-zag (motion faster than half the sampling rate)
+        is drawn as its envelope band and flagged, not as aliased lines."""
         import matplotlib
 
         if path is not None:
             matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
 
-        n = self.n
-        fig, axes = plt.subplots(n, 2, figsize=(11, 1.9 * n + 1), sharex=True, squeeze=False)
-        names = ("pitch", "roll", "yaw")
-        for k in range(n):
-            for j in range(3):
-                axes[k, 0].plot(self.orbits, self.euler_deg[:, k, j], label=names[j], lw=0.9)
-                axes[k, 1].plot(self.orbits, self.omega_body[:, k, j] / self.omega,
-                                label=f"omega_{j + 1}", lw=0.9)
-            axes[k, 0].set_ylabel(f"{self.spacecraft.body_names[k]}\nangle (deg)")
-            axes[k, 1].set_ylabel(r"$\omega/\Omega$ (rad/rad)")
-        axes[0, 0].legend(loc="upper right", fontsize=7, ncol=3)
-        axes[0, 1].legend(loc="upper right", fontsize=7, ncol=3)
         from ..plotting import THETA_LABEL
 
+        n = self.n
+        lay = self.spatial_model.layout
+        hinge_names = lay.minimal_names()[3:]
+        q = np.degrees(np.unwrap(np.asarray(self.hinge_coordinates), axis=0)) if n > 1 else None
+        rows = n + (n - 1)
+        fig, axes = plt.subplots(rows, 2, figsize=(11, 1.7 * rows + 1.2), sharex=True,
+                                 squeeze=False, layout="constrained")
+        x = np.asarray(self.orbits)
+        names = ("pitch", "roll", "yaw")
+        aliased: list[str] = []
+
+        def draw(ax, y, label, what):
+            if _zigzags(y):
+                aliased.append(what)
+                lo, hi = _envelope(y)
+                ax.fill_between(x, lo, hi, alpha=0.35, lw=0, label=f"{label} (envelope)")
+            else:
+                ax.plot(x, y, lw=0.9, label=label)
+
+        body_names = self.spacecraft.body_names
+        euler = np.degrees(np.unwrap(np.radians(self.euler_deg), axis=0))
+        for k in range(n):
+            for j in range(3):
+                draw(axes[k, 0], euler[:, k, j], names[j], f"{body_names[k]} {names[j]}")
+                draw(axes[k, 1], self.omega_body[:, k, j] / self.omega, f"omega_{j + 1}",
+                     f"{body_names[k]} omega_{j + 1}")
+            axes[k, 0].set_ylabel(f"{body_names[k]}\nangle (deg)")
+            axes[k, 1].set_ylabel(f"{body_names[k]}\n" + r"$\omega/\Omega$ (rad/rad)")
+        for h in range(1, n):
+            row = n + h - 1
+            cols = [i for i, nm in enumerate(hinge_names) if f"[{lay.hinge_name(h)}]" in nm]
+            ax, ax_rate = axes[row, 0], axes[row, 1]
+            for i in cols:
+                short = hinge_names[i].split("].")[-1]
+                draw(ax, q[:, i], short, hinge_names[i])
+                rate = np.gradient(q[:, i], x) / 360.0  # d(deg)/d(orbit) -> rad per rad
+                draw(ax_rate, rate, f"d{short}/dtheta", hinge_names[i] + " rate")
+            ax.set_ylabel(f"hinge {lay.hinge_name(h)}\nangle (deg)")
+            ax_rate.set_ylabel(f"hinge {lay.hinge_name(h)}\nrate (rad/rad)")
+        for ax in axes.ravel():
+            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, frameon=False)
         axes[-1, 0].set_xlabel(THETA_LABEL)
         axes[-1, 1].set_xlabel(THETA_LABEL)
-        fig.suptitle(f"{self.spacecraft.name}: three-dimensional response, "
-                     f"{self.orbits[-1]:.3g} orbits")
-        fig.tight_layout()
+        title = (f"{self.spacecraft.name}: three-dimensional response, {x[-1]:.3g} orbits "
+                 "(angles from the orbital frame, 3-2-1)")
+        if aliased:
+            title += (f"\n{len(aliased)} series faster than the sampling drawn as envelopes: "
+                      "sample more finely (--samples-per-orbit) to see them")
+        fig.suptitle(title, fontsize=10)
         if path is not None:
             fig.savefig(path, dpi=110)
             plt.close(fig)
         return fig
+
+
+def _zigzags(y: np.ndarray) -> bool:
+    """Whether a sampled series turns at most samples (more than a third of them): motion at
+    or beyond half the sampling rate, which lines between the samples would alias."""
+    d = np.diff(np.asarray(y, dtype=float))
+    if d.size < 6 or not np.any(d):
+        return False
+    turns = np.count_nonzero(np.sign(d[1:]) * np.sign(d[:-1]) < 0)
+    return turns > d.size / 3
+
+
+def _envelope(y: np.ndarray, width: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """Running minimum and maximum over ``width`` samples: the band a fast oscillation fills."""
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    pad = np.pad(np.asarray(y, dtype=float), (width // 2, width - 1 - width // 2), mode="edge")
+    win = sliding_window_view(pad, width)
+    return win.min(axis=1), win.max(axis=1)
