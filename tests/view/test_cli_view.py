@@ -151,3 +151,23 @@ def test_maneuver_report_has_the_motion_with_targets_and_limits(tmp_path):
     np.testing.assert_allclose([angles[b][-1] for b in names], expected, atol=1e-6)
     np.testing.assert_allclose(angles[f"{names[1]} target"], expected[1])
     np.testing.assert_allclose(motion.pose.mass_centres.shape[0], motion.t.size)
+
+
+def test_the_page_source_carries_numbers_not_numpy_reprs(tmp_path, capsys):
+    out = tmp_path / "t.html"
+    code, _ = _run(capsys, "examples/hub_gimbal.toml", "--simulate", "0.05", "-o", str(out))
+    assert code == 0
+    html = out.read_text()
+    assert "np.float64(" not in html and "np.int64(" not in html and "array(" not in html
+    t0 = re.search(r'data-t-s="([^"]*)"', html).group(1)
+    assert float(t0) == 0.0
+
+
+def test_an_eccentric_run_does_not_call_h_a_conserved_integral(tmp_path, capsys):
+    out = tmp_path / "e.html"
+    code, _ = _run(capsys, "examples/eccentric_resonance.toml", "--simulate", "0.05", "-o",
+                   str(out))
+    assert code == 0
+    page = out.read_text()
+    text = page + unpacked(page, "chainsat-data")
+    assert "Jacobi integral" not in text and "not conserved" in text

@@ -804,7 +804,12 @@ def _warn_if_out_of_reach(lin, phi0: np.ndarray, phiT: np.ndarray, T: float, idx
     from ..errors import ChainsatWarning
     from .gramian import min_peak_ratio
 
-    ratio = min_peak_ratio(lin, phi0, phiT, T, idx, umax)
+    if not np.all(np.isfinite(umax)):
+        return  # an unlimited actuator: the linear program has no peak ratio to bound
+    try:
+        ratio = min_peak_ratio(lin, phi0, phiT, T, idx, umax)
+    except (ValueError, np.linalg.LinAlgError):
+        return  # the check is a courtesy: the NLP decides
     if ratio <= 1.0:
         return
     T_lin = min_duration_within_limits(lin, phi0, phiT, idx, umax, T)

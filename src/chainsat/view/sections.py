@@ -422,7 +422,7 @@ def motion_section(sc: Spacecraft, motion: Motion, key: str = "motion",
 <button id="{key}-play" type="button">play</button>
 <label>time <input id="{key}-slider" type="range" min="0" max="{frames.size - 1}" value="0"
  step="1"></label>
-<output id="{key}-time" data-t-s="{motion.t[0]!r}">t = 0 s</output>
+<output id="{key}-time" data-t-s="{float(motion.t[0])!r}">t = 0 s</output>
 </div>
 <div class="row"><div id="{key}-scene" class="scene"></div>
 <div id="{key}-plots" class="plots"></div></div>
@@ -453,7 +453,9 @@ def spatial_motion(res: Any) -> Motion:
                             {label: force[:, k]
                              for k, label in enumerate(hinge_labels(sc))}))
     h = res.jacobi()
-    panels.append(Panel("Jacobi integral h − h(0)", "J", {"h - h(0)": h - h[0]}))
+    title = ("Jacobi integral h − h(0)" if sc.orbit.is_circular else
+             "h − h(0), Jacobi's function: not conserved, the eccentric orbit drives it")
+    panels.append(Panel(title, "J", {"h - h(0)": h - h[0]}))
     notes = (f"three-dimensional model; {res.orbits[-1]:.3g} orbits, {res.t.size} samples; "
              f"status {res.status}: {res.message}",)
     return Motion(res.t, spatial_pose(sc, res.spatial_states), tuple(panels), res.omega,
