@@ -227,18 +227,21 @@ def test_cluster_sweep_without_dask_names_the_extra(monkeypatch, capsys, tmp_pat
 
 @pytest.mark.parametrize("module,argv", [
     ("plotly", ["view", str(TABLE1), "-o", "{tmp}/v.html"]),
-    ("mujoco", ["import", str(ROOT / "examples" / "arm_spacecraft.urdf"), "--orbit",
-                "altitude_km=500", "-o", "{tmp}/m.toml"]),
+    ("mujoco", ["import", "{tmp}/robot.xml", "--orbit", "altitude_km=500", "-o",
+                "{tmp}/m.toml"]),  # an MJCF file needs MuJoCo's compiler (a URDF does not)
 ])
 def test_a_missing_extra_exits_2_like_the_others(module, argv, monkeypatch, capsys, tmp_path):
     # maneuver and sweep: the two tests above; the same status and one line everywhere
     for name in [m for m in sys.modules if m.split(".")[0] == module]:
         monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, module, None)
+    source = tmp_path / "robot.xml"
+    source.write_text('<mujoco><worldbody><body name="b"><inertial pos="0 0 0" mass="1" '
+                      'diaginertia="1 1 1"/></body></worldbody></mujoco>\n')
     code = cli.main(["-q", *[a.replace("{tmp}", str(tmp_path)) for a in argv]])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "pip install 'chainsat[" in err, err
-    assert not list(tmp_path.iterdir())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.xml"]  # nothing written
 
 
 def test_every_repository_example_is_bundled():

@@ -171,3 +171,26 @@ def test_an_eccentric_run_does_not_call_h_a_conserved_integral(tmp_path, capsys)
     page = out.read_text()
     text = page + unpacked(page, "chainsat-data")
     assert "Jacobi integral" not in text and "not conserved" in text
+
+
+def test_legend_entries_are_told_apart(tmp_path, capsys):
+    out = tmp_path / "c.html"
+    code, _ = _run(capsys, "examples/boom_gimbal.toml", "--simulate", "0.05", "-o", str(out))
+    assert code == 0
+    data = json.loads(unpacked(out.read_text(), "chainsat-data"))
+    seen: dict[tuple, str] = {}
+
+    def walk(node):
+        if isinstance(node, dict):
+            if node.get("type") == "scatter" and node.get("showlegend", True) and "name" in node \
+                    and isinstance(node.get("line"), dict):
+                style = (node["line"].get("color"), node["line"].get("dash", "solid"))
+                assert seen.setdefault(style, node["name"]) == node["name"], (style, node["name"])
+            for v in node.values():
+                walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+
+    walk(data)
+    assert len(seen) >= 4  # bodies, hinges and h - h(0) each in a style of their own

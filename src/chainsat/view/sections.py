@@ -394,12 +394,20 @@ def motion_section(sc: Spacecraft, motion: Motion, key: str = "motion",
     x = _round_sig(orbits[plot_idx]).tolist()
     for r, panel in enumerate(panels, start=1):
         for label, values in panel.series.items():
-            colour = colours.get(label.split("-")[-1], None)
+            # a body in its colour; a hinge in its outboard body's, dashed (its legend entry
+            # tells them apart); anything else (h - h(0)) in dark grey, no body's colour
+            outboard = label.split("-")[-1]
+            if label in colours:
+                line = {"color": colours[label]}
+            elif outboard in colours:
+                line = {"color": colours[outboard], "dash": "dash"}
+            else:
+                line = {"color": "#333333"}
             y = _round_sig(np.asarray(values, dtype=float)[plot_idx]).tolist()
             fig.add_trace(go.Scatter(
                 x=x, y=y, name=label, mode="lines",
                 legendgroup=label, showlegend=r == 1 or label not in colours,
-                line={"width": 1.2, **({"color": colour} if colour else {})},
+                line={"width": 1.2, **line},
                 hovertemplate=f"{label}: %{{y:.5g}} {panel.unit}<br>%{{x:.4f}} orbits"
                               f"<extra></extra>"), row=r, col=1)
         fig.update_yaxes(title_text=panel.unit, exponentformat="e", row=r, col=1)
