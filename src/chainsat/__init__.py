@@ -10,6 +10,7 @@ Quick start::
 
 from . import _providers  # noqa: F401 (the view, modes... of low-level objects)
 from ._version import __version__ as __version__
+from .disturbances import disturbances  # eager, as sweep
 from .errors import (
     ChainsatWarning,
     ModelError,
@@ -19,26 +20,19 @@ from .errors import (
     SimulationError,
     UnstableConfigurationWarning,
 )
-from .model import (
-    Body,
-    Environment,
-    Hinge,
-    InitialState,
-    Orbit,
-    Spacecraft,
-    SpatialInitialState,
-    Surface,
-)
-from .planets import EARTH, Planet
-from .sweep import sweep  # eager: a lazy name would be shadowed by the submodule chainsat.sweep
 
-# Everything heavier (scipy, xarray, python-control, CasADi, numba, Dask) loads on first use,
-# so `import chainsat` and the CLI start fast: name -> submodule that defines it.
+# Everything else (numpy, scipy, xarray, python-control, CasADi, numba, Dask) loads on first
+# use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
+    **{name: "model" for name in
+       ("Body", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
+        "SpatialInitialState", "Surface")},
+    "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
+    "DisturbanceBudget": "disturbances",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
@@ -48,8 +42,10 @@ _LAZY = {
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-# floquet is a module that is also called as its function: chainsat.floquet(sc)
-_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "floquet", "plotting")
+# ``floquet`` and ``sweep`` are modules that are also called as their functions:
+# chainsat.floquet(sc), chainsat.sweep(...)
+_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "floquet", "plotting",
+               "sweep")
 
 
 def __getattr__(name: str):
@@ -72,6 +68,7 @@ __all__ = [
     "EARTH",
     "Body",
     "ChainsatWarning",
+    "DisturbanceBudget",
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
@@ -98,6 +95,7 @@ __all__ = [
     "UnstableConfigurationWarning",
     "control",
     "controllability",
+    "disturbances",
     "dumps",
     "dynamics_of",
     "environment",

@@ -16,26 +16,35 @@ import argparse
 import math
 import sys
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..dynamics.system import PLANAR_MODELS as MODELS
 from ..errors import ModelError, SimulationError
 from ..io.model_file import load
 from ..io.outputs import EXIT_OUTPUT, Output, check_outputs, write_outputs
-from ..simulation import MODELS, Inputs, OutputTimes, SimulationResult, Solver, simulate
-from ..simulation.integrate import METHODS
+from ..simulation.options import METHOD_NAMES, Inputs, OutputTimes, Solver
+from . import _types
 from ._overrides import with_eccentricity
 from ._types import (
     eccentricity,
     floats,
-    nonnegative_int,
     orbits,
-    positive_float,
-    positive_int,
     tolerance,
 )
 
+if TYPE_CHECKING:
+    from ..simulation import SimulationResult
+
 _floats = floats  # comma-separated numbers, checked item by item
+
+
+def simulate(*args, **kwargs):
+    """:func:`chainsat.simulate`, imported on first use (SciPy stays out of ``--help``)."""
+    from ..simulation import simulate as run
+
+    return run(*args, **kwargs)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -91,10 +100,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     num = p.add_argument_group("integrator")
     num.add_argument("--rtol", type=tolerance, default=1e-10,
                      help="relative tolerance (1e-10)")
-    num.add_argument("--atol", type=positive_float, default=1e-12,
+    num.add_argument("--atol", type=_types.absolute_tolerance, default=1e-12,
                      help="absolute tolerance, rad and rad per radian of orbit (1e-12)")
-    num.add_argument("--method", choices=list(METHODS), default="DOP853")
-    num.add_argument("--samples-per-orbit", type=positive_int, default=200)
+    num.add_argument("--method", choices=list(METHOD_NAMES), default="DOP853")
+    num.add_argument("--samples-per-orbit", type=_types.samples_per_orbit, default=200)
     num.add_argument("--backend", choices=("auto", "scipy", "compiled"), default="auto",
                      help="auto (default): compiled for exact/paper with DOP853 and constant "
                           "torques, else scipy")
@@ -105,7 +114,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     num.add_argument("--linear-solution", choices=("integrate", "modal"), default="integrate",
                      help="for --model linear: integrate, or closed-form modal superposition")
     rep = p.add_argument_group("extra reports (printed after the summary)")
-    rep.add_argument("--spectrum", type=nonnegative_int, metavar="K", default=0,
+    rep.add_argument("--spectrum", type=_types.count, metavar="K", default=0,
                      help="the K strongest spectral lines of each body's phi_0p, cycles/orbit")
     rep.add_argument("--band", type=_floats, metavar="LO,HI",
                      help="largest spectral amplitude of each body's phi_0p between LO and HI "

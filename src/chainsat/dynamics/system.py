@@ -64,6 +64,35 @@ class HingeLoads:
         return iter((self.force, self.torque))
 
 
+@dataclass(frozen=True, eq=False)
+class CompiledRHS:
+    """A compiled right-hand side and what the compiled integrator needs to run it.
+
+    ``rhs(args, y, out)`` writes dy/dt into ``out`` (the calling convention of
+    :func:`chainsat.fast.integrator.run`); the integrated state is the dynamics' own state
+    followed by ``extra_state`` (e.g. the true anomaly on an eccentric orbit), whose absolute
+    tolerances are ``extra_atol``; the caller keeps only the first ``size`` entries.
+
+    Attributes
+    ----------
+    rhs : numba dispatcher
+    args : tuple
+        Its packed model, scratch and constant inputs.
+    size : int
+        Length of the dynamics' state.
+    extra_state, extra_atol : (k,) arrays
+    first_budget : int
+        Steps in the first chunk of the loop (from a cost model; later chunks are timed).
+    """
+
+    rhs: object
+    args: tuple
+    size: int
+    extra_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    extra_atol: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    first_budget: int = 2_000
+
+
 class Dynamics(ABC):
     """The equations of one spacecraft behind every analysis (see the module docstring).
 
@@ -153,9 +182,22 @@ class Dynamics(ABC):
     # ---- equations ------------------------------------------------------------------------
     @abstractmethod
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
         """dy/dt at time t (s) and state y, with applied torques (N m) besides the model's
-        springs and dampers; ``None`` is no torque."""
+        springs and dampers, and applied forces: ``body_force`` (n, 3) on each body (body
+        components, N) at ``force_point`` (n, 3) (body frame from the body's reference point:
+        B0's mass centre, another body's inboard hinge, m; default each mass centre), the
+        net force's mass-weighted share removed (:mod:`chainsat.dynamics.loads`); ``None``
+        is none."""
+
+    def compiled_rhs(self, body_torque: np.ndarray | None = None,
+                     hinge_torque: np.ndarray | None = None, atol: float = 1e-12,
+                     **options: str) -> CompiledRHS | None:
+        """The compiled right-hand side for constant inputs, or None (no compiled kernel for
+        this model, or numba missing); run by :func:`chainsat.simulation.driver.run_compiled`.
+        ``atol`` is the tolerance of any state the run appends (as for the angles)."""
+        return None
 
     @abstractmethod
     def linearize(self, warn: bool = True) -> LinearModel:
@@ -179,7 +221,8 @@ class Dynamics(ABC):
 
     def hinge_loads(self, y: np.ndarray, body_torque: np.ndarray | None = None,
                     hinge_torque: np.ndarray | None = None,
-                    t: np.ndarray | float | None = None) -> HingeLoads:
+                    t: np.ndarray | float | None = None, body_force: np.ndarray | None = None,
+                    force_point: np.ndarray | None = None) -> HingeLoads:
         """Force and torque of B_(n-1) on B_n at every hinge, along states ``y`` (nt, size).
 
         From the three-dimensional articulated-body recursion: the spatial force across
@@ -197,6 +240,8 @@ class Dynamics(ABC):
         t : float or (nt,) array, optional
             Times of the states, s: needed on an eccentric orbit and in the inverse-square
             field, where the frame and the field change along the orbit.
+        body_force, force_point : arrays, optional
+            Applied forces and their points, as in :meth:`rhs` ((nt, n, 3) or (n, 3)).
 
         Returns
         -------
@@ -206,7 +251,7 @@ class Dynamics(ABC):
 
         y3 = np.atleast_2d(self.spatial_states(np.atleast_2d(self.states(y))))
         nt, n = len(y3), self.spacecraft.n_bodies
-        bt, ht = self._spatial_inputs(nt, body_torque, hinge_torque)
+        bt, ht = self._spatial_inputs(nt, body_torque, hinge_torque, body_force, force_point)
         moving = self.frame(0.0) is not None
         if moving and t is None:
             raise ModelError("t", None, "the times of the states are needed on an eccentric "
@@ -219,9 +264,10 @@ class Dynamics(ABC):
         return HingeLoads(F, T, self.hinge_names)
 
     @abstractmethod
-    def _spatial_inputs(self, nt: int, body_torque, hinge_torque
-                        ) -> tuple[np.ndarray, np.ndarray]:
-        """Applied torques per sample in the three-dimensional layout: (nt, n, 3), (nt, nh)."""
+    def _spatial_inputs(self, nt: int, body_torque, hinge_torque, body_force=None,
+                        force_point=None) -> tuple[np.ndarray, np.ndarray]:
+        """Applied loads per sample in the three-dimensional layout: (nt, n, 3) torques, or
+        (nt, n, 9) wrenches with forces; (nt, nh) hinge torques."""
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -271,27 +317,48 @@ class SpatialDynamics(Dynamics):
         return self._cache["data"]
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
         """dy/dt of the three-dimensional chain (all terms, O(N)); torques (n, 3) in body
-        components and one per hinge degree of freedom, N m. On an eccentric orbit or in the
-        inverse-square field the orbital frame follows the true anomaly at t."""
+        components and one per hinge degree of freedom, N m; forces as in
+        :meth:`Dynamics.rhs`. On an eccentric orbit or in the inverse-square field the
+        orbital frame follows the true anomaly at t."""
         from . import articulated as ab
 
         model, data = self.spatial_model, self._data()
         y = np.ascontiguousarray(self.states(y))
         if y.ndim != 1:
             raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
-        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
+        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque, body_force, force_point)
         frame = self.frame(t)
-        if frame is None:
+        if frame is None and bt.shape[-1] == 3:
             data.body_torque[:] = bt[0]
             data.hinge_torque[:] = ht[0]
             return model.rhs(y, data).copy()
-        rate, accel, tidal, mu, radius = frame
+        w = model.omega
+        rate, accel, tidal, mu, radius = (w, 0.0, w * w, 0.0, 1.0) if frame is None else frame
         ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y,
                      np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
                      data.IA, data.tmp, data.out)
         return data.out.copy()
+
+    def compiled_rhs(self, body_torque: np.ndarray | None = None,
+                     hinge_torque: np.ndarray | None = None, atol: float = 1e-12,
+                     **options: str) -> CompiledRHS:
+        """The O(N) kernel (:mod:`chainsat.dynamics.articulated`): on a circular orbit in the
+        gravity-gradient field the plain one, otherwise the true anomaly as one more state
+        (its tolerance ``atol``, that of the angles). Torques as in :meth:`rhs`."""
+        from . import articulated as ab
+
+        model, sc = self.spatial_model, self.spacecraft
+        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
+        bt, ht = np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0])
+        data = model.create_data(float)
+        if sc.orbit.is_circular and self.mu == 0.0:
+            return CompiledRHS(ab.rhs_args, (model.ints, model.props, float(model.omega), bt,
+                                             ht, data.ws, data.IA, data.tmp), self.size)
+        return CompiledRHS(ab.rhs_orbit_args, orbit_args(model, sc.orbit, self.mu, bt, ht, data),
+                           self.size, np.array([sc.orbit.true_anomaly]), np.array([float(atol)]))
 
     def linearize(self, warn: bool = True) -> LinearModel:
         from .linearization import linearize_spatial
@@ -326,11 +393,22 @@ class SpatialDynamics(Dynamics):
                                                        self.spacecraft.orbit.radius)
         return self._cache["h_eq"]
 
-    def _spatial_inputs(self, nt, body_torque, hinge_torque):
+    def _spatial_inputs(self, nt, body_torque, hinge_torque, body_force=None,
+                        force_point=None):
+        from .loads import mass_centres, pack_wrenches
+
         n, nh = self.spacecraft.n_bodies, self.layout.nv - 3
-        return (_broadcast("body_torque", body_torque, (nt, n, 3), "N m, body components"),
-                _broadcast("hinge_torque", hinge_torque, (nt, nh),
-                           "N m, one per hinge degree of freedom"))
+        bt = _broadcast("body_torque", body_torque, (nt, n, 3), "N m, body components")
+        if body_force is not None:
+            bt = pack_wrenches(
+                bt, _broadcast("body_force", body_force, (nt, n, 3), "N, body components"),
+                None if force_point is None else _broadcast(
+                    "force_point", force_point, (nt, n, 3), "m, body frame"),
+                mass_centres(self.spacecraft))
+        elif force_point is not None:
+            raise ModelError("force_point", "given", "needs body_force (the forces it places)")
+        return bt, _broadcast("hinge_torque", hinge_torque, (nt, nh),
+                              "N m, one per hinge degree of freedom")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -361,6 +439,10 @@ class SpatialLinearDynamics(Dynamics):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ChainsatWarning)
             return self.linearize(warn=False)
+
+    @cached_property
+    def _exact(self) -> SpatialDynamics:
+        return SpatialDynamics(self.spacecraft)
 
     @cached_property
     def _first_order(self) -> tuple[np.ndarray, np.ndarray]:
@@ -396,10 +478,21 @@ class SpatialLinearDynamics(Dynamics):
         return np.concatenate([bt[0].ravel(), ht[0]])
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
-        """z' = A z + B u (Eq. 57's form in three dimensions)."""
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
+        """z' = A z + B u (Eq. 57's form in three dimensions); applied forces enter to first
+        order, as the accelerations they give the exact equations at the equilibrium."""
         A, B = self._first_order
-        return A @ self.states(y) + B @ self.inputs_vector(body_torque, hinge_torque)
+        out = A @ self.states(y) + B @ self.inputs_vector(body_torque, hinge_torque)
+        if body_force is not None:
+            exact = self._exact
+            y_eq = self.lin.state_eq
+            nv = self.lin.n
+            out[nv:] += (exact.rhs(t, y_eq, None, None, body_force, force_point)
+                         - exact.rhs(t, y_eq))[-nv:]
+        elif force_point is not None:
+            raise ModelError("force_point", "given", "needs body_force (the forces it places)")
+        return out
 
     def linearize(self, warn: bool = True) -> LinearModel:
         from .linearization import linearize_spatial
@@ -421,8 +514,10 @@ class SpatialLinearDynamics(Dynamics):
     def energy_reference(self) -> float:
         return 0.0
 
-    def _spatial_inputs(self, nt, body_torque, hinge_torque):
-        return SpatialDynamics._spatial_inputs(self, nt, body_torque, hinge_torque)
+    def _spatial_inputs(self, nt, body_torque, hinge_torque, body_force=None,
+                        force_point=None):
+        return SpatialDynamics._spatial_inputs(self, nt, body_torque, hinge_torque,
+                                               body_force, force_point)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -529,13 +624,23 @@ class PlanarDynamics(Dynamics):
         return fm, fm.create_data(), rhs
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
-            hinge_torque: np.ndarray | None = None) -> np.ndarray:
-        """[dtheta/dt, d2theta/dt2]; torques (n,) about t3 per body and (N,) per hinge."""
+            hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
+            force_point: np.ndarray | None = None) -> np.ndarray:
+        """[dtheta/dt, d2theta/dt2]; torques (n,) about t3 per body and (N,) per hinge;
+        forces (n, 3) in body components at points (n, 3), their in-plane parts by Eqs. (37)
+        and (39) (:func:`chainsat.dynamics.loads.planar_torques`)."""
         n = self.n
         y = self.states(y)
         if y.ndim != 1:
             raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
         bt, ht = self._torques(body_torque, hinge_torque)
+        if body_force is not None:
+            from .loads import planar_torques
+
+            bt = bt + planar_torques(self.spacecraft.arrays, y[:n], body_force, force_point,
+                                     self.spacecraft.body_names)
+        elif force_point is not None:
+            raise ModelError("force_point", "given", "needs body_force (the forces it places)")
         if self._compiled is not None:  # the same equations, O(N) compiled
             fm, data, kernel = self._compiled
             data.body_torque[:] = bt
@@ -543,6 +648,32 @@ class PlanarDynamics(Dynamics):
             return kernel(fm, data, np.ascontiguousarray(y), quadratic=self.model == "exact"
                           ).copy()
         return np.concatenate([y[n:], self.system.accel(y[:n], y[n:], bt, ht)])
+
+    def compiled_rhs(self, body_torque: np.ndarray | None = None,
+                     hinge_torque: np.ndarray | None = None, atol: float = 1e-12,
+                     formulation: str = "auto", **options: str) -> CompiledRHS | None:
+        """The compiled planar kernel (:func:`chainsat.fast.integrator.planar_rhs`: the O(N)
+        recursion or the O(N^2) coefficient form, ``formulation`` as in
+        :func:`chainsat.fast.solve`) for ``exact`` and ``paper`` (Lagrange route); None for
+        the other models or without numba. Torques as in :meth:`rhs`."""
+        if self.model not in ("exact", "paper") or self.paper_route != "lagrange":
+            return None
+        try:
+            from ..fast import FastModel
+            from ..fast.integrator import planar_rhs
+        except ImportError:
+            return None
+        n = self.n
+        bt, ht = self._torques(body_torque, hinge_torque)
+        fm = FastModel.from_arrays(self.spacecraft.arrays, formulation)
+        data = fm.create_data()
+        dense = fm.formulation == "dense"
+        args = (dense, fm.props, fm.omega, data.ws, fm.a, fm.b, fm.W, data.Mw,
+                np.ascontiguousarray(bt, dtype=float), np.ascontiguousarray(ht, dtype=float),
+                self.model == "exact")
+        # first chunk from a cost model (~40 ns per body per evaluation), later ones timed
+        first = int(0.1 / (4e-8 * (n * n if dense else n) + 3e-7))
+        return CompiledRHS(planar_rhs, args, 2 * n, first_budget=first)
 
     def linearize(self, warn: bool = True, phi: np.ndarray | None = None) -> LinearModel:
         """The planar linear model in relative angles (Eq. 57), about ``phi`` (rad) or the
@@ -579,12 +710,33 @@ class PlanarDynamics(Dynamics):
     def energy_reference(self) -> float:
         return float(self.system.jacobi_reference)
 
-    def _spatial_inputs(self, nt, body_torque, hinge_torque):
+    def _spatial_inputs(self, nt, body_torque, hinge_torque, body_force=None,
+                        force_point=None):
         n = self.n
         bt, ht = self._torques(body_torque, hinge_torque)
         b3 = np.zeros((nt, n, 3))
         b3[:, :, 2] = np.broadcast_to(bt, (nt, n))
+        if body_force is not None:  # the in-plane parts, as the planar equations take them
+            from .loads import mass_centres, pack_wrenches
+
+            f = np.array(_broadcast("body_force", body_force, (nt, n, 3), "N, body components"))
+            f[..., 2] = 0.0
+            p = None if force_point is None else np.array(
+                _broadcast("force_point", force_point, (nt, n, 3), "m, body frame"))
+            if p is not None:
+                p[..., 2] = 0.0
+            b3 = pack_wrenches(b3, f, p, mass_centres(self.spacecraft))
         return b3, np.broadcast_to(ht, (nt, n))[:, 1:]
+
+
+def orbit_args(model: SpatialModel, orbit, mu: float, body_torque: np.ndarray,
+               hinge_torque: np.ndarray, data) -> tuple:
+    """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
+    Keplerian orbit, true anomaly as the last state) for constant torques."""
+    return (model.ints, model.props, float(orbit.rate), float(orbit.eccentricity), float(mu),
+            float(orbit.radius), np.ascontiguousarray(body_torque, dtype=float),
+            np.ascontiguousarray(hinge_torque, dtype=float), data.ws, data.IA, data.tmp,
+            int(model.layout.size))
 
 
 def _broadcast(name: str, value, shape: tuple[int, ...], unit: str) -> np.ndarray:

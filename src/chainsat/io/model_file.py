@@ -36,9 +36,7 @@ from __future__ import annotations
 
 import math
 import os
-import stat
 import tomllib
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -61,12 +59,15 @@ from ..model import (
     format_epoch,
 )
 from ..planets import PLANETS
-from .atomic import atomic_write_bytes
+from .atomic import atomic_write_bytes, check_input_file
 
 _TOP = {"name", "orbit", "body", "hinge", "initial", "environment", "surface"}
 _ORIENTATION = ("inclination_deg", "raan_deg", "arg_perigee_deg")
-_ORBIT = (set(ORBIT_KINDS) | {"planet", "eccentricity", "true_anomaly_deg", "epoch", "j2",
-                              "tle"} | set(_ORIENTATION))
+#: The orbit's angles; each is also accepted in radians (``true_anomaly_rad``), which the writer
+#: uses when no decimal in degrees converts back to the same double.
+_ORBIT_ANGLES = ("true_anomaly_deg", *_ORIENTATION)
+_ORBIT = (set(ORBIT_KINDS) | {"planet", "eccentricity", "epoch", "j2", "tle"}
+          | set(_ORBIT_ANGLES) | {k[:-4] + "_rad" for k in _ORBIT_ANGLES})
 _BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m", "parent", "residual_dipole_A_m2"}
 _ENVIRONMENT = {"atmosphere", "f107", "ap", "atmosphere_rotates", "solar_pressure", "shadow",
                 "magnetic_field"}
@@ -104,22 +105,24 @@ def _require(table: dict, key: str, where: str) -> Any:
     return table[key]
 
 
-def _number_list(value: Any, field: str, count: int) -> list[float]:
+def _number(v: Any, field: str) -> float:
+    """One finite number of the file as a float; ModelError naming ``field`` otherwise (a
+    400-digit integer too: TOML integers are unbounded)."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ModelError(field, v, "must be a finite number")
+    try:
+        x = float(v)
+    except OverflowError:
+        raise ModelError(field, v, "is too large for a floating-point number") from None
+    if not math.isfinite(x):
+        raise ModelError(field, v, "must be a finite number")
+    return x
+
+
+def _number_list(value: Any, field: str, count: int, each: str = "body") -> list[float]:
     if not isinstance(value, list) or len(value) != count:
-        raise ModelError(field, value, f"must be a list of {count} numbers (one per body)")
-    out = []
-    for k, v in enumerate(value):
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise ModelError(f"{field}[{k}]", v, "must be a finite number")
-        try:
-            x = float(v)
-        except OverflowError:
-            raise ModelError(f"{field}[{k}]", v, "is too large for a floating-point number"
-                             ) from None
-        if not math.isfinite(x):
-            raise ModelError(f"{field}[{k}]", v, "must be a finite number")
-        out.append(x)
-    return out
+        raise ModelError(field, value, f"must be a list of {count} numbers (one per {each})")
+    return [_number(v, f"{field}[{k}]") for k, v in enumerate(value)]
 
 
 def _hinge(ht: Any, k: int) -> Hinge:
@@ -165,9 +168,7 @@ def _vectors(value: Any, field: str, count: int, width: int) -> np.ndarray:
         if not isinstance(row, list) or len(row) != width:
             raise ModelError(f"{field}[{k}]", row, f"must be a list of {width} numbers")
         for j, v in enumerate(row):
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ModelError(f"{field}[{k}][{j}]", v, "must be a finite number")
-            out[k, j] = float(v)
+            out[k, j] = _number(v, f"{field}[{k}][{j}]")
     return out
 
 
@@ -190,8 +191,10 @@ def _spatial_initial(it: dict, sc: Spacecraft, rate: float) -> SpatialInitialSta
         layout.from_body_states(np.array(initial.quaternion), np.array(initial.omega))
         return initial
     # hinge coordinates: B0 by 3-2-1 angles, each hinge by its own coordinates
-    att = _number_list(it.get("attitude_deg", [0.0, 0.0, 0.0]), "initial.attitude_deg", 3)
-    w0 = _number_list(it.get("omega0_rad_s", [0.0, 0.0, 0.0]), "initial.omega0_rad_s", 3)
+    att = _number_list(it.get("attitude_deg", [0.0, 0.0, 0.0]), "initial.attitude_deg", 3,
+                       "angle: pitch, roll, yaw")
+    w0 = _number_list(it.get("omega0_rad_s", [0.0, 0.0, 0.0]), "initial.omega0_rad_s", 3,
+                      "body axis")
     hinge_deg = it.get("hinge_deg", [[0.0] * _coord_count(h.kind) for h in sc.hinges])
     rates = it.get("hinge_rate_rad_s", [[0.0] * h.ndof for h in sc.hinges])
     for field, value in (("initial.hinge_deg", hinge_deg), ("initial.hinge_rate_rad_s", rates)):
@@ -202,8 +205,9 @@ def _spatial_initial(it: dict, sc: Spacecraft, rate: float) -> SpatialInitialSta
     y[layout.v_start[0]:layout.v_start[0] + 3] = w0
     for k, h in enumerate(sc.hinges, start=1):
         coords = _number_list(hinge_deg[k - 1], f"initial.hinge_deg[{k - 1}]",
-                              _coord_count(h.kind))
-        speeds = _number_list(rates[k - 1], f"initial.hinge_rate_rad_s[{k - 1}]", h.ndof)
+                              _coord_count(h.kind), f"coordinate of a {h.kind} hinge")
+        speeds = _number_list(rates[k - 1], f"initial.hinge_rate_rad_s[{k - 1}]", h.ndof,
+                              f"degree of freedom of a {h.kind} hinge")
         qs, vs = layout.q_start[k], layout.v_start[k]
         if h.kind == "spherical":
             y[qs:qs + 4] = euler321_to_quat(*np.radians(coords))
@@ -225,7 +229,7 @@ def _tle_orbit(orbit_t: dict) -> Orbit:
     for key, value in orbit_t.items():
         if key in ("tle", "epoch", "planet"):
             continue
-        what = ("orientation" if key in _ORIENTATION or key == "true_anomaly_deg"
+        what = ("orientation" if key[:-4] + "_deg" in _ORBIT_ANGLES
                 else "J2 (SGP4 includes it)" if key == "j2" else "size and shape")
         raise ModelError(f"orbit.{key}", value, f"an orbit given by a TLE takes its {what} "
                                                 "from the TLE; omit it")
@@ -247,22 +251,22 @@ def _orbit(orbit_t: dict) -> Orbit:
     value = orbit_t[given[0]]
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ModelError(f"orbit.{given[0]}", value, "must be a number")
-    extra = {}
-    for key in ("eccentricity", "true_anomaly_deg", *_ORIENTATION):
-        if key in orbit_t:
-            v = orbit_t[key]
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ModelError(f"orbit.{key}", v, "must be a finite number")
-            extra[key] = float(v)
+    e = _number(orbit_t["eccentricity"], "orbit.eccentricity") if (
+        "eccentricity" in orbit_t) else 0.0
+    rad = {}  # each angle in rad, from its _deg or its _rad field
+    for key in _ORBIT_ANGLES:
+        in_rad = key[:-4] + "_rad"
+        if key in orbit_t and in_rad in orbit_t:
+            raise ModelError("orbit", f"{key} and {in_rad}", "give the angle once")
+        if in_rad in orbit_t:
+            rad[key] = _number(orbit_t[in_rad], f"orbit.{in_rad}")
+        elif key in orbit_t:
+            rad[key] = math.radians(_number(orbit_t[key], f"orbit.{key}"))
     j2 = orbit_t.get("j2", False)
     if not isinstance(j2, bool):
         raise ModelError("orbit.j2", j2, "must be true or false")
-    return Orbit(given[0], value, PLANETS[planet_name], extra.get("eccentricity", 0.0),
-                 math.radians(extra.get("true_anomaly_deg", 0.0)),
-                 math.radians(extra.get("inclination_deg", 0.0)),
-                 math.radians(extra.get("raan_deg", 0.0)),
-                 math.radians(extra.get("arg_perigee_deg", 0.0)),
-                 orbit_t.get("epoch"), j2)
+    return Orbit(given[0], value, PLANETS[planet_name], e,
+                 *(rad.get(key, 0.0) for key in _ORBIT_ANGLES), orbit_t.get("epoch"), j2)
 
 
 def _environment(data: dict) -> Environment:
@@ -398,8 +402,37 @@ def from_dict(data: dict) -> Spacecraft:
             raise ModelError("initial.angles", angles, "must be 'relative' or 'absolute'")
         initial = InitialState(tuple(phi_rad), tuple(rate), angles == "absolute")
     name = check_name("name", data.get("name", "spacecraft"))
-    return Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name, environment,
-                      surfaces)
+    sc = Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name, environment,
+                    surfaces)
+    if isinstance(initial, InitialState) and not all(h.is_planar for h in hinges):
+        _check_planar_reachable(sc, it)
+    return sc
+
+
+def _check_planar_reachable(sc: Spacecraft, it: dict) -> None:
+    """Planar initial angles (about t3) on hinges that may not turn about t3 (fixed hinges,
+    revolute and universal hinges on other axes): refused here, naming the file's field."""
+    from ..dynamics.coordinates import StateLayout, initial_state
+
+    try:
+        initial_state(sc, StateLayout.from_spacecraft(sc))
+    except ModelError as err:
+        k = int(err.field.rsplit("[", 1)[1].rstrip("]"))
+        hinge = sc.hinges[k - 1]
+        if err.field.split("[")[0].endswith(".omega"):
+            key = "dphi_rad_s" if "dphi_rad_s" in it else "dphi_dtheta"
+            what = "rate"
+        else:
+            key = "phi_rad" if "phi_rad" in it else "phi_deg"
+            what = "angle"
+        value = it.get(key, [0.0] * sc.n_bodies)[k]
+        raise ModelError(f"initial.{key}[{k}]", value,
+                         f"hinge[{k - 1}] ({hinge.kind}"
+                         + (f", axes {[list(a) for a in hinge.axes]}" if hinge.axes else "")
+                         + f") cannot make this planar {what} about t3 between "
+                           f"{sc.bodies[k - 1].name if sc.parents[k] == k - 1 else 'its bodies'}"
+                           f" and {sc.bodies[k].name}; give it 0 or the initial state in hinge "
+                           "coordinates (attitude_deg, hinge_deg)") from None
 
 
 def loads(text: str, source: str = "<string>") -> Spacecraft:
@@ -454,14 +487,8 @@ def load(path: str | os.PathLike) -> Spacecraft:
     -------
     Spacecraft
     """
-    path = Path(path)
+    path = check_input_file(path, "file", MAX_FILE_BYTES)
     try:
-        st = path.stat()
-        if not stat.S_ISREG(st.st_mode):  # a FIFO or device would block or never end
-            raise ModelError("file", str(path), "is not a regular file")
-        if st.st_size > MAX_FILE_BYTES:
-            raise ModelError("file", str(path), f"is {st.st_size} bytes; model files are at "
-                             f"most {MAX_FILE_BYTES} bytes")
         raw = path.read_bytes()
     except OSError as err:
         raise ModelError("file", str(path), f"cannot be read ({err.strerror or err})") from None
@@ -499,7 +526,7 @@ def to_dict(sc: Spacecraft) -> dict:
         doc["initial"] = {"quaternion": [list(q) for q in sc.initial.quaternion],
                           "omega_rad_s": [list(w) for w in sc.initial.omega]}
     elif sc.initial is not None:
-        deg = [math.degrees(x) for x in sc.initial.phi]
+        deg = [_deg_out(x) for x in sc.initial.phi]
         exact_deg = all(math.radians(d) == r for d, r in zip(deg, sc.initial.phi, strict=True))
         # Degrees where they convert back bit for bit, radians otherwise: exact round trip.
         doc["initial"] = {
@@ -541,11 +568,16 @@ def _orbit_out(o: Orbit) -> dict:
         out["planet"] = o.planet.name
     if o.eccentricity:
         out["eccentricity"] = o.eccentricity
-    if o.true_anomaly:
-        out["true_anomaly_deg"] = _deg_out(o.true_anomaly)
-    for key, attr in zip(_ORIENTATION, ("inclination", "raan", "arg_perigee"), strict=True):
-        if getattr(o, attr):
-            out[key] = _deg_out(getattr(o, attr))
+    for key, attr in zip(_ORBIT_ANGLES, ("true_anomaly", "inclination", "raan", "arg_perigee"),
+                         strict=True):
+        angle = getattr(o, attr)
+        if angle:
+            deg = _deg_out(angle)
+            # degrees where they convert back bit for bit, radians otherwise: exact round trip
+            if math.radians(deg) == angle:
+                out[key] = deg
+            else:
+                out[key[:-4] + "_rad"] = angle
     if o.epoch is not None:
         out["epoch"] = format_epoch(o.epoch)
     if o.j2:

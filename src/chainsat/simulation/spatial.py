@@ -14,11 +14,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..dynamics import articulated as ab
 from ..dynamics.coordinates import initial_state
-from ..dynamics.spatial_model import SpatialData, SpatialModel
+from ..dynamics.spatial_model import SpatialModel
+from ..dynamics.system import orbit_args  # noqa: F401 (the name callers knew)
 from ..errors import ModelError
-from ..model import Orbit, Spacecraft, SpatialInitialState
+from ..model import Spacecraft, SpatialInitialState
 from .options import OutputTimes, Solver
 from .spatial_result import SpatialSimulationResult
 
@@ -53,7 +53,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                      solver: Solver | None = None, *, field: str = "gravity-gradient",
                      y0: np.ndarray | None = None,
                      body_torque: SpatialTorque = None, hinge_torque: SpatialTorque = None,
-                     progress: bool | None = None) -> SpatialSimulationResult:
+                     progress: bool | None = None,
+                     environment: bool | None = None) -> SpatialSimulationResult:
     """Integrate the three-dimensional chain (roll, pitch and yaw of every body).
 
     Parameters
@@ -76,6 +77,15 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Applied torque per hinge degree of freedom, N m (springs and dampers act besides).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
+    environment : bool, optional
+        The environment's loads in the loop (None, default: when the model's environment
+        acts on it, :func:`chainsat.dynamics.load_field.active_sources`, and the run can take
+        them, else off with one warning saying why): plate drag and solar pressure of the
+        model's ``[[surface]]`` plates and the residual dipoles' torques, computed inside the
+        compiled right-hand side from the kinematics and the environment sampled along the
+        orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
+        gravity-gradient field, compiled backend, constant torques. The result's hinge
+        loads include the environment's loads (``environment_loads``).
 
     Returns
     -------
@@ -83,7 +93,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Complete, or marked incomplete with what was computed (failure or Ctrl-C).
     """
     from ..dynamics.system import SpatialDynamics
-    from .driver import _run_scipy
+    from .driver import _run_scipy, run_compiled
 
     times = times or OutputTimes()
     solver = solver or Solver()
@@ -102,7 +112,6 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     hinge_at = applied(ht, ht_const, (nh,), "hinge_torque")
     body_at(0.0, y_init)  # a bad callable fails here, before integrating
     hinge_at(0.0, y_init)
-    data = model.create_data(float)
     orbit = sc.orbit
     if y0 is not None:  # the exported model file reproduces this run
         sc = sc.with_initial(spatial_initial(lay, y_init))
@@ -117,9 +126,38 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         raise ModelError("backend", "compiled", "applies to constant torques; use "
                          "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
+    env = None
+    if environment is None:
+        from ..dynamics.load_field import active_sources
+
+        acting = active_sources(sc)
+        why = ("" if not acting else "it needs the compiled backend (DOP853, constant "
+               "torques)" if not (compiled_ok and solver.backend != "scipy") else
+               "it runs on a circular orbit in the gravity-gradient field"
+               if not orbit.is_circular or mu != 0.0 else "")
+        if acting and why:
+            from ..errors import ChainsatWarning, warn
+
+            warn(f"{sc.name}: the environment's loads ({', '.join(acting)}) are left out of "
+                 f"this run: {why}", ChainsatWarning)
+        environment = bool(acting) and not why
+    if environment:
+        if not (compiled_ok and solver.backend != "scipy"):
+            raise ModelError("environment", True, "runs on the compiled backend (DOP853, "
+                             "constant torques)")
+        if not orbit.is_circular or mu != 0.0:
+            raise ModelError("environment", True, "the environment's loads run on a "
+                             "circular orbit in the gravity-gradient field")
+        env = environment_table(sc, float(t_eval[-1]))
     if backend == "compiled":
-        t, y, status, message = _run_compiled_spatial(model, data, bt, ht, y_init, t_eval,
-                                                      solver, atol, progress, sc, mu)
+        if env is not None:
+            from ..dynamics.load_field import compiled_rhs
+
+            kernel = compiled_rhs(model, bt, ht, env)
+        else:
+            kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
+        t, y, status, message = run_compiled(kernel, y_init, t_eval, solver.rtol, atol,
+                                             solver.max_steps, progress, sc)
     else:
         t, y, status, message = _run_scipy(fun, y_init, t_eval, solver.method, solver.rtol,
                                            atol, np.inf, progress, sc, solver.max_steps)
@@ -131,11 +169,14 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                 "body_torque": "none" if body_torque is None else (
                     "constant" if bt_const else "callable"),
                 "hinge_torque": "none" if hinge_torque is None else (
-                    "constant" if ht_const else "callable")}
+                    "constant" if ht_const else "callable"),
+                "environment": bool(environment)}
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=sampled(body_at, bt_const, t, y),
-                                   hinge_torque=sampled(hinge_at, ht_const, t, y))
+                                   hinge_torque=sampled(hinge_at, ht_const, t, y),
+                                   environment_loads=None if env is None else
+                                   environment_wrenches(model, env, t, y))
 
 
 def spatial_initial(layout, y: np.ndarray) -> SpatialInitialState:
@@ -180,66 +221,32 @@ def sampled(at, constant: bool, t: np.ndarray, y: np.ndarray) -> np.ndarray | No
     return np.array(rows)
 
 
-def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.ndarray,
-               hinge_torque: np.ndarray, data: SpatialData) -> tuple:
-    """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
-    Keplerian orbit, true anomaly as the last state) for constant torques."""
-    return (model.ints, model.props, float(orbit.rate), float(orbit.eccentricity), float(mu),
-            float(orbit.radius), np.ascontiguousarray(body_torque, dtype=float),
-            np.ascontiguousarray(hinge_torque, dtype=float), data.ws, data.IA, data.tmp,
-            int(model.layout.size))
+#: Environment samples per orbit of the table the load field interpolates (0.5 deg).
+ENVIRONMENT_SAMPLES_PER_ORBIT = 720
 
 
-def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progress, sc, mu):
-    """The compiled DOP853 loop over the three-dimensional kernel: on a circular orbit in the
-    gravity-gradient field the plain kernel, otherwise the true anomaly as one more state
-    (its tolerance that of the angles)."""
-    from ..fast import integrator as fi
-    from .driver import _format_state, _progress_bar
+def environment_table(sc: Spacecraft, t_end: float) -> tuple:
+    """(plates, dipoles, table, t0, dt) of :mod:`chainsat.dynamics.load_field` covering
+    [0, t_end] s: the environment sampled every 1/720 orbit."""
+    from ..dynamics import load_field as lf
+    from ..environment import environment_samples
 
-    omega = model.omega
-    bar = _progress_bar(progress, float(t_eval[-1]) * omega / (2 * np.pi))
-    shown = [0.0]
+    dt = 2.0 * np.pi / sc.orbit.rate / ENVIRONMENT_SAMPLES_PER_ORBIT
+    grid = np.arange(int(np.ceil(t_end / dt)) + 2) * dt
+    table = lf.pack_environment(environment_samples(sc, grid))
+    return lf.pack_plates(sc), lf.pack_dipoles(sc), table, 0.0, dt
 
-    def advance(t: float) -> None:
-        done = t * omega / (2 * np.pi)
-        bar.update(done - shown[0])
-        shown[0] = done
 
-    size = model.layout.size
-    if sc.orbit.is_circular and mu == 0.0:
-        rhs = ab.rhs_args
-        args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
-                np.ascontiguousarray(ht, dtype=float), data.ws, data.IA, data.tmp)
-        y_start = np.ascontiguousarray(y0, dtype=float)
-    else:
-        rhs = ab.rhs_orbit_args
-        args = orbit_args(model, sc.orbit, mu, bt, ht, data)
-        y_start = np.append(y0, sc.orbit.true_anomaly)
-        atol = np.append(atol, solver.atol)
-    # the loop starts at its first output time: the state is given at t = 0
-    shift = int(t_eval[0] > 0.0)
-    grid = np.concatenate([[0.0], t_eval]) if shift else t_eval
-    try:
-        res = fi.run(rhs, args, y_start, grid, solver.rtol, atol,
-                     max_steps=solver.max_steps, progress=None if bar is None else advance,
-                     first_budget=2_000)
-    finally:
-        if bar is not None:
-            bar.close()
-    if rhs is not ab.rhs_args:  # drop the true anomaly
-        res = fi.RunResult(res.y[:, :size], res.status, res.message, res.t,
-                           res.y_last[:size], res.nfev, res.nsteps)
-    y = np.asarray(res.y, dtype=float)[shift:]
-    good = len(y)
-    if res.status == fi.OK:
-        return t_eval, y, "complete", f"integrated (compiled backend): {res.message}"
-    t_out = t_eval[:good]
-    if res.t > (t_out[-1] if good else -1.0):
-        t_out = np.append(t_out, res.t)
-        y = np.vstack([y, res.y_last]) if good else res.y_last[None, :]
-    status = "interrupted" if res.status == fi.INTERRUPTED else "failed"
-    return (t_out, y, status,
-            f"{res.message}; stopped at t = {res.t:.9g} s ({res.t * omega / (2 * np.pi):.6g} "
-            f"orbits) with {_format_state(sc, res.y_last)}; the result holds the "
-            f"{len(t_out)} samples computed up to then")
+def environment_wrenches(model: SpatialModel, env: tuple, t: np.ndarray, y: np.ndarray
+                         ) -> np.ndarray:
+    """The environment's (nt, n, 9) wrench rows at the samples (t, y) of a run, by the load
+    field's kernel on the run's own table (:func:`environment_table`)."""
+    from ..dynamics import load_field as lf
+
+    plates, dipoles, table, t0, dt = env
+    row = np.zeros(lf.NENV)
+    out = np.zeros((len(t), model.n, 9))
+    for i, (ti, yi) in enumerate(zip(t, y, strict=True)):
+        lf.environment_at(table, t0, dt, float(ti), row)
+        out[i] = lf.wrenches_at(model, yi, plates, dipoles, row, np.ones(3))
+    return out
