@@ -278,3 +278,16 @@ def test_the_models_hinge_limits_bound_the_maneuver():
     assert held.phi[:, 1].min() >= -1e-9
     with pytest.raises(ModelError, match=r"target\.B1.*limits_rad"):
         maneuver(limited(0.0, 1.0), target, T, intervals=16)
+
+
+def test_an_unlimited_actuator_bounds_nothing_in_the_reach_check():
+    """limits (0.2, inf): the unlimited actuator may take any torque, so the least peak ratio
+    of the limited one is at most that with both limited, and finite."""
+    from chainsat.control.gramian import min_peak_ratio
+
+    sc = chainsat.load(TABLE1.parent / "two_body_sec7.toml")
+    lin = chainsat.linearize(sc)
+    T, target = 0.05 * sc.orbit.period, lin.phi_eq + np.array([0.1, -0.1])
+    both = min_peak_ratio(lin, lin.phi_eq, target, T, [0, 2], np.array([0.002, 0.002]))
+    one = min_peak_ratio(lin, lin.phi_eq, target, T, [0, 2], np.array([0.002, np.inf]))
+    assert np.isfinite(one) and one <= both * (1 + 1e-9)

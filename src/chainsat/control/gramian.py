@@ -199,14 +199,17 @@ def min_peak_ratio(lin: LinearModel, phi_start: np.ndarray, phi_target: np.ndarr
     rhs = xT - P @ x0
     # scale the rate rows by the duration, and the torques by their limits
     S = np.concatenate([np.ones(n), np.full(n, duration)])
-    L = np.tile(np.asarray(limits, float), intervals + 1)
+    lim = np.asarray(limits, float)
+    bounded = np.tile(np.isfinite(lim), intervals + 1)  # an infinite limit bounds nothing
+    L = np.tile(np.where(np.isfinite(lim), lim, 1.0), intervals + 1)
     nu = L.size
     c = np.zeros(nu + 1)
     c[-1] = 1.0
     A_eq = np.hstack([S[:, None] * C * L[None, :], np.zeros((2 * n, 1))])
-    eye = np.eye(nu)
-    A_ub = np.vstack([np.hstack([eye, -np.ones((nu, 1))]), np.hstack([-eye, -np.ones((nu, 1))])])
-    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(2 * nu), A_eq=A_eq, b_eq=S * rhs,
+    eye = np.eye(nu)[bounded]
+    ones = np.ones((len(eye), 1))
+    A_ub = np.vstack([np.hstack([eye, -ones]), np.hstack([-eye, -ones])])
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(2 * len(eye)), A_eq=A_eq, b_eq=S * rhs,
                   bounds=[(None, None)] * nu + [(0, None)], method="highs")
     return float(res.x[-1]) if res.status == 0 else math.inf
 

@@ -804,8 +804,6 @@ def _warn_if_out_of_reach(lin, phi0: np.ndarray, phiT: np.ndarray, T: float, idx
     from ..errors import ChainsatWarning
     from .gramian import min_peak_ratio
 
-    if not np.all(np.isfinite(umax)):
-        return  # an unlimited actuator: the linear program has no peak ratio to bound
     try:
         ratio = min_peak_ratio(lin, phi0, phiT, T, idx, umax)
     except (ValueError, np.linalg.LinAlgError):
