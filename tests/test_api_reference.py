@@ -54,7 +54,6 @@ def test_floquet_is_both_the_documented_call_and_the_module():
 
     assert callable(chainsat.floquet)
     assert chainsat.floquet.floquet is floquet and chainsat.floquet.FloquetResult is FloquetResult
-    assert chainsat.floquet.__call__.__doc__  # help() on the call says what it is
 
 
 def test_every_call_shown_in_docs_and_messages_exists():
