@@ -85,8 +85,9 @@ def test_commands_reject_bad_input_without_files(tmp_path, capsys):
 
 def test_infeasible_maneuver_exits_3_and_keeps_best_iterate(tmp_path, capsys):
     out = tmp_path / "x.nc"
-    rc = main(["maneuver", str(TWO_BODY), "--to", "phi0=20deg", "--duration", "0.01orbit",
-               "--torque-limit", "0.001", "--intervals", "20", "--out", str(out)])
+    with pytest.warns(chainsat.ChainsatWarning, match="cannot make this slew"):  # said first
+        rc = main(["maneuver", str(TWO_BODY), "--to", "phi0=20deg", "--duration", "0.01orbit",
+                   "--torque-limit", "0.001", "--intervals", "20", "--out", str(out)])
     err = capsys.readouterr().err
     assert rc == 3 and "IPOPT status" in err and "best iterate" in err
     assert not out.exists() and (tmp_path / "x.best-iterate.nc").exists()
