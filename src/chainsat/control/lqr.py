@@ -201,7 +201,7 @@ class HoldResult:
     def __repr__(self) -> str:
         worst = (float(np.max(np.abs(np.degrees(self.pointing_error[-1]))))
                  if len(self.u) else float("nan"))
-        return (f"<HoldResult {self.design.lin.body_names[0]}...: {self.sim.orbits[-1]:.3g} "
+        return (f"<HoldResult {self.sim.spacecraft.name}: {self.sim.orbits[-1]:.3g} "
                 f"orbits, {len(self.design.names)} actuators, final worst pointing error "
                 f"{worst:.3g} deg>")
 
