@@ -314,22 +314,36 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
 
         mmax = np.full(k, np.nan)
         kind = np.array([""] * k, dtype=object)
+        solver = Solver(rtol=options.rtol, atol=options.atol)
+        solved: dict[int, np.ndarray] = {}  # sample -> y0 of its periodic solution
+        failed: list[int] = []
         for i, sc in enumerate(crafts):
             if sc is None or status[i] != "ok":
                 continue
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", ChainsatWarning)
-                    res = floquet(sc, Solver(rtol=options.rtol, atol=options.atol),
-                                  peaks=False)
+                    res = floquet(sc, solver, peaks=False)
             except (SimulationError, ModelError, ArithmeticError, ValueError,
                     np.linalg.LinAlgError) as err:
-                status[i] = f"no periodic solution: {err}"
+                status[i] = f"periodic solution not found: {err}"
+                failed.append(i)
                 continue
+            solved[i] = res.y0
             mmax[i] = float(np.max(np.abs(res.multipliers)))
-            kinds = res.kinds()
-            kind[i] = ("stable" if res.stable else "parametric resonance" if "-1" in kinds
-                       else "divergence" if "+1" in kinds else "flutter")
+            kind[i] = _floquet_kind(res)
+        # Shooting from the vertical misses periodic solutions far from it: continue from the
+        # nearest solved samples of this chunk, then along e from the circular orbit.
+        span = np.ptp(values, axis=0) if k else np.zeros(0)
+        span = np.where(span > 0, span, 1.0)
+        for i in failed:
+            res = _floquet_continued(crafts[i], solver, values, i, solved, span)
+            if res is None:
+                continue
+            status[i] = "ok"
+            solved[i] = res.y0
+            mmax[i] = float(np.max(np.abs(res.multipliers)))
+            kind[i] = _floquet_kind(res)
         out["floquet_max_multiplier"] = mmax
         out["floquet_kind"] = kind
     out["status"] = np.array(status, dtype=object)
@@ -337,6 +351,52 @@ def run_chunk(doc: dict, names: list[str], values: np.ndarray, options: Options
 
 
 _SCHEDULER = re.compile(r"^(tcp|tls|ucx|ws|wss|inproc)://[^\s/:]+(:\d{1,5})?/?$")
+
+
+def _floquet_kind(res) -> str:
+    kinds = res.kinds()
+    return ("stable" if res.stable else "parametric resonance" if "-1" in kinds
+            else "divergence" if "+1" in kinds else "flutter")
+
+
+#: steps of the continuation along the eccentricity from the circular orbit
+ECCENTRICITY_STEPS = 8
+
+
+def _floquet_continued(sc: Spacecraft, solver, values: np.ndarray, i: int,
+                       solved: dict[int, np.ndarray], span: np.ndarray):
+    """The periodic solution of sample ``i`` by continuation, or None if none is found.
+
+    First from the periodic solutions of the nearest solved samples (distance in parameter
+    space scaled by each parameter's spread), then along the eccentricity: e from 0 (the
+    vertical, exactly periodic) to the sample's in :data:`ECCENTRICITY_STEPS` steps, each
+    shooting started from the previous solution."""
+    from dataclasses import replace
+
+    from .errors import SimulationError
+    from .floquet import floquet
+
+    errors = (SimulationError, ModelError, ArithmeticError, ValueError, np.linalg.LinAlgError)
+    near = sorted(solved, key=lambda j: float(np.sum(((values[j] - values[i]) / span) ** 2)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ChainsatWarning)
+        for j in near[:2]:
+            try:
+                return floquet(sc, solver, peaks=False, guess=solved[j])
+            except errors:
+                pass
+        e = sc.orbit.eccentricity
+        if e <= 0.0:
+            return None
+        guess = None
+        try:
+            for ek in np.linspace(0.0, e, ECCENTRICITY_STEPS + 1)[1:]:
+                step = replace(sc, orbit=replace(sc.orbit, eccentricity=float(ek)))
+                res = floquet(step, solver, peaks=False, guess=guess)
+                guess = res.y0
+        except errors:
+            return None
+    return res
 
 
 def check_scheduler(address: str) -> str:
@@ -827,6 +887,10 @@ def _stability_map(ds, names: list[str], ax) -> None:
     ax.set_ylabel(_axis_label(ds, names[1]))
 
 
+#: histogram panels per row of a Monte Carlo figure
+HIST_COLUMNS = 4
+
+
 def plot(ds, ax=None):
     """Stability map (two grid parameters), a line (one) or histograms (Monte Carlo).
 
@@ -880,19 +944,31 @@ def plot(ds, ax=None):
     dim = "body" if var == peak else "mode"
     entries = list(ds[dim].values)
     flat = ds[var].stack(_s=[d for d in ds[var].dims if d != dim])
-    fig, axes = plt.subplots(1, len(entries), figsize=(2.6 * len(entries), 3), squeeze=False)
+    from matplotlib.ticker import MaxNLocator
+
+    # a grid of panels at most HIST_COLUMNS wide (a page, not one long row)
+    cols = min(len(entries), HIST_COLUMNS)
+    rows = -(-len(entries) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.3 * rows + 0.8), squeeze=False,
+                             layout="constrained")
     for j, label in enumerate(entries):
         vals = flat.sel({dim: label}).values
         vals = vals[np.isfinite(vals)]
-        a = axes[0, j]
+        a = axes[j // cols, j % cols]
         if vals.size:
             a.hist(vals, bins=np.histogram_bin_edges(vals, bins="auto"))
         a.set_title(f"mode {label}" if dim == "mode" else str(label), fontsize="small")
-        a.set_xlabel(labels[var], fontsize="small")
-    axes[0, 0].set_ylabel("samples")
+        if j // cols == rows - 1 or j + cols >= len(entries):  # the lowest panel of a column
+            a.set_xlabel(labels[var], fontsize="small")
+        a.tick_params(labelsize="x-small")
+        a.xaxis.set_major_locator(MaxNLocator(4))  # labels that do not run into each other
+        a.ticklabel_format(axis="x", useOffset=False)  # values, not "+2.496e1" by the label
+    for j in range(len(entries), rows * cols):
+        axes[j // cols, j % cols].set_visible(False)
+    for r in range(rows):
+        axes[r, 0].set_ylabel("samples")
     ok = int(ds["ok"].sum())
     fig.suptitle(f"{ds.attrs['model']}: dispersion over {ok} of {int(ds['ok'].size)} samples")
-    fig.tight_layout()
     return fig
 
 

@@ -292,3 +292,4 @@ def test_the_models_hinge_limits_bound_the_maneuver():
     assert held.phi[:, 1].min() >= -1e-9
     with pytest.raises(ModelError, match=r"target\.B1.*limits_rad"):
         maneuver(limited(0.0, 1.0), target, T, intervals=16)
+

@@ -394,12 +394,20 @@ def motion_section(sc: Spacecraft, motion: Motion, key: str = "motion",
     x = _round_sig(orbits[plot_idx]).tolist()
     for r, panel in enumerate(panels, start=1):
         for label, values in panel.series.items():
-            colour = colours.get(label.split("-")[-1], None)
+            # a body in its colour; a hinge in its outboard body's, dashed (its legend entry
+            # tells them apart); anything else (h - h(0)) in dark grey, no body's colour
+            outboard = label.split("-")[-1]
+            if label in colours:
+                line = {"color": colours[label]}
+            elif outboard in colours:
+                line = {"color": colours[outboard], "dash": "dash"}
+            else:
+                line = {"color": "#333333"}
             y = _round_sig(np.asarray(values, dtype=float)[plot_idx]).tolist()
             fig.add_trace(go.Scatter(
                 x=x, y=y, name=label, mode="lines",
                 legendgroup=label, showlegend=r == 1 or label not in colours,
-                line={"width": 1.2, **({"color": colour} if colour else {})},
+                line={"width": 1.2, **line},
                 hovertemplate=f"{label}: %{{y:.5g}} {panel.unit}<br>%{{x:.4f}} orbits"
                               f"<extra></extra>"), row=r, col=1)
         fig.update_yaxes(title_text=panel.unit, exponentformat="e", row=r, col=1)
@@ -422,7 +430,7 @@ def motion_section(sc: Spacecraft, motion: Motion, key: str = "motion",
 <button id="{key}-play" type="button">play</button>
 <label>time <input id="{key}-slider" type="range" min="0" max="{frames.size - 1}" value="0"
  step="1"></label>
-<output id="{key}-time" data-t-s="{motion.t[0]!r}">t = 0 s</output>
+<output id="{key}-time" data-t-s="{float(motion.t[0])!r}">t = 0 s</output>
 </div>
 <div class="row"><div id="{key}-scene" class="scene"></div>
 <div id="{key}-plots" class="plots"></div></div>
@@ -453,7 +461,9 @@ def spatial_motion(res: Any) -> Motion:
                             {label: force[:, k]
                              for k, label in enumerate(hinge_labels(sc))}))
     h = res.jacobi()
-    panels.append(Panel("Jacobi integral h − h(0)", "J", {"h - h(0)": h - h[0]}))
+    title = ("Jacobi integral h − h(0)" if sc.orbit.is_circular else
+             "h − h(0), Jacobi's function: not conserved, the eccentric orbit drives it")
+    panels.append(Panel(title, "J", {"h - h(0)": h - h[0]}))
     notes = (*_partial(res), f"three-dimensional model; {res.orbits[-1]:.3g} orbits, "
              f"{res.t.size} samples; status {res.status}: {res.message}")
     return Motion(res.t, spatial_pose(sc, res.spatial_states), tuple(panels), res.omega,
