@@ -11,7 +11,7 @@ from pathlib import Path
 
 from numba import njit
 
-from chainsat.fast import _cache
+from chainsat.fast import _cache, warmup
 from tests.strategies import TABLE1
 
 
@@ -73,3 +73,27 @@ def test_first_compilation_says_so_in_one_line_on_a_terminal_only(monkeypatch):
     _probe("chainsat._probe_c")(1)
     _probe("chainsat._probe_d")(1.0)
     assert terminal.getvalue() == _cache.COMPILE_NOTICE + "\n"  # once per process
+
+
+def test_warmup_all_leaves_every_kernel_of_chainsat_in_the_cache():
+    # in this process: loads from the cache that `make test` warmed (compiles if it did not)
+    with _cache.quiet():
+        warmup.warmup(tuple(warmup.PARTS))
+    kernels = warmup.kernels()
+    names = {f"{k.py_func.__module__}.{k.py_func.__qualname__}" for k in kernels}
+    # the listing finds kernels in every place they live, generated loop copies included
+    for name in ("chainsat.fast.kernels.rhs_recursive", "chainsat.dynamics.articulated.rhs_at",
+                 "chainsat.floquet._states_kernel", "chainsat.floquet._minimal_kernel"):
+        assert name in names
+    assert any(".dop853_chunk__chainsat_dynamics_articulated_rhs_orbit_args" in name
+               for name in names)
+    missing, uncached = [], []
+    for k in kernels:
+        name = f"{k.py_func.__module__}.{k.py_func.__qualname__}"
+        if not k.signatures:
+            missing.append(name)
+        for sig in k.signatures:
+            if k._cache.load_overload(sig, k.targetctx) is None:
+                uncached.append(f"{name}{sig}")
+    assert not missing, f"kernels the warm-up does not compile: {missing}"
+    assert not uncached, f"compiled but not in the on-disk cache: {uncached}"

@@ -62,8 +62,9 @@ class SpatialModel:
                 props[k, ab.P_B:ab.P_B + 3] = layout.axes[k, 1]
                 props[k, ab.P_K:ab.P_K + hinge.ndof] = hinge.stiffness_per_dof()
                 props[k, ab.P_D:ab.P_D + hinge.ndof] = hinge.damping_per_dof()
-        ints.flags.writeable = False
-        props.flags.writeable = False
+        # left writable (the frozen model does not hand out setters): every route into the
+        # kernels (the compiled loop, the address table of rhs_at, direct calls) then passes
+        # the same array types, so each kernel compiles once instead of once per flag
         return cls(layout, ints, props, float(sc.orbit.rate))
 
     @property

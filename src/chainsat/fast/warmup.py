@@ -6,7 +6,8 @@ post-processing recursion, so that a new process loads them from disk and runs T
 orbits in well under a second. Every other kernel (three-dimensional, eccentric-orbit loop,
 complex-step linearization, ensemble, Floquet) compiles on its first use instead, once, into
 the same cache, with one line on a terminal's stderr saying so. ``--all`` (run by ``make test``
-and ``make bench``) compiles those too.
+and ``make bench``) compiles those too, in two processes at once (:data:`GROUPS`);
+:func:`kernels` lists every kernel, so a test can check that the warm-up leaves none out.
 """
 
 from __future__ import annotations
@@ -78,9 +79,73 @@ def _eccentric() -> None:
     simulate_spatial(ecc, OutputTimes(t=(10.0,)), Solver(backend="compiled"), progress=False)
 
 
+def _floquet() -> None:
+    """The Floquet analysis's two batch conversions between minimal coordinates and states
+    (its one-orbit maps run the eccentric loop)."""
+    from ..dynamics.spatial_model import SpatialModel
+    from ..floquet import _BatchedFlow
+    from ..simulation.spatial import Solver
+
+    ecc = Spacecraft(_bodies(), (Hinge(kind="spherical"),),
+                     Orbit("rate_rad_s", 1e-3, eccentricity=0.1))
+    model = SpatialModel.from_spacecraft(ecc)
+    lay = model.layout
+    y_ref = np.zeros(lay.size)
+    y_ref[0] = y_ref[lay.q_start[1]] = 1.0
+    flow = _BatchedFlow(ecc, model, y_ref, np.ones(2 * lay.nv), Solver(), 1e-6)
+    flow.minimal(flow.states(np.zeros((2, 2 * lay.nv))))
+
+
 #: What each part compiles; ``planar`` is what ``make demo`` runs.
 PARTS: dict[str, Callable[[], None]] = {
-    "planar": _planar, "ensemble": _ensemble, "spatial": _spatial, "eccentric": _eccentric}
+    "planar": _planar, "ensemble": _ensemble, "spatial": _spatial, "eccentric": _eccentric,
+    "floquet": _floquet}
+
+#: Parts that share no kernel with another group, compiled in parallel processes by
+#: ``--all`` (two groups of about equal compile time: the planar kernels, the 3-D ones).
+GROUPS: tuple[tuple[str, ...], ...] = (("spatial", "eccentric", "floquet"),
+                                       ("planar", "ensemble"))
+
+
+def kernels() -> list:
+    """Every compiled kernel of chainsat (numba dispatchers cached on disk): those defined in
+    its modules and the copies of the DOP853 loop made per right-hand side
+    (:func:`chainsat.fast.integrator.compiled_loop`) with their stage routines, and the
+    ensemble kernel; only what the warm-up has built exists of the latter two.
+
+    Returns
+    -------
+    list of numba dispatchers, each once.
+    """
+    import importlib
+    import pkgutil
+
+    from numba.core.registry import CPUDispatcher
+
+    import chainsat
+
+    from . import ensemble, integrator
+
+    found: dict[int, object] = {}
+    for info in pkgutil.walk_packages(chainsat.__path__, "chainsat."):
+        if info.name.startswith(("chainsat.view", "chainsat.commands")):
+            continue  # the edge holds no kernels (and imports plotting)
+        try:
+            module = importlib.import_module(info.name)
+        except ImportError:  # an optional extra that is not installed
+            continue
+        for value in vars(module).values():
+            if (isinstance(value, CPUDispatcher) and value.py_func.__module__ == info.name
+                    and value.targetoptions.get("cache")):
+                found[id(value)] = value
+    for loop in integrator._LOOPS.values():
+        found[id(loop)] = loop
+        stages = loop.py_func.__globals__.get("_rhs_stages")
+        if stages is not None:
+            found[id(stages)] = stages
+    if ensemble._KERNEL is not None:
+        found[id(ensemble._KERNEL)] = ensemble._KERNEL
+    return list(found.values())
 
 
 def warmup(parts: tuple[str, ...] = ("planar",)) -> float:
@@ -90,7 +155,8 @@ def warmup(parts: tuple[str, ...] = ("planar",)) -> float:
     ----------
     parts : tuple of str
         Keys of :data:`PARTS`: ``planar`` (the default: the planar integrator and right-hand
-        sides, all that ``make demo`` uses), ``ensemble``, ``spatial``, ``eccentric``.
+        sides, all that ``make demo`` uses), ``ensemble``, ``spatial``, ``eccentric``,
+        ``floquet``.
 
     Returns
     -------
@@ -108,20 +174,53 @@ def warmup(parts: tuple[str, ...] = ("planar",)) -> float:
     return time.perf_counter() - start
 
 
+def _in_parallel(groups: tuple[tuple[str, ...], ...], jobs: int) -> None:
+    """Warm up each group of parts in its own process, ``jobs`` at a time (the groups share
+    no kernel, so no two processes write the same cache entry)."""
+    import subprocess
+    import sys
+
+    pending = list(groups)
+    running: list[tuple[subprocess.Popen, tuple[str, ...]]] = []
+    failed = []
+    while pending or running:
+        while pending and len(running) < jobs:
+            group = pending.pop(0)
+            cmd = [sys.executable, "-m", "chainsat.fast.warmup", "--parts", ",".join(group),
+                   "--jobs", "1"]
+            running.append((subprocess.Popen(cmd, stdout=subprocess.DEVNULL), group))
+        proc, group = running.pop(0)
+        if proc.wait() != 0:
+            failed.append(",".join(group))
+    if failed:
+        raise RuntimeError(f"warm-up of {'; '.join(failed)} failed (its error is above)")
+
+
 def main(argv: list[str] | None = None) -> None:
-    """``python -m chainsat.fast.warmup [--all]``."""
+    """``python -m chainsat.fast.warmup [--all] [--parts a,b] [--jobs N]``."""
     parser = argparse.ArgumentParser(
         prog="python -m chainsat.fast.warmup",
         description="Compile the planar kernels (what `make demo` runs) into the on-disk "
                     "cache; the others compile on first use.")
     parser.add_argument("--all", action="store_true",
                         help=f"compile every kernel ({', '.join(PARTS)})")
+    parser.add_argument("--parts", help="comma-separated parts to compile (instead of --all)")
+    parser.add_argument("--jobs", type=int, default=2,
+                        help="processes compiling at once for --all (default 2)")
     args = parser.parse_args(argv)
-    parts = tuple(PARTS) if args.all else ("planar",)
+    if args.parts:
+        parts = tuple(p for p in args.parts.split(",") if p)
+    else:
+        parts = tuple(PARTS) if args.all else ("planar",)
     from . import _cache
 
-    with _cache.quiet():  # this command says what it compiled itself
-        seconds = warmup(parts)
+    start = time.perf_counter()
+    if args.all and not args.parts and args.jobs > 1:
+        _in_parallel(GROUPS, args.jobs)
+    else:
+        with _cache.quiet():  # this command says what it compiled itself
+            warmup(parts)
+    seconds = time.perf_counter() - start
     print(f"chainsat: compiled kernels ready ({', '.join(parts)}; {seconds:.1f} s)")
 
 

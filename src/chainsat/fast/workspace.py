@@ -74,8 +74,8 @@ class FastModel:
             a = np.zeros((1, 1))
             b = np.zeros((1, 1))
             W = np.zeros((1, 1, 2, 2))
-        for arr in (props, a, b, W):
-            arr.flags.writeable = False
+        # left writable: the ensemble kernel slices writable stacks, and a read-only flag
+        # here would compile a second copy of the whole DOP853 loop for this route
         return cls(props, float(arrays.omega), form, a, b, W)
 
     @property
