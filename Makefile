@@ -14,7 +14,8 @@ $(BIN)/chainsat: pyproject.toml
 	touch $@
 
 # Everything the tests exercise: test tools, the control and cluster extras, the docs builder.
-# The other kernels (3-D, ensemble, eccentric loop) compile here, so no test waits for them.
+# The other kernels (3-D, ensemble, eccentric loop, Floquet) compile here, two processes at
+# once, so no test waits for them.
 $(VENV)/.test-deps: $(BIN)/chainsat
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	$(BIN)/python -m chainsat.fast.warmup --all
@@ -26,7 +27,7 @@ demo: $(BIN)/chainsat
 
 test: $(VENV)/.test-deps
 	$(BIN)/ruff check src tests bench examples
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile  # pytest-xdist: one worker per core
 
 docs: $(VENV)/.test-deps
 	$(BIN)/mkdocs build --strict --site-dir out/site

@@ -87,13 +87,8 @@ def test_warmup_all_leaves_every_kernel_of_chainsat_in_the_cache():
         assert name in names
     assert any(".dop853_chunk__chainsat_dynamics_articulated_rhs_orbit_args" in name
                for name in names)
-    missing, uncached = [], []
-    for k in kernels:
-        name = f"{k.py_func.__module__}.{k.py_func.__qualname__}"
-        if not k.signatures:
-            missing.append(name)
-        for sig in k.signatures:
-            if k._cache.load_overload(sig, k.targetctx) is None:
-                uncached.append(f"{name}{sig}")
-    assert not missing, f"kernels the warm-up does not compile: {missing}"
-    assert not uncached, f"compiled but not in the on-disk cache: {uncached}"
+    # a kernel loaded from the cache lists only the signatures it was called with; the ones
+    # compiled inside a cached caller are in the cache all the same: read numba's index file
+    missing = [f"{k.py_func.__module__}.{k.py_func.__qualname__}" for k in kernels
+               if not k._cache._cache_file._load_index()]
+    assert not missing, f"kernels the warm-up leaves out of the on-disk cache: {missing}"

@@ -175,3 +175,40 @@ def test_cli_backend_formulation_and_hinge_loads_in_out(tmp_path, capsys):
     with xr.open_dataset(nc2) as ds:
         assert ds.attrs["backend"] == "scipy" and "hinge_force_t1_eq31" in ds
     capsys.readouterr()
+
+
+@pytest.mark.skipif(not HAVE_FAST, reason="the compiled backend needs numba")
+def test_a_compiled_planar_run_builds_no_n_by_n_matrix(monkeypatch):
+    from chainsat.dynamics import planar_equations as pe
+    from chainsat.dynamics.linearization import equilibrium
+
+    boom = _boom(40)
+    small = _boom(6)
+    bent = chainsat.Spacecraft(  # mass centres off the axes: the rest is off the vertical
+        tuple(chainsat.Body(b.name, b.mass, b.inertia, b.l, (b.c[0], 0.2 * (k > 0), 0.0))
+              for k, b in enumerate(small.bodies)), small.hinges, small.orbit)
+    assert pe.vertical_is_equilibrium(boom.arrays)
+    assert not pe.vertical_is_equilibrium(bent.arrays)
+    # the rest energy by the recursion equals the dense formula (Eq. 4's potential) at the
+    # equilibrium, on the vertical and off it
+    for sc, theta_eq in ((boom, np.zeros(40)), (bent, np.cumsum(equilibrium(bent)))):
+        n = sc.n_bodies
+        dense = exact.jacobi_integral(exact.PlanarModel.from_arrays(sc.arrays), theta_eq,
+                                      np.zeros(n))
+        assert pe.rest_energy(sc) == pytest.approx(dense, rel=1e-12)
+    h_eq = pe.rest_energy(boom)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("an N x N matrix was built")
+
+    monkeypatch.setattr(exact.PlanarModel, "from_arrays", refuse)
+    monkeypatch.setattr(exact, "relative_to_absolute", refuse)
+    res = simulate(boom, chainsat.OutputTimes(0.05, 40), solver=Solver(backend="compiled"))
+    assert res.status == "complete"
+    assert res.jacobi_reference == h_eq
+    # at rest in the equilibrium the excitation energy is zero to round-off
+    rest = simulate(boom.with_initial(chainsat.InitialState(tuple(np.zeros(40)),
+                                                            tuple(np.zeros(40)))),
+                    chainsat.OutputTimes(0.01, 4), solver=Solver(backend="compiled"))
+    np.testing.assert_allclose(rest.jacobi() - rest.jacobi_reference, 0.0,
+                               atol=1e-12 * abs(h_eq))

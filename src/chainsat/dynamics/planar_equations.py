@@ -22,13 +22,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache, cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ModelError
-from ..model import Spacecraft
-from . import exact, inverse_square, paper
+from ..model import ChainArrays, Spacecraft
+from . import exact, inverse_square, paper, recursive
 
 if TYPE_CHECKING:
     from .linearization import LinearModel
@@ -44,11 +45,40 @@ class PlanarEquations:
     name: str
     accel: Accel  # (theta, dtheta, body_u, hinge_u) -> d2theta/dt2
     jacobi: Callable[[np.ndarray, np.ndarray], float]
-    jacobi_reference: float
+    reference: Callable[[], float]  # h at rest in equilibrium, computed when first asked
     quadratic: bool
     lin: LinearModel | None = None
     batched: bool = False  # accel and jacobi also take (nt, n) arrays of states
     route: str = "lagrange"  # paper_route (exact/paper); "literal" keeps Eq. (45) itself
+
+    @cached_property
+    def jacobi_reference(self) -> float:
+        """The Jacobi integral at rest in the equilibrium, J."""
+        return float(self.reference())
+
+
+def vertical_is_equilibrium(arrays: ChainArrays) -> bool:
+    """Whether the chain rests at phi = 0 exactly: every l and c along the body's axis 1 and
+    no product of inertia I12, so that no gravity-gradient torque (Eq. 8) acts there and the
+    hinge springs are relaxed."""
+    return not (np.any(arrays.l[:, 1]) or np.any(arrays.c[:, 1])
+                or np.any(arrays.Ip[:, 0, 1]) or np.any(arrays.Ip[:, 1, 0]))
+
+
+def rest_energy(sc: Spacecraft) -> float:
+    """The Jacobi integral of the exact equations at rest in the equilibrium, J, by the O(N)
+    recursion (:func:`chainsat.dynamics.recursive.jacobi_integral`, the integral the runs
+    record); the equilibrium is the vertical when :func:`vertical_is_equilibrium`, otherwise
+    the planar linear model's (an O(N^2) search)."""
+    from .linearization import linearize_planar
+
+    arrays = sc.arrays
+    n = arrays.n
+    if vertical_is_equilibrium(arrays):
+        theta_eq = np.zeros(n)
+    else:
+        theta_eq = np.cumsum(linearize_planar(sc, None, warn=False).phi_eq)
+    return float(recursive.jacobi_integral(arrays, theta_eq[None, :], np.zeros((1, n)))[0])
 
 
 def _q_theta(arrays, theta, dtheta, body_u, hinge_u):
@@ -69,11 +99,11 @@ def planar_equations(sc: Spacecraft, model: str, paper_route: str = "lagrange"
 
     arrays = sc.arrays
     n = arrays.n
-    pm = exact.PlanarModel.from_arrays(arrays)
-    T = exact.relative_to_absolute(n)
     require_circular(sc)
-    lin = linearize_planar(sc, None, warn=False)
-    theta_eq = T @ lin.phi_eq
+
+    @cache
+    def dense() -> exact.PlanarModel:  # (n, n) coefficients: only the routes that use them
+        return exact.PlanarModel.from_arrays(arrays)
 
     if model in ("exact", "paper"):
         quadratic = model == "exact"
@@ -89,12 +119,18 @@ def planar_equations(sc: Spacecraft, model: str, paper_route: str = "lagrange"
         else:
             def accel(theta, dtheta, body_u, hinge_u):
                 q = _q_theta(arrays, theta, dtheta, body_u, hinge_u)
-                return exact.accelerations(pm, theta, dtheta, q, quadratic=quadratic)
+                return exact.accelerations(dense(), theta, dtheta, q, quadratic=quadratic)
 
-        return PlanarEquations(model, accel, lambda a, b: exact.jacobi_integral(pm, a, b),
-                       exact.jacobi_integral(pm, theta_eq, np.zeros(n)), quadratic,
-                       batched=paper_route != "literal" or model == "exact",
-                       route=paper_route if model == "paper" else "lagrange")
+        # nothing N x N is built here: a compiled run needs only the O(N) recursion
+        return PlanarEquations(model, accel, lambda a, b: exact.jacobi_integral(dense(), a, b),
+                               lambda: rest_energy(sc), quadratic,
+                               batched=paper_route != "literal" or model == "exact",
+                               route=paper_route if model == "paper" else "lagrange")
+
+    pm = dense()
+    T = exact.relative_to_absolute(n)
+    lin = linearize_planar(sc, None, warn=False)
+    theta_eq = T @ lin.phi_eq
 
     if model == "inverse-square":
         field = inverse_square.InverseSquareField.build(arrays, sc.orbit.planet.mu,
@@ -107,9 +143,10 @@ def planar_equations(sc: Spacecraft, model: str, paper_route: str = "lagrange"
                    - inverse_square.potential_gradient(field, theta))
             return np.linalg.solve(t.M, rhs)
 
+        h_eq = inverse_square.jacobi_integral(field, pm, theta_eq, np.zeros(n))
         return PlanarEquations(model, accel,
-                       lambda a, b: inverse_square.jacobi_integral(field, pm, a, b),
-                       inverse_square.jacobi_integral(field, pm, theta_eq, np.zeros(n)), True)
+                               lambda a, b: inverse_square.jacobi_integral(field, pm, a, b),
+                               lambda: h_eq, True)
 
     if model == "linear":
         Minv = np.linalg.inv(lin.M)
@@ -126,5 +163,5 @@ def planar_equations(sc: Spacecraft, model: str, paper_route: str = "lagrange"
             dx = np.diff(dtheta, prepend=0.0)
             return float(0.5 * dx @ lin.M @ dx + 0.5 * x @ lin.K @ x)
 
-        return PlanarEquations(model, accel, jac, 0.0, False, lin)
+        return PlanarEquations(model, accel, jac, lambda: 0.0, False, lin)
     raise ModelError("model", model, f"must be one of {', '.join(MODELS)}")

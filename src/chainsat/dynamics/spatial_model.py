@@ -154,10 +154,11 @@ class SpatialData:
 
 def _inputs(model: SpatialModel, body_torque, hinge_torque, dtype):
     n, nh = model.n, model.layout.nv - 3
-    bt = np.zeros((n, 3), dtype=dtype) if body_torque is None else np.asarray(
-        body_torque, dtype=dtype)
-    ht = np.zeros(nh, dtype=dtype) if hinge_torque is None else np.asarray(
-        hinge_torque, dtype=dtype)
+    # copies: a read-only or strided input (a broadcast row) would compile the kernel again
+    bt = np.zeros((n, 3), dtype=dtype) if body_torque is None else np.array(
+        body_torque, dtype=dtype, order="C")
+    ht = np.zeros(nh, dtype=dtype) if hinge_torque is None else np.array(
+        hinge_torque, dtype=dtype, order="C")
     if bt.shape != (n, 3):
         raise ValueError(f"body_torque must have shape ({n}, 3), got {bt.shape}")
     if ht.shape != (nh,):
@@ -235,8 +236,8 @@ def positions(model: SpatialModel, y: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """Rotations C_k (n, 3, 3), reference points (n, 3) and mass centres (n, 3) in F_t, m,
     about the composite mass centre."""
     data = model.create_data(float)
-    ab.kinematics(model.ints, model.props, model.omega, np.asarray(y, dtype=float), data.ws,
-                  data.tmp)
+    ab.kinematics(model.ints, model.props, model.omega, np.ascontiguousarray(y, dtype=float),
+                  data.ws, data.tmp)
     ws = data.ws
     return (ws[:, ab.W_C:ab.W_C + 9].reshape(-1, 3, 3).copy(),
             ws[:, ab.W_H:ab.W_H + 3].copy(), ws[:, ab.W_G:ab.W_G + 3].copy())
@@ -254,7 +255,7 @@ def jacobi_integral(model: SpatialModel, y: np.ndarray, mu: float = 0.0,
     Conserved on a circular orbit without dampers or inputs.
     """
     data = model.create_data(float)
-    y = np.asarray(y, dtype=float)
+    y = np.ascontiguousarray(y, dtype=float)
     ab.kinematics(model.ints, model.props, model.omega, y, data.ws, data.tmp)
     ws = data.ws
     m = model.props[:, ab.P_M]

@@ -106,9 +106,9 @@ class Dynamics(ABC):
     def state_names(self) -> list[str]:
         """Names of the entries of the state vector y."""
 
-    @property
+    @cached_property
     def size(self) -> int:
-        """Length of the state vector y."""
+        """Length of the state vector y (counted once: every call checks against it)."""
         return len(self.state_names)
 
     @property
@@ -265,33 +265,55 @@ class SpatialDynamics(Dynamics):
     def spatial_states(self, y: np.ndarray) -> np.ndarray:
         return self.states(y)
 
-    def _data(self):
-        if "data" not in self._cache:
-            self._cache["data"] = self.spatial_model.create_data(float)
-        return self._cache["data"]
+    @cached_property
+    def _scratch(self):
+        """The scratch of :meth:`rhs` (one evaluation at a time)."""
+        return self.spatial_model.create_data(float)
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
             hinge_torque: np.ndarray | None = None) -> np.ndarray:
         """dy/dt of the three-dimensional chain (all terms, O(N)); torques (n, 3) in body
         components and one per hinge degree of freedom, N m. On an eccentric orbit or in the
         inverse-square field the orbital frame follows the true anomaly at t."""
+        model, data = self.spatial_model, self._scratch
+        # the hot path (a solver's every step) checks only what it must: a float vector of
+        # the state's length goes to the kernel as it is, and a torque of the data's shape
+        # (or none: the buffers are zeroed once) straight into the data's buffers
+        if not (type(y) is np.ndarray and y.dtype == np.float64 and y.shape == data.out.shape
+                and y.flags.c_contiguous):
+            y = np.ascontiguousarray(self.states(y))
+            if y.ndim != 1:
+                raise ModelError("y", f"shape {y.shape}",
+                                 f"must be one state of {self.size} numbers")
+        if body_torque is None and hinge_torque is None:
+            if not self._cache.get("zero_torques"):
+                data.body_torque.fill(0.0)
+                data.hinge_torque.fill(0.0)
+                self._cache["zero_torques"] = True
+        else:
+            self._cache["zero_torques"] = False
+            if (getattr(body_torque, "shape", None) == data.body_torque.shape
+                    and getattr(hinge_torque, "shape", None) == data.hinge_torque.shape):
+                data.body_torque[...] = body_torque
+                data.hinge_torque[...] = hinge_torque
+            else:
+                bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
+                data.body_torque[...] = bt[0]
+                data.hinge_torque[...] = ht[0]
+        if self._steady:
+            return model.rhs(y, data).copy()
         from . import articulated as ab
 
-        model, data = self.spatial_model, self._data()
-        y = np.ascontiguousarray(self.states(y))
-        if y.ndim != 1:
-            raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
-        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
-        frame = self.frame(t)
-        if frame is None:
-            data.body_torque[:] = bt[0]
-            data.hinge_torque[:] = ht[0]
-            return model.rhs(y, data).copy()
-        rate, accel, tidal, mu, radius = frame
-        ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y,
-                     np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
-                     data.IA, data.tmp, data.out)
+        bt, ht = data.body_torque, data.hinge_torque
+        rate, accel, tidal, mu, radius = self.frame(t)
+        ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y, bt, ht,
+                     data.ws, data.IA, data.tmp, data.out)
         return data.out.copy()
+
+    @cached_property
+    def _steady(self) -> bool:
+        """A circular orbit in the gravity-gradient field: the frame does not change."""
+        return self.frame(0.0) is None
 
     def linearize(self, warn: bool = True) -> LinearModel:
         from .linearization import linearize_spatial

@@ -258,7 +258,8 @@ def _per_run(name: str, value: object, R: int, n: int) -> np.ndarray:
         return np.zeros((R, n))
     arr = np.asarray(value, dtype=float)
     try:
-        arr = np.ascontiguousarray(np.broadcast_to(arr, (R, n)), dtype=float)
+        # a writable copy: the read-only broadcast view would compile the kernel again
+        arr = np.array(np.broadcast_to(arr, (R, n)), dtype=float, order="C")
     except ValueError:
         raise ModelError(name, f"shape {arr.shape}", f"must broadcast to ({R}, {n}), N m"
                          ) from None

@@ -120,6 +120,7 @@ def kernels() -> list:
     import importlib
     import pkgutil
 
+    from numba.core.caching import NullCache
     from numba.core.registry import CPUDispatcher
 
     import chainsat
@@ -128,15 +129,16 @@ def kernels() -> list:
 
     found: dict[int, object] = {}
     for info in pkgutil.walk_packages(chainsat.__path__, "chainsat."):
-        if info.name.startswith(("chainsat.view", "chainsat.commands")):
-            continue  # the edge holds no kernels (and imports plotting)
+        if info.name.startswith(("chainsat.view", "chainsat.commands", "chainsat.io",
+                                 "chainsat.cli", "chainsat.__main__")):
+            continue  # the edge holds no kernels (and __main__ would run the command line)
         try:
             module = importlib.import_module(info.name)
         except ImportError:  # an optional extra that is not installed
             continue
         for value in vars(module).values():
             if (isinstance(value, CPUDispatcher) and value.py_func.__module__ == info.name
-                    and value.targetoptions.get("cache")):
+                    and not isinstance(value._cache, NullCache)):  # cache=True
                 found[id(value)] = value
     for loop in integrator._LOOPS.values():
         found[id(loop)] = loop
@@ -212,7 +214,7 @@ def main(argv: list[str] | None = None) -> None:
         parts = tuple(p for p in args.parts.split(",") if p)
     else:
         parts = tuple(PARTS) if args.all else ("planar",)
-    from . import _cache
+    from .. import numba_cache as _cache
 
     start = time.perf_counter()
     if args.all and not args.parts and args.jobs > 1:

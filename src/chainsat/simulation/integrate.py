@@ -452,8 +452,8 @@ def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool |
                              progress=progress)
     if requested == "auto" and model == "linear" and linear_solution == "modal":
         backend = "scipy"  # no integrator at all; recorded as the default one
-    T = exact.relative_to_absolute(n)
-    y0 = np.concatenate([T @ phi, T @ dphi])
+    # absolute angles theta = T phi (T lower triangular ones: prefix sums, no N x N matrix)
+    y0 = np.concatenate([np.cumsum(phi), np.cumsum(dphi)])
     settings = {
         "model": model, "rtol": float(rtol), "atol": float(atol), "method": method,
         "backend": backend, "backend_requested": requested,
@@ -486,7 +486,7 @@ def _simulate_planar(sc: Spacecraft, model: str, req: _Request, progress: bool |
         assert system.lin is not None
         x, dx = modal_solution(system.lin, grid, phi - system.lin.phi_eq, dphi,
                                np.concatenate([body.value, hinge.value[1:]]))
-        y = np.hstack([(x + system.lin.phi_eq) @ T.T, dx @ T.T])
+        y = np.hstack([np.cumsum(x + system.lin.phi_eq, axis=1), np.cumsum(dx, axis=1)])
         t_out, status, message = grid, "complete", "closed-form modal superposition"
     elif backend == "compiled":
         t_out, y, status, message = _run_compiled(sc, system, y0, grid, rtol, atol_vec, body,

@@ -1,0 +1,121 @@
+"""Scaling table: CPU time and peak memory against the number of bodies, with log-log slopes.
+
+Four analyses of a uniform chain (the boom of ``bench/spatial_problem.py``: ten-kilogram rods,
+hinges with a weak spring), each size run in its own process under ``/usr/bin/time -v`` (CPU
+= user + system time of the whole process, import and kernel loading included; peak memory =
+its maximum resident set):
+
+- ``planar-modes``: the lowest 20 modes of the planar chain (``chainsat.fast.lowest_modes``,
+  the sparse banded eigenproblem of ``chainsat modes`` for long chains);
+- ``planar-simulate``: ``chainsat.simulate``, one orbit, 20 samples (compiled backend);
+- ``spherical-modes``: ``chainsat.linearize(sc).modes()`` of the chain with spherical hinges;
+- ``spherical-simulate``: the same chain, ``chainsat.simulate``, one orbit, 20 samples.
+
+    python bench/scaling.py [--sizes 10,100,1000,10000] [--cases ...] [--timeout 300]
+
+A size whose run exceeds ``--timeout`` (CPU seconds) ends that case's row there. The slope
+between two sizes is log(ratio of the costs) / log(ratio of the sizes): 1 is linear, 2
+quadratic. Run it on a quiet machine; every figure it prints is its own measurement.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import re
+import subprocess
+import sys
+import warnings
+
+CASES = ("planar-modes", "planar-simulate", "spherical-modes", "spherical-simulate")
+
+
+def chain(n: int, spherical: bool):
+    """n ten-kilogram rods in a row, 1 m long, mass centres at their middles."""
+    from chainsat.model import Body, Hinge, Orbit, Spacecraft
+
+    bodies = [Body("b0", 10.0, (0.1, 0.9, 0.9), l=(1.0, 0.0, 0.0))] + [
+        Body(f"b{k}", 10.0, (0.1, 0.9, 0.9), l=(1.0, 0.0, 0.0), c=(0.5, 0.0, 0.0))
+        for k in range(1, n)]
+    kind = "spherical" if spherical else "revolute"
+    hinges = tuple(Hinge(kind=kind, stiffness=1e-3) for _ in range(n - 1))
+    return Spacecraft(tuple(bodies), hinges, Orbit.from_rate(1e-3), name=f"boom{n}")
+
+
+def run_case(case: str, n: int) -> None:
+    """One measurement, in this process (the child)."""
+    import numpy as np
+
+    import chainsat
+    from chainsat.errors import ChainsatWarning
+    from chainsat.simulation import OutputTimes
+
+    warnings.simplefilter("ignore", ChainsatWarning)
+    sc = chain(n, case.startswith("spherical"))
+    if case == "planar-modes":
+        from chainsat.fast import lowest_modes
+
+        res = lowest_modes(sc.arrays, min(20, n))
+        assert np.all(np.isfinite(res.eigenvalues))
+    elif case == "spherical-modes":
+        modes = chainsat.linearize(sc, warn=False).modes()
+        assert len(modes.cycles_per_orbit) > 0
+    else:
+        res = chainsat.simulate(sc, OutputTimes(1, 20), progress=False)
+        assert res.status == "complete", res.status
+
+
+def measure(case: str, n: int, timeout: float) -> tuple[float, float] | str:
+    """(CPU s, peak MB) of one child process, or why there is none."""
+    cmd = ["/usr/bin/time", "-v", sys.executable, __file__, "--child", case, str(n)]
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                             env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    except subprocess.TimeoutExpired:
+        return f"> {timeout:.0f} s"
+    err = out.stderr
+    if out.returncode != 0:
+        last = [line for line in err.splitlines() if line.strip() and ":" in line]
+        return "failed: " + (last[0][:60] if last else f"exit {out.returncode}")
+    user = float(re.search(r"User time \(seconds\): ([\d.]+)", err).group(1))
+    system = float(re.search(r"System time \(seconds\): ([\d.]+)", err).group(1))
+    rss = float(re.search(r"Maximum resident set size \(kbytes\): (\d+)", err).group(1))
+    return user + system, rss / 1024.0
+
+
+def _slope(a: tuple[int, float], b: tuple[int, float]) -> str:
+    return f"{math.log(b[1] / a[1]) / math.log(b[0] / a[0]):.2f}"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """The table, one row per case and size."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", default="10,100,1000,10000")
+    parser.add_argument("--cases", default=",".join(CASES))
+    parser.add_argument("--timeout", type=float, default=300.0)
+    parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.child:
+        run_case(args.child[0], int(args.child[1]))
+        return
+    sizes = [int(s) for s in args.sizes.split(",")]
+    print("| case | bodies | CPU | peak memory | CPU slope | memory slope |")
+    print("|---|---|---|---|---|---|")
+    for case in args.cases.split(","):
+        prev = None
+        for n in sizes:
+            got = measure(case, n, args.timeout)
+            if isinstance(got, str):
+                print(f"| {case} | {n} | {got} | - | - | - |", flush=True)
+                break
+            cpu, mb = got
+            slopes = ("-", "-") if prev is None else (
+                _slope((prev[0], prev[1]), (n, cpu)), _slope((prev[0], prev[2]), (n, mb)))
+            print(f"| {case} | {n} | {cpu:.2f} s | {mb:.0f} MB | {slopes[0]} | {slopes[1]} |",
+                  flush=True)
+            prev = (n, cpu, mb)
+
+
+if __name__ == "__main__":
+    main()
