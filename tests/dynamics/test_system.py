@@ -311,3 +311,25 @@ def test_an_eccentric_run_writes_its_hinge_loads(tmp_path):
     loads = res.hinge_loads()
     dyn = dynamics_of(sc)
     np.testing.assert_allclose(loads.force[-1], dyn.hinge_loads(res.y[-1], t=res.t[-1]).force[0])
+
+
+def test_public_rhs_takes_each_call_s_torques_and_forgets_them(table1):
+    from chainsat.dynamics import spatial_model as smod
+
+    dyn = dynamics_of(table1, spatial=True)
+    model = dyn.spatial_model
+    rng = np.random.default_rng(5)
+    y = model.layout.normalize(dyn.initial_state() + rng.normal(size=dyn.size) * 1e-2)
+    bt = rng.normal(size=(table1.n_bodies, 3)) * 1e-3
+    ht = rng.normal(size=model.layout.nv - 3) * 1e-3
+    free = dyn.rhs(0.0, y)
+    loaded = dyn.rhs(0.0, y, bt, ht)
+    # the checked, allocating entry of the kernel (its own inputs' copies) says the same
+    np.testing.assert_array_equal(free, smod.rhs(model, y))
+    np.testing.assert_array_equal(loaded, smod.rhs(model, y, bt, ht))
+    np.testing.assert_array_equal(dyn.rhs(0.0, y), free)  # no torque left in the buffers
+    np.testing.assert_array_equal(dyn.rhs(0.0, list(y), bt.tolist(), list(ht)), loaded)
+    np.testing.assert_array_equal(dyn.rhs(0.0, y, bt[None], ht[None]), loaded)  # per sample
+    assert free is not dyn.rhs(0.0, y)  # a fresh array each call
+    with pytest.raises(chainsat.ModelError, match="body_torque"):
+        dyn.rhs(0.0, y, bt[:, :2], ht)
