@@ -1,13 +1,15 @@
 """Scaling table: CPU time and peak memory against the number of bodies, with log-log slopes.
 
-Four analyses of a uniform chain (the boom of ``bench/spatial_problem.py``: ten-kilogram rods,
-hinges with a weak spring), each size run in its own process under ``/usr/bin/time -v`` (CPU
-= user + system time of the whole process, import and kernel loading included; peak memory =
-its maximum resident set):
+Four analyses of a uniform chain (ten-kilogram rods 1 m long, hinges with a weak spring, the
+last hinge turned 1 degree), each size run in its own process under ``/usr/bin/time -v``:
+the analysis's own CPU time (measured inside the process), the whole process's (user +
+system time, Python's imports and the loading of the cached kernels included) and its peak
+memory (maximum resident set). The slopes are the analysis's:
 
 - ``planar-modes``: the lowest 20 modes of the planar chain (``chainsat.fast.lowest_modes``,
   the sparse banded eigenproblem of ``chainsat modes`` for long chains);
-- ``planar-simulate``: ``chainsat.simulate``, one orbit, 20 samples (compiled backend);
+- ``planar-simulate``: ``chainsat.simulate``, one orbit, 20 samples (compiled backend, the
+  Jacobi integral and the accelerations along the samples included);
 - ``spherical-modes``: ``chainsat.linearize(sc).modes()`` of the chain with spherical hinges;
 - ``spherical-simulate``: the same chain, ``chainsat.simulate``, one orbit, 20 samples.
 
@@ -44,7 +46,9 @@ def chain(n: int, spherical: bool):
 
 
 def run_case(case: str, n: int) -> None:
-    """One measurement, in this process (the child)."""
+    """One measurement, in this process (the child); prints the analysis's CPU time, s."""
+    import time
+
     import numpy as np
 
     import chainsat
@@ -53,10 +57,14 @@ def run_case(case: str, n: int) -> None:
 
     warnings.simplefilter("ignore", ChainsatWarning)
     sc = chain(n, case.startswith("spherical"))
+    phi = np.zeros(n)
+    phi[-1] = np.radians(1.0)
+    sc = sc.with_initial(chainsat.InitialState(tuple(phi), tuple(np.zeros(n))))
+    start = time.process_time()
     if case == "planar-modes":
         from chainsat.fast import lowest_modes
 
-        res = lowest_modes(sc.arrays, min(20, n))
+        res = lowest_modes(sc.arrays, min(20, n - 1))
         assert np.all(np.isfinite(res.eigenvalues))
     elif case == "spherical-modes":
         modes = chainsat.linearize(sc, warn=False).modes()
@@ -64,10 +72,12 @@ def run_case(case: str, n: int) -> None:
     else:
         res = chainsat.simulate(sc, OutputTimes(1, 20), progress=False)
         assert res.status == "complete", res.status
+    print(f"analysis-cpu {time.process_time() - start}")
 
 
-def measure(case: str, n: int, timeout: float) -> tuple[float, float] | str:
-    """(CPU s, peak MB) of one child process, or why there is none."""
+def measure(case: str, n: int, timeout: float) -> tuple[float, float, float] | str:
+    """(analysis CPU s, process CPU s, peak MB) of one child process, or why there is
+    none."""
     cmd = ["/usr/bin/time", "-v", sys.executable, __file__, "--child", case, str(n)]
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
@@ -81,7 +91,8 @@ def measure(case: str, n: int, timeout: float) -> tuple[float, float] | str:
     user = float(re.search(r"User time \(seconds\): ([\d.]+)", err).group(1))
     system = float(re.search(r"System time \(seconds\): ([\d.]+)", err).group(1))
     rss = float(re.search(r"Maximum resident set size \(kbytes\): (\d+)", err).group(1))
-    return user + system, rss / 1024.0
+    analysis = float(re.search(r"analysis-cpu ([\d.e+-]+)", out.stdout).group(1))
+    return analysis, user + system, rss / 1024.0
 
 
 def _slope(a: tuple[int, float], b: tuple[int, float]) -> str:
@@ -100,20 +111,21 @@ def main(argv: list[str] | None = None) -> None:
         run_case(args.child[0], int(args.child[1]))
         return
     sizes = [int(s) for s in args.sizes.split(",")]
-    print("| case | bodies | CPU | peak memory | CPU slope | memory slope |")
-    print("|---|---|---|---|---|---|")
+    print("| case | bodies | analysis CPU | process CPU | peak memory | CPU slope "
+          "| memory slope |")
+    print("|---|---|---|---|---|---|---|")
     for case in args.cases.split(","):
         prev = None
         for n in sizes:
             got = measure(case, n, args.timeout)
             if isinstance(got, str):
-                print(f"| {case} | {n} | {got} | - | - | - |", flush=True)
+                print(f"| {case} | {n} | {got} | - | - | - | - |", flush=True)
                 break
-            cpu, mb = got
+            cpu, process, mb = got
             slopes = ("-", "-") if prev is None else (
                 _slope((prev[0], prev[1]), (n, cpu)), _slope((prev[0], prev[2]), (n, mb)))
-            print(f"| {case} | {n} | {cpu:.2f} s | {mb:.0f} MB | {slopes[0]} | {slopes[1]} |",
-                  flush=True)
+            print(f"| {case} | {n} | {cpu:.3f} s | {process:.2f} s | {mb:.0f} MB "
+                  f"| {slopes[0]} | {slopes[1]} |", flush=True)
             prev = (n, cpu, mb)
 
 
