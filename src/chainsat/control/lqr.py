@@ -23,10 +23,12 @@ from .results import (
     actuator_table,
     driven_rates,
     expand_inputs,
+    hold_html,
     label_axes,
     new_figure,
     per_actuator,
     resolution_note,
+    wide_table,
 )
 from .statespace import input_names, resolve_actuators
 
@@ -55,6 +57,13 @@ class LQRDesign:
     Q: np.ndarray
     R: np.ndarray
     lin: LinearModel
+
+    def __repr__(self) -> str:
+        p = np.asarray(self.poles)
+        names = ", ".join(self.names) if len(self.names) <= 4 else (
+            f"{', '.join(self.names[:3])}, ... ({len(self.names)})")
+        return (f"LQRDesign({names}; {len(p)} closed-loop poles, slowest Re "
+                f"{np.max(p.real):.3g} rad/s, fastest |p| {np.max(np.abs(p)):.3g} rad/s)")
 
     @property
     def damping_ratios(self) -> np.ndarray:
@@ -189,6 +198,16 @@ class HoldResult:
     disturbance: np.ndarray | None = None
     _table: pd.DataFrame | None = field(default=None, repr=False)
 
+    def __repr__(self) -> str:
+        worst = (float(np.max(np.abs(np.degrees(self.pointing_error[-1]))))
+                 if len(self.u) else float("nan"))
+        return (f"<HoldResult {self.design.lin.body_names[0]}...: {self.sim.orbits[-1]:.3g} "
+                f"orbits, {len(self.design.names)} actuators, final worst pointing error "
+                f"{worst:.3g} deg>")
+
+    def _repr_html_(self) -> str:
+        return hold_html(self, "LQR attitude hold on the exact model")
+
     @property
     def t(self) -> np.ndarray:
         """Time, s."""
@@ -249,9 +268,9 @@ class HoldResult:
         return ds
 
     def to_pandas(self) -> pd.DataFrame:
-        """Wide table of the time histories, indexed by time (s)."""
-        return self.to_xarray().to_dataframe().unstack(
-            [d for d in ("body", "actuator")]).dropna(axis=1, how="all")
+        """Wide table of the time histories, indexed by time (s): one column per variable and
+        body (``phi[B0]``) or actuator (``torque[G_E^0]``)."""
+        return wide_table(self.to_xarray())
 
     def plot(self):
         """Pointing error, torques and power against orbits."""
