@@ -15,7 +15,7 @@ memory (maximum resident set). The slopes are the analysis's:
 
     python bench/scaling.py [--sizes 10,100,1000,10000] [--cases ...] [--timeout 300]
 
-A size whose run exceeds ``--timeout`` (CPU seconds) ends that case's row there. The slope
+A size whose run exceeds ``--timeout`` (wall seconds) ends that case's rows there. The slope
 between two sizes is log(ratio of the costs) / log(ratio of the sizes): 1 is linear, 2
 quadratic. Run it on a quiet machine; every figure it prints is its own measurement.
 """
@@ -26,6 +26,7 @@ import argparse
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
 import warnings
@@ -79,12 +80,16 @@ def measure(case: str, n: int, timeout: float) -> tuple[float, float, float] | s
     """(analysis CPU s, process CPU s, peak MB) of one child process, or why there is
     none."""
     cmd = ["/usr/bin/time", "-v", sys.executable, __file__, "--child", case, str(n)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONWARNINGS": "ignore"},
+                            start_new_session=True)
     try:
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
-                             env={**os.environ, "PYTHONWARNINGS": "ignore"})
+        stdout, err = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
-        return f"> {timeout:.0f} s"
-    err = out.stderr
+        os.killpg(proc.pid, signal.SIGKILL)  # time and the measured process with it
+        proc.communicate()
+        return f"> {timeout:.0f} s wall"
+    out = subprocess.CompletedProcess(cmd, proc.returncode, stdout, err)
     if out.returncode != 0:
         last = [line for line in err.splitlines() if line.strip() and ":" in line]
         return "failed: " + (last[0][:60] if last else f"exit {out.returncode}")
@@ -104,7 +109,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="10,100,1000,10000")
     parser.add_argument("--cases", default=",".join(CASES))
-    parser.add_argument("--timeout", type=float, default=300.0)
+    parser.add_argument("--timeout", type=float, default=300.0, help="wall seconds per run")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
