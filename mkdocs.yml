@@ -25,6 +25,7 @@ nav:
   - Eccentric orbits: eccentric-orbits.md
   - Environment: environment.md
   - Control: control.md
+  - Environment loads and budget: disturbances.md
   - Interactive report: view.md
   - Conventions: conventions.md
   - Performance: performance.md

@@ -31,6 +31,7 @@ _LAZY = {
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
+    "DisturbanceBudget": "disturbances",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
@@ -40,10 +41,10 @@ _LAZY = {
     **{name: "control" for name in
        ("controllability", "estimate", "hold", "lqr", "maneuver", "to_statespace")},
 }
-# ``floquet`` and ``sweep`` are modules that are also called as their functions:
-# chainsat.floquet(sc), chainsat.sweep(...)
-_SUBMODULES = ("batch", "control", "environment", "examples", "fast", "floquet", "plotting",
-               "sweep")
+# ``disturbances``, ``floquet`` and ``sweep`` are modules that are also called as their
+# functions: chainsat.floquet(sc), chainsat.sweep(...), chainsat.disturbances(sc)
+_SUBMODULES = ("batch", "control", "disturbances", "environment", "examples", "fast",
+               "floquet", "plotting", "sweep")
 
 
 def __getattr__(name: str):
@@ -66,6 +67,7 @@ __all__ = [
     "EARTH",
     "Body",
     "ChainsatWarning",
+    "DisturbanceBudget",
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
@@ -92,6 +94,7 @@ __all__ = [
     "UnstableConfigurationWarning",
     "control",
     "controllability",
+    "disturbances",
     "dumps",
     "dynamics_of",
     "environment",
