@@ -11,7 +11,7 @@ from pathlib import Path
 
 from numba import njit
 
-from chainsat.fast import _cache
+from chainsat.fast import _cache, warmup
 from tests.strategies import TABLE1
 
 
@@ -73,3 +73,22 @@ def test_first_compilation_says_so_in_one_line_on_a_terminal_only(monkeypatch):
     _probe("chainsat._probe_c")(1)
     _probe("chainsat._probe_d")(1.0)
     assert terminal.getvalue() == _cache.COMPILE_NOTICE + "\n"  # once per process
+
+
+def test_warmup_all_leaves_every_kernel_of_chainsat_in_the_cache():
+    # in this process: loads from the cache that `make test` warmed (compiles if it did not)
+    with _cache.quiet():
+        warmup.warmup(tuple(warmup.PARTS))
+    kernels = warmup.kernels()
+    names = {f"{k.py_func.__module__}.{k.py_func.__qualname__}" for k in kernels}
+    # the listing finds kernels in every place they live, generated loop copies included
+    for name in ("chainsat.fast.kernels.rhs_recursive", "chainsat.dynamics.articulated.rhs_at",
+                 "chainsat.floquet._states_kernel", "chainsat.floquet._minimal_kernel"):
+        assert name in names
+    assert any(".dop853_chunk__chainsat_dynamics_articulated_rhs_orbit_args" in name
+               for name in names)
+    # a kernel loaded from the cache lists only the signatures it was called with; the ones
+    # compiled inside a cached caller are in the cache all the same: read numba's index file
+    missing = [f"{k.py_func.__module__}.{k.py_func.__qualname__}" for k in kernels
+               if not k._cache._cache_file._load_index()]
+    assert not missing, f"kernels the warm-up leaves out of the on-disk cache: {missing}"

@@ -62,8 +62,9 @@ class SpatialModel:
                 props[k, ab.P_B:ab.P_B + 3] = layout.axes[k, 1]
                 props[k, ab.P_K:ab.P_K + hinge.ndof] = hinge.stiffness_per_dof()
                 props[k, ab.P_D:ab.P_D + hinge.ndof] = hinge.damping_per_dof()
-        ints.flags.writeable = False
-        props.flags.writeable = False
+        # left writable (the frozen model does not hand out setters): every route into the
+        # kernels (the compiled loop, the address table of rhs_at, direct calls) then passes
+        # the same array types, so each kernel compiles once instead of once per flag
         return cls(layout, ints, props, float(sc.orbit.rate))
 
     @property
@@ -153,10 +154,11 @@ class SpatialData:
 
 def _inputs(model: SpatialModel, body_torque, hinge_torque, dtype):
     n, nh = model.n, model.layout.nv - 3
-    bt = np.zeros((n, 3), dtype=dtype) if body_torque is None else np.asarray(
-        body_torque, dtype=dtype)
-    ht = np.zeros(nh, dtype=dtype) if hinge_torque is None else np.asarray(
-        hinge_torque, dtype=dtype)
+    # copies: a read-only or strided input (a broadcast row) would compile the kernel again
+    bt = np.zeros((n, 3), dtype=dtype) if body_torque is None else np.array(
+        body_torque, dtype=dtype, order="C")
+    ht = np.zeros(nh, dtype=dtype) if hinge_torque is None else np.array(
+        hinge_torque, dtype=dtype, order="C")
     if bt.shape not in ((n, 3), (n, 9)):
         raise ValueError(f"body_torque must have shape ({n}, 3) or, a wrench per body, "
                          f"({n}, 9), got {bt.shape}")
@@ -237,8 +239,8 @@ def positions(model: SpatialModel, y: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """Rotations C_k (n, 3, 3), reference points (n, 3) and mass centres (n, 3) in F_t, m,
     about the composite mass centre."""
     data = model.create_data(float)
-    ab.kinematics(model.ints, model.props, model.omega, np.asarray(y, dtype=float), data.ws,
-                  data.tmp)
+    ab.kinematics(model.ints, model.props, model.omega, np.ascontiguousarray(y, dtype=float),
+                  data.ws, data.tmp)
     ws = data.ws
     return (ws[:, ab.W_C:ab.W_C + 9].reshape(-1, 3, 3).copy(),
             ws[:, ab.W_H:ab.W_H + 3].copy(), ws[:, ab.W_G:ab.W_G + 3].copy())
@@ -256,7 +258,7 @@ def jacobi_integral(model: SpatialModel, y: np.ndarray, mu: float = 0.0,
     Conserved on a circular orbit without dampers or inputs.
     """
     data = model.create_data(float)
-    y = np.asarray(y, dtype=float)
+    y = np.ascontiguousarray(y, dtype=float)
     ab.kinematics(model.ints, model.props, model.omega, y, data.ws, data.tmp)
     ws = data.ws
     m = model.props[:, ab.P_M]

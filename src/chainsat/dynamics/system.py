@@ -135,9 +135,9 @@ class Dynamics(ABC):
     def state_names(self) -> list[str]:
         """Names of the entries of the state vector y."""
 
-    @property
+    @cached_property
     def size(self) -> int:
-        """Length of the state vector y."""
+        """Length of the state vector y (counted once: every call checks against it)."""
         return len(self.state_names)
 
     @property
@@ -311,10 +311,10 @@ class SpatialDynamics(Dynamics):
     def spatial_states(self, y: np.ndarray) -> np.ndarray:
         return self.states(y)
 
-    def _data(self):
-        if "data" not in self._cache:
-            self._cache["data"] = self.spatial_model.create_data(float)
-        return self._cache["data"]
+    @cached_property
+    def _scratch(self):
+        """The scratch of :meth:`rhs` (one evaluation at a time)."""
+        return self.spatial_model.create_data(float)
 
     def rhs(self, t: float, y: np.ndarray, body_torque: np.ndarray | None = None,
             hinge_torque: np.ndarray | None = None, body_force: np.ndarray | None = None,
@@ -323,24 +323,53 @@ class SpatialDynamics(Dynamics):
         components and one per hinge degree of freedom, N m; forces as in
         :meth:`Dynamics.rhs`. On an eccentric orbit or in the inverse-square field the
         orbital frame follows the true anomaly at t."""
+        model, data = self.spatial_model, self._scratch
+        # the hot path (a solver's every step) checks only what it must: a float vector of
+        # the state's length goes to the kernel as it is, and a torque of the data's shape
+        # (or none: the buffers are zeroed once) straight into the data's buffers
+        if not (type(y) is np.ndarray and y.dtype == np.float64 and y.shape == data.out.shape
+                and y.flags.c_contiguous):
+            y = np.ascontiguousarray(self.states(y))
+            if y.ndim != 1:
+                raise ModelError("y", f"shape {y.shape}",
+                                 f"must be one state of {self.size} numbers")
+        plain = body_force is None and force_point is None
+        if plain and body_torque is None and hinge_torque is None:
+            if not self._cache.get("zero_torques"):
+                data.body_torque.fill(0.0)
+                data.hinge_torque.fill(0.0)
+                self._cache["zero_torques"] = True
+        elif (plain and getattr(body_torque, "shape", None) == data.body_torque.shape
+              and getattr(hinge_torque, "shape", None) == data.hinge_torque.shape):
+            self._cache["zero_torques"] = False
+            data.body_torque[...] = body_torque
+            data.hinge_torque[...] = hinge_torque
+        else:
+            bt, ht = self._spatial_inputs(1, body_torque, hinge_torque, body_force, force_point)
+            if bt.shape[-1] == 3:
+                self._cache["zero_torques"] = False
+                data.body_torque[...] = bt[0]
+                data.hinge_torque[...] = ht[0]
+            else:  # a wrench per body: the field kernel, with writable copies
+                plain = False
+                bt, ht = np.array(bt[0], order="C"), np.array(ht[0], order="C")
+        if plain or bt.shape[-1] == 3:
+            if self._steady:
+                return model.rhs(y, data).copy()
+            bt, ht = data.body_torque, data.hinge_torque
         from . import articulated as ab
 
-        model, data = self.spatial_model, self._data()
-        y = np.ascontiguousarray(self.states(y))
-        if y.ndim != 1:
-            raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
-        bt, ht = self._spatial_inputs(1, body_torque, hinge_torque, body_force, force_point)
-        frame = self.frame(t)
-        if frame is None and bt.shape[-1] == 3:
-            data.body_torque[:] = bt[0]
-            data.hinge_torque[:] = ht[0]
-            return model.rhs(y, data).copy()
+        frame = None if self._steady else self.frame(t)
         w = model.omega
         rate, accel, tidal, mu, radius = (w, 0.0, w * w, 0.0, 1.0) if frame is None else frame
-        ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y,
-                     np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
-                     data.IA, data.tmp, data.out)
+        ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y, bt, ht,
+                     data.ws, data.IA, data.tmp, data.out)
         return data.out.copy()
+
+    @cached_property
+    def _steady(self) -> bool:
+        """A circular orbit in the gravity-gradient field: the frame does not change."""
+        return self.frame(0.0) is None
 
     def compiled_rhs(self, body_torque: np.ndarray | None = None,
                      hinge_torque: np.ndarray | None = None, atol: float = 1e-12,
@@ -352,7 +381,9 @@ class SpatialDynamics(Dynamics):
 
         model, sc = self.spatial_model, self.spacecraft
         bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
-        bt, ht = np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0])
+        # writable copies (not the read-only broadcast rows): every route into the kernels
+        # then passes one array type, and each kernel compiles once
+        bt, ht = np.array(bt[0], order="C"), np.array(ht[0], order="C")
         data = model.create_data(float)
         if sc.orbit.is_circular and self.mu == 0.0:
             return CompiledRHS(ab.rhs_args, (model.ints, model.props, float(model.omega), bt,
