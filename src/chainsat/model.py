@@ -18,7 +18,7 @@ import math
 import numbers
 import os
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime, timedelta
 from functools import cached_property
 from pathlib import Path
@@ -1019,6 +1019,175 @@ class Surface:
                              f"absorbed + specular + diffuse must be 1 (they sum to {total:.9g})")
 
 
+RPM = 2.0 * math.pi / 60.0  #: rad/s per revolution per minute
+#: Largest wheel speed accepted, rad/s (a million rpm: no flywheel comes near it).
+MAX_WHEEL_SPEED = 1e6 * RPM
+
+
+def _positive(name: str, value: object, unit: str, allow_inf: bool = False) -> float:
+    if allow_inf and _is_number(value) and float(value) == math.inf:  # type: ignore[arg-type]
+        return math.inf
+    x = _finite(name, value)  # type: ignore[arg-type]
+    if x <= 0.0:
+        raise ModelError(name, value, f"must be > 0 {unit}")
+    return x
+
+
+def _numbers(name: str, value: object, n: int) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(name, value, f"must be {n} numbers") from None
+    if arr.shape != (n,):
+        raise ModelError(name, value, f"must be {n} numbers")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(name, value, "must be finite")
+    return arr
+
+
+def _nonnegative(name: str, value: object, unit: str) -> float:
+    x = _finite(name, value)  # type: ignore[arg-type]
+    if x < 0.0:
+        raise ModelError(name, value, f"must be >= 0 {unit}")
+    return x
+
+
+@dataclass(frozen=True)
+class Wheel:
+    """A reaction or momentum wheel: an axisymmetric rotor spinning in a body.
+
+    Its mass and transverse inertia belong to the carrying body (include them in the body's
+    ``mass`` and ``inertia``); the wheel adds its axial inertia ``J a a^T`` and one state, its
+    speed relative to the body.
+
+    Parameters
+    ----------
+    body : str
+        Name of the carrying body.
+    axis : tuple of float
+        Unit spin axis ``a``, body frame.
+    inertia : float
+        Axial moment of inertia J, kg m^2 (> 0).
+    max_torque : float
+        Largest motor torque, N m (> 0; inf: unlimited).
+    max_speed : float
+        Largest speed relative to the body, rad/s (> 0; inf: unlimited).
+    speed : float
+        Initial speed relative to the body, rad/s.
+    friction : float
+        Coulomb friction torque, N m (>= 0), smoothed over 0.1 % of ``max_speed`` (or
+        0.1 rad/s without a speed limit).
+    viscous : float
+        Viscous friction coefficient, N m s/rad (>= 0).
+    name : str
+        Label (default ``wheel<k>`` by its place in the spacecraft, counted from 1).
+    """
+
+    body: str
+    axis: Vector3
+    inertia: float
+    max_torque: float = math.inf
+    max_speed: float = math.inf
+    speed: float = 0.0
+    friction: float = 0.0
+    viscous: float = 0.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        check_name("wheel.body", self.body)
+        if self.name:
+            check_name("wheel.name", self.name)
+        object.__setattr__(self, "axis", _unit_axis("wheel.axis", self.axis))
+        object.__setattr__(self, "inertia", _positive("wheel.inertia_kg_m2", self.inertia,
+                                                      "kg m^2"))
+        object.__setattr__(self, "max_torque", _positive("wheel.max_torque_N_m",
+                                                         self.max_torque, "N m", True))
+        max_speed = _positive("wheel.max_speed_rad_s", self.max_speed, "rad/s", True)
+        if max_speed != math.inf and max_speed > MAX_WHEEL_SPEED:
+            raise ModelError("wheel.max_speed_rad_s", self.max_speed,
+                             f"must be at most {MAX_WHEEL_SPEED:g} rad/s (a million rpm)")
+        object.__setattr__(self, "max_speed", max_speed)
+        speed = _finite("wheel.speed_rad_s", self.speed)
+        if abs(speed) > min(max_speed, MAX_WHEEL_SPEED):
+            raise ModelError("wheel.speed_rad_s", self.speed,
+                             f"must be within the wheel's largest speed, {max_speed:g} rad/s")
+        object.__setattr__(self, "speed", speed)
+        object.__setattr__(self, "friction", _nonnegative("wheel.friction_N_m", self.friction,
+                                                          "N m"))
+        object.__setattr__(self, "viscous", _nonnegative("wheel.viscous_N_m_s", self.viscous,
+                                                         "N m s/rad"))
+
+    @property
+    def momentum(self) -> float:
+        """Initial axial momentum of the wheel relative to the body, J * speed, N m s."""
+        return self.inertia * self.speed
+
+
+CONTROLLER_KINDS = ("attitude_pd",)
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Flight software run at a sample rate, its commands held between samples.
+
+    ``attitude_pd`` is the quaternion-feedback PD law of Wie (Space Vehicle Dynamics and
+    Control, 2nd ed., sec. 7.3): the torque wanted on ``body`` is
+    ``u = -Kp sgn(dq_w) dq_v - Kd w`` with ``dq = q_t^* q`` the error quaternion of the body
+    (body -> F_t) from the target ``q_t`` and ``w`` the body's angular velocity relative to F_t
+    (body components); the wheels listed produce it through their motor torques (least-squares
+    allocation, each torque clipped to its limit).
+
+    Parameters
+    ----------
+    kind : str
+        ``"attitude_pd"``.
+    body : str
+        The body whose attitude is controlled (B0).
+    target_quaternion : tuple of 4 float
+        q_t (w, x, y, z), body -> F_t, unit.
+    kp, kd : tuple of 3 float
+        Diagonal gains in body axes: N m per unit of quaternion error, N m s/rad.
+    actuators : tuple of str
+        ``"wheel:*"`` (every wheel on ``body``) or ``"wheel:NAME"``.
+    sample : float
+        Sample period, s (> 0).
+    """
+
+    kind: str
+    body: str
+    target_quaternion: tuple[float, float, float, float]
+    kp: Vector3
+    kd: Vector3
+    actuators: tuple[str, ...] = ("wheel:*",)
+    sample: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in CONTROLLER_KINDS:
+            raise ModelError("controller.kind", self.kind,
+                             f"must be one of {', '.join(CONTROLLER_KINDS)}")
+        check_name("controller.body", self.body)
+        q = _numbers("controller.target_quaternion", self.target_quaternion, 4)
+        norm = float(np.linalg.norm(q))
+        if abs(norm - 1.0) > 1e-6:
+            raise ModelError("controller.target_quaternion", list(self.target_quaternion),
+                             f"must be a unit quaternion (its norm is {norm:.6g})")
+        object.__setattr__(self, "target_quaternion", tuple(float(x) for x in q / norm))
+        for attr in ("kp", "kd"):
+            g = _numbers(f"controller.{attr}", getattr(self, attr), 3)
+            if np.any(g < 0.0):
+                raise ModelError(f"controller.{attr}", list(g), "must be >= 0")
+            object.__setattr__(self, attr, tuple(float(x) for x in g))
+        acts = tuple(self.actuators)
+        if not acts:
+            raise ModelError("controller.actuators", [], "must list at least one actuator")
+        for a in acts:
+            if not isinstance(a, str) or not a.startswith("wheel:") or len(a) == 6:
+                raise ModelError("controller.actuators", a, "must be 'wheel:*' or "
+                                 "'wheel:NAME' (wheels are the actuators so far)")
+        object.__setattr__(self, "actuators", acts)
+        object.__setattr__(self, "sample", _positive("controller.sample_s", self.sample, "s"))
+
+
 @dataclass(frozen=True)
 class Spacecraft:
     """A chain of N+1 rigid bodies B0..BN joined by N revolute hinges, in a circular orbit.
@@ -1039,6 +1208,10 @@ class Spacecraft:
         The environment models switched on (default: none, gravity gradient only).
     surfaces : tuple of Surface
         Flat plates for drag and solar pressure, each on a body named in ``bodies``.
+    wheels : tuple of Wheel
+        Reaction wheels, each in a body named in ``bodies`` (unnamed ones get ``wheel<k>``).
+    controllers : tuple of Controller
+        Flight software closing the loop in a simulation.
     """
 
     bodies: tuple[Body, ...]
@@ -1048,6 +1221,8 @@ class Spacecraft:
     name: str = "spacecraft"
     environment: Environment = Environment()
     surfaces: tuple[Surface, ...] = ()
+    wheels: tuple[Wheel, ...] = ()
+    controllers: tuple[Controller, ...] = ()
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -1086,6 +1261,7 @@ class Spacecraft:
                     raise ModelError(f"initial.{attr}", list(values),
                                      f"need one value per body ({len(self.bodies)})")
         self._check_environment(names)
+        self._check_actuators(names)
         # Once per model: a copy made for a run (new initial state, new orbit) shares the
         # bodies, and the warnings about them were given when they were first assembled.
         # Marked only once checked: a warning turned into an error must stay an error.
@@ -1117,6 +1293,56 @@ class Spacecraft:
                 raise ModelError(f"environment.{key}", getattr(env, key),
                                  f"the environment models are the earth's (orbit.planet is "
                                  f"{planet})")
+
+    def _check_actuators(self, names: list[str]) -> None:
+        wheels = []
+        for k, wheel in enumerate(self.wheels):
+            if not isinstance(wheel, Wheel):
+                raise ModelError(f"wheel[{k}]", wheel, "must be a Wheel")
+            if wheel.body not in names:
+                raise ModelError(f"wheel[{k}].body", wheel.body,
+                                 f"unknown body; the bodies are {', '.join(names)}")
+            wheels.append(wheel if wheel.name else replace(wheel, name=f"wheel{k + 1}"))
+        wheel_names = [w.name for w in wheels]
+        for name in wheel_names:
+            if wheel_names.count(name) > 1:
+                raise ModelError("wheel.name", name, "wheel names must be unique")
+        object.__setattr__(self, "wheels", tuple(wheels))
+        object.__setattr__(self, "controllers", tuple(self.controllers))
+        for k, ctl in enumerate(self.controllers):
+            if not isinstance(ctl, Controller):
+                raise ModelError(f"controller[{k}]", ctl, "must be a Controller")
+            if ctl.body not in names:
+                raise ModelError(f"controller[{k}].body", ctl.body,
+                                 f"unknown body; the bodies are {', '.join(names)}")
+            if ctl.body != names[0]:
+                raise ModelError(f"controller[{k}].body", ctl.body,
+                                 f"attitude control acts on B0 ({names[0]}) so far")
+            for act in ctl.actuators:
+                if act == "wheel:*":
+                    if not any(w.body == ctl.body for w in wheels):
+                        raise ModelError(f"controller[{k}].actuators", act,
+                                         f"no wheel in body {ctl.body}")
+                    continue
+                match = [w for w in wheels if w.name == act[6:]]
+                if not match:
+                    raise ModelError(f"controller[{k}].actuators", act,
+                                     f"unknown wheel; the wheels are "
+                                     f"{', '.join(wheel_names) or 'none'}")
+                if match[0].body != ctl.body:
+                    raise ModelError(f"controller[{k}].actuators", act,
+                                     f"wheel {match[0].name} is in body {match[0].body}, "
+                                     f"not in the controlled body {ctl.body}")
+
+    def controlled_wheels(self, controller: Controller) -> list[int]:
+        """Indices (into ``wheels``) of the wheels a controller commands, in order."""
+        out: list[int] = []
+        for act in controller.actuators:
+            for j, w in enumerate(self.wheels):
+                if (act == "wheel:*" and w.body == controller.body) or act[6:] == w.name:
+                    if j not in out:
+                        out.append(j)
+        return out
 
     @property
     def parents(self) -> list[int]:
@@ -1226,12 +1452,12 @@ class Spacecraft:
     def with_orbit(self, orbit: Orbit) -> Spacecraft:
         """Copy with another orbit."""
         return Spacecraft(self.bodies, self.hinges, orbit, self.initial, self.name,
-                          self.environment, self.surfaces)
+                          self.environment, self.surfaces, self.wheels, self.controllers)
 
     def with_initial(self, initial: InitialState | None) -> Spacecraft:
         """Copy with another initial state."""
         return Spacecraft(self.bodies, self.hinges, self.orbit, initial, self.name,
-                          self.environment, self.surfaces)
+                          self.environment, self.surfaces, self.wheels, self.controllers)
 
     def to_html(self, path: str | os.PathLike | None = None) -> str:
         """Interactive report of the model (drawn to scale, its numbers, its modes) as one

@@ -32,6 +32,14 @@ Packed model (built by :class:`chainsat.dynamics.spatial_model.SpatialModel`):
 ``props`` (n, 34): m, I (9, body frame), l (3), c (3), axes a (3) and b (3), stiffness (3),
 damping (3), inboard hinge location on the parent (3), unused (3). Bodies are ordered with
 every parent before its children, so the same passes serve chains and trees.
+
+Reaction wheels are rows of kind ``WHEEL`` after the bodies: a massless child of its body, on
+a revolute joint about its spin axis a, with inertia ``J a a^T``. That inertia is symmetric
+about a, so the wheel's frame may be taken as its body's (the wheel angle is cyclic and not a
+state: no position coordinate), and the joint's pivot is ``a^T (J a a^T) a = J``; the gyrostat
+coupling, the reaction torque and the gravity-gradient torque of the axial inertia come out of
+the recursion unchanged. The joint torque is the motor torque (``hinge_torque`` after the
+hinges' entries), its damping column the viscous friction.
 """
 
 from __future__ import annotations
@@ -77,7 +85,11 @@ NW = 105
 NTMP = 120
 # articulated inertias, separate array (n, 36)
 
-BASE, REVOLUTE, UNIVERSAL, SPHERICAL, FIXED = range(5)
+BASE, REVOLUTE, UNIVERSAL, SPHERICAL, FIXED, WHEEL = range(6)
+# a wheel row (kind WHEEL) reuses the stiffness columns: Coulomb friction (N m), largest speed
+# (rad/s) and the width of its smooth limit (rad/s)
+P_FRICTION, P_WMAX, P_WBAND = P_K, P_K + 1, P_K + 2
+P_TMAX = 31  # a wheel's largest motor torque (N m), in the first unused column
 
 
 @njit(cache=True, nogil=True)
@@ -275,7 +287,7 @@ def kinematics(ints, props, omega, y, ws, tmp):
             # relative angular velocity: the parent's plus the hinge rate (F_t components)
             for i in range(3):
                 ws[k, W_W + i] = ws[p, W_W + i]
-            if kind == REVOLUTE:
+            if kind == REVOLUTE or kind == WHEEL:
                 _mat_vec(ws[p], W_C, props[k, P_A], props[k, P_A + 1], props[k, P_A + 2], T, 0)
                 for i in range(3):
                     ws[k, W_S + i] = T[i]
@@ -684,8 +696,27 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
                 wk[W_UU + j] = (hinge_torque[hs + j] - acc
                                 - props[k, P_D + j] * y[vs + j])
             qs = ints[k, QS]
-            for j in range(nd):
-                wk[W_UU + j] -= props[k, P_K + j] * y[qs + j]
+            if kind == WHEEL:
+                # motor torque clipped to its largest value; smoothed Coulomb friction
+                wv = y[vs]
+                tau = hinge_torque[hs]
+                if tau.real > props[k, P_TMAX]:
+                    tau = props[k, P_TMAX] + 0.0 * tau
+                elif tau.real < -props[k, P_TMAX]:
+                    tau = -props[k, P_TMAX] + 0.0 * tau
+                # the speed's margin to the limit in the torque's direction, in bands: full
+                # torque beyond one band, none at the limit, linear between (the speed then
+                # approaches the limit and never passes it)
+                band = props[k, P_WBAND]
+                margin = (props[k, P_WMAX] - (wv if tau.real >= 0.0 else -wv)) / band
+                if margin.real < 1.0:
+                    tau = tau * margin if margin.real > 0.0 else 0.0 * tau
+                # (u holds the raw input: swap it for the limited torque)
+                wk[W_UU] += tau - hinge_torque[hs]
+                wk[W_UU] -= props[k, P_FRICTION] * np.tanh(wv / band)
+            else:
+                for j in range(nd):
+                    wk[W_UU + j] -= props[k, P_K + j] * y[qs + j]
         if nd > 0 and kind != SPHERICAL:
             # W = U D^-1; Ia = IA - W U^T (symmetric: upper half, mirrored);
             # pa = pA + Ia c + W u

@@ -53,6 +53,12 @@ class StateLayout:
     nq, nv : int
         Numbers of position coordinates and speeds; ``len(y) == nq + nv``.
     body_names : tuple of str
+    parent : tuple of int
+        Each body's inboard body (-1 for B0).
+    wheel_parent : tuple of int
+        The body carrying each reaction wheel; the wheels' speeds relative to their bodies
+        (rad/s) close the state, after the bodies' speeds: ``len(y) == nq + nv + nw``.
+    wheel_names : tuple of str
     """
 
     kinds: tuple[str, ...]
@@ -65,6 +71,8 @@ class StateLayout:
     nv: int
     body_names: tuple[str, ...]
     parent: tuple[int, ...] = ()
+    wheel_parent: tuple[int, ...] = ()
+    wheel_names: tuple[str, ...] = ()
 
     @classmethod
     def from_spacecraft(cls, sc: Spacecraft) -> StateLayout:
@@ -82,8 +90,10 @@ class StateLayout:
         vs = (nq + np.concatenate([[0], np.cumsum(vc)[:-1]])).astype(np.int64)
         for arr in (axes, qs, qc, vs, vc):
             arr.flags.writeable = False
+        index = {name: k for k, name in enumerate(sc.body_names)}
         return cls(kinds, axes, qs, qc, vs, vc, nq, int(vc.sum()), tuple(sc.body_names),
-                   tuple(sc.parents))
+                   tuple(sc.parents), tuple(index[w.body] for w in sc.wheels),
+                   tuple(w.name for w in sc.wheels))
 
     def __post_init__(self) -> None:
         if not self.parent:
@@ -99,9 +109,19 @@ class StateLayout:
         return len(self.kinds)
 
     @property
+    def nw(self) -> int:
+        """Number of reaction wheels."""
+        return len(self.wheel_parent)
+
+    @property
+    def wheel_start(self) -> int:
+        """Index in ``y`` of the first wheel speed."""
+        return self.nq + self.nv
+
+    @property
     def size(self) -> int:
         """Length of the state vector."""
-        return self.nq + self.nv
+        return self.nq + self.nv + self.nw
 
     def position_names(self) -> list[str]:
         """Names of the position coordinates, in order."""

@@ -41,8 +41,9 @@ class SpatialModel:
         """Pack ``sc``: full inertia tensors, all three components of l and c, hinge kinds."""
         layout = StateLayout.from_spacecraft(sc)
         n = layout.n
-        ints = np.zeros((n, ab.NINT), dtype=np.int64)
-        props = np.zeros((n, ab.NPROP))
+        rows = n + layout.nw
+        ints = np.zeros((rows, ab.NINT), dtype=np.int64)
+        props = np.zeros((rows, ab.NPROP))
         for k, body in enumerate(sc.bodies):
             ints[k, ab.KIND] = KIND_CODE[layout.kinds[k]]
             ints[k, ab.PARENT] = layout.parent[k]
@@ -62,9 +63,35 @@ class SpatialModel:
                 props[k, ab.P_B:ab.P_B + 3] = layout.axes[k, 1]
                 props[k, ab.P_K:ab.P_K + hinge.ndof] = hinge.stiffness_per_dof()
                 props[k, ab.P_D:ab.P_D + hinge.ndof] = hinge.damping_per_dof()
+        for j, wheel in enumerate(sc.wheels):
+            # a massless child of its body about the spin axis, at the body's mass centre
+            # (any point: a massless axisymmetric rotor has the same spatial inertia anywhere)
+            k, p = n + j, layout.wheel_parent[j]
+            a = np.array(wheel.axis)
+            ints[k] = (ab.WHEEL, p, 0, 0, layout.wheel_start + j, 1)
+            props[k, ab.P_I:ab.P_I + 9] = np.ravel(wheel.inertia * np.outer(a, a))
+            props[k, ab.P_A:ab.P_A + 3] = a
+            props[k, ab.P_AT:ab.P_AT + 3] = sc.bodies[p].c
+            props[k, ab.P_D] = wheel.viscous
+            props[k, ab.P_FRICTION] = wheel.friction
+            props[k, ab.P_TMAX] = min(wheel.max_torque, 1e300)
+            limited = np.isfinite(wheel.max_speed)
+            props[k, ab.P_WMAX] = wheel.max_speed if limited else 1e300
+            props[k, ab.P_WBAND] = 1e-3 * wheel.max_speed if limited else 0.1
         ints.flags.writeable = False
         props.flags.writeable = False
         return cls(layout, ints, props, float(sc.orbit.rate))
+
+    @property
+    def rows(self) -> int:
+        """Rows of the packed model: the bodies, then the wheels."""
+        return self.ints.shape[0]
+
+    @property
+    def n_joint_inputs(self) -> int:
+        """Length of ``hinge_torque``: one per hinge degree of freedom, then one motor torque
+        per wheel."""
+        return self.layout.nv - 3 + self.layout.nw
 
     @property
     def n(self) -> int:
@@ -73,7 +100,7 @@ class SpatialModel:
 
     def create_data(self, dtype: type = float) -> SpatialData:
         """Fresh scratch for one evaluation at a time (``complex`` for complex steps)."""
-        n, nh = self.n, self.layout.nv - 3
+        n, nh = self.rows, self.n_joint_inputs
         ws, IA = np.zeros((n, ab.NW), dtype=dtype), np.zeros((n, 36), dtype=dtype)
         tmp, out = np.zeros(ab.NTMP, dtype=dtype), np.zeros(self.layout.size, dtype=dtype)
         bt, ht = np.zeros((n, 3), dtype=dtype), np.zeros(nh, dtype=dtype)
@@ -152,7 +179,7 @@ class SpatialData:
 
 
 def _inputs(model: SpatialModel, body_torque, hinge_torque, dtype):
-    n, nh = model.n, model.layout.nv - 3
+    n, nh = model.n, model.n_joint_inputs
     bt = np.zeros((n, 3), dtype=dtype) if body_torque is None else np.asarray(
         body_torque, dtype=dtype)
     ht = np.zeros(nh, dtype=dtype) if hinge_torque is None else np.asarray(
@@ -161,6 +188,8 @@ def _inputs(model: SpatialModel, body_torque, hinge_torque, dtype):
         raise ValueError(f"body_torque must have shape ({n}, 3), got {bt.shape}")
     if ht.shape != (nh,):
         raise ValueError(f"hinge_torque must have shape ({nh},), got {ht.shape}")
+    if model.rows > n:  # wheels take no external torque of their own
+        bt = np.concatenate([bt, np.zeros((model.rows - n, 3), dtype=dtype)])
     return bt, ht
 
 
@@ -175,8 +204,9 @@ def rhs(model: SpatialModel, y: np.ndarray, body_torque: np.ndarray | None = Non
         State in the layout of :mod:`chainsat.dynamics.coordinates`.
     body_torque : (n, 3) array, optional
         External torque G_E^p on each body about its mass centre, body components, N m.
-    hinge_torque : (nv - 3,) array, optional
-        Applied torque per hinge degree of freedom (conjugate to its speed), N m.
+    hinge_torque : (nv - 3 + nw,) array, optional
+        Applied torque per hinge degree of freedom (conjugate to its speed), then the motor
+        torque of each wheel (on the wheel about its axis, reaction on its body), N m.
     data : SpatialData, optional
         Scratch to reuse.
 
@@ -236,9 +266,41 @@ def positions(model: SpatialModel, y: np.ndarray) -> tuple[np.ndarray, np.ndarra
     data = model.create_data(float)
     ab.kinematics(model.ints, model.props, model.omega, np.asarray(y, dtype=float), data.ws,
                   data.tmp)
-    ws = data.ws
+    ws = data.ws[:model.n]  # the bodies (wheel rows follow)
     return (ws[:, ab.W_C:ab.W_C + 9].reshape(-1, 3, 3).copy(),
             ws[:, ab.W_H:ab.W_H + 3].copy(), ws[:, ab.W_G:ab.W_G + 3].copy())
+
+
+def angular_momentum(model: SpatialModel, y: np.ndarray) -> np.ndarray:
+    """Total angular momentum about the composite mass centre, inertial velocities, F_t
+    components, N m s: ``sum_k Ic_k w_k + m_k G_k x dG_k/dt`` over the bodies and the wheels
+    (each wheel's ``J a a^T`` turning at its body's rate plus its own spin). Conserved in
+    inertial space without external torque: its inertial components are those of F_t turned
+    by the orbit's angle ``Omega t`` about t3.
+    """
+    data = model.create_data(float)
+    ab.kinematics(model.ints, model.props, model.omega, np.asarray(y, dtype=float), data.ws,
+                  data.tmp)
+    ws = data.ws
+    m = model.props[:, ab.P_M]
+    G = ws[:, ab.W_G:ab.W_G + 3]
+    w = ws[:, ab.W_V:ab.W_V + 3]
+    vel = ws[:, ab.W_V + 3:ab.W_V + 6] + np.cross(w, G)  # v_O + w x G: dG/dt (inertial)
+    Ic = ws[:, ab.W_IC:ab.W_IC + 9].reshape(-1, 3, 3)
+    return np.einsum("kab,kb->a", Ic, w) + np.sum(m[:, None] * np.cross(G, vel), axis=0)
+
+
+def composite_inertia(model: SpatialModel, y: np.ndarray) -> np.ndarray:
+    """Inertia of all the bodies about their composite mass centre, B0's axes, kg m^2 (3, 3);
+    the wheels' axial inertia excluded (a wheel's motor torque acts on its body alone)."""
+    C, _, G = positions(model, y)
+    n = model.n
+    inertia = model.props[:n, ab.P_I:ab.P_I + 9].reshape(-1, 3, 3)
+    m = model.props[:n, ab.P_M]
+    Ic = np.einsum("kab,kbc,kdc->ad", C[:n], inertia, C[:n])
+    for mk, g in zip(m, G[:n], strict=True):
+        Ic += mk * (np.dot(g, g) * np.eye(3) - np.outer(g, g))
+    return C[0].T @ Ic @ C[0]
 
 
 def jacobi_integral(model: SpatialModel, y: np.ndarray, mu: float = 0.0,

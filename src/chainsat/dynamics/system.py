@@ -283,14 +283,14 @@ class SpatialDynamics(Dynamics):
             raise ModelError("y", f"shape {y.shape}", f"must be one state of {self.size} numbers")
         bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
         frame = self.frame(t)
+        data.body_torque[:self.spacecraft.n_bodies] = bt[0]  # wheel rows stay zero
+        data.hinge_torque[:] = ht[0]
         if frame is None:
-            data.body_torque[:] = bt[0]
-            data.hinge_torque[:] = ht[0]
             return model.rhs(y, data).copy()
         rate, accel, tidal, mu, radius = frame
         ab.rhs_field(model.ints, model.props, rate, accel, tidal, mu, radius, y,
-                     np.ascontiguousarray(bt[0]), np.ascontiguousarray(ht[0]), data.ws,
-                     data.IA, data.tmp, data.out)
+                     data.body_torque, data.hinge_torque, data.ws, data.IA, data.tmp,
+                     data.out)
         return data.out.copy()
 
     def linearize(self, warn: bool = True) -> LinearModel:
@@ -327,10 +327,10 @@ class SpatialDynamics(Dynamics):
         return self._cache["h_eq"]
 
     def _spatial_inputs(self, nt, body_torque, hinge_torque):
-        n, nh = self.spacecraft.n_bodies, self.layout.nv - 3
+        n, nh = self.spacecraft.n_bodies, self.spatial_model.n_joint_inputs
         return (_broadcast("body_torque", body_torque, (nt, n, 3), "N m, body components"),
                 _broadcast("hinge_torque", hinge_torque, (nt, nh),
-                           "N m, one per hinge degree of freedom"))
+                           "N m, one per hinge degree of freedom, then one per wheel"))
 
 
 @dataclass(frozen=True, eq=False, repr=False)

@@ -37,6 +37,7 @@ import math
 import os
 import stat
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -52,17 +53,21 @@ from ..model import (
     Environment,
     Hinge,
     InitialState,
+    RPM,
+    Controller,
     Orbit,
     Spacecraft,
     SpatialInitialState,
     Surface,
+    Wheel,
     check_name,
     format_epoch,
 )
 from ..planets import PLANETS
 from .atomic import atomic_write_bytes
 
-_TOP = {"name", "orbit", "body", "hinge", "initial", "environment", "surface"}
+_TOP = {"name", "orbit", "body", "hinge", "initial", "environment", "surface", "wheel",
+        "controller"}
 _ORIENTATION = ("inclination_deg", "raan_deg", "arg_perigee_deg")
 _ORBIT = (set(ORBIT_KINDS) | {"planet", "eccentricity", "true_anomaly_deg", "epoch", "j2",
                               "tle"} | set(_ORIENTATION))
@@ -72,6 +77,10 @@ _ENVIRONMENT = {"atmosphere", "f107", "ap", "atmosphere_rotates", "solar_pressur
 _SURFACE = {"body": "body", "area_m2": "area", "normal": "normal", "center_m": "center",
             "two_sided": "two_sided", "drag_coefficient": "drag_coefficient",
             "absorbed": "absorbed", "specular": "specular", "diffuse": "diffuse"}
+_WHEEL = {"name", "body", "axis", "inertia_kg_m2", "max_torque_N_m", "max_speed_rpm",
+          "max_speed_rad_s", "speed_rpm", "speed_rad_s", "friction_N_m", "viscous_N_m_s"}
+_CONTROLLER = {"kind", "body", "target_quaternion", "target_attitude_deg", "bandwidth_orbits",
+               "damping_ratio", "kp", "kd", "actuators", "sample_s"}
 _HINGE = {"stiffness_N_m_per_rad", "damping_N_m_s_per_rad", "kind", "axis", "axes", "at_m"}
 _INITIAL_PLANAR = {"phi_deg", "phi_rad", "dphi_dtheta", "dphi_rad_s", "angles"}
 _INITIAL_QUAT = {"quaternion", "omega_rad_s", "omega_dtheta"}
@@ -296,6 +305,112 @@ def _surfaces(data: dict) -> tuple[Surface, ...]:
     return tuple(out)
 
 
+def _tables(data: dict, key: str) -> list:
+    tables = data.get(key, [])
+    if not isinstance(tables, list):
+        raise ModelError(key, tables, f"must be an array of [[{key}]] tables")
+    for k, t in enumerate(tables):
+        _table(t, f"{key}[{k}]", f"a [[{key}]] table")
+    return tables
+
+
+def _renamed(err: ModelError, where: str) -> ModelError:
+    """``err`` with its field prefixed by the table's place (``wheel[0].axis``)."""
+    field = err.field.split(".", 1)[-1] if "." in err.field else ""
+    return ModelError(where + (f".{field}" if field else ""), err.value, err.rule)
+
+
+def _speed(table: dict, key: str, where: str, default: float) -> float:
+    """A speed given in rpm (``key_rpm``) or rad/s (``key_rad_s``), in rad/s."""
+    rpm, rad = f"{key}_rpm", f"{key}_rad_s"
+    if rpm in table and rad in table:
+        raise ModelError(f"{where}{rpm}", table[rpm], f"give {rpm} or {rad}, not both")
+    value = table.get(rpm, table.get(rad, default))
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ModelError(f"{where}{rpm if rpm in table else rad}", value, "must be a number")
+    return float(value) * RPM if rpm in table else float(value)
+
+
+def _wheels(data: dict) -> tuple[Wheel, ...]:
+    out = []
+    for k, wt in enumerate(_tables(data, "wheel")):
+        where = f"wheel[{k}]."
+        _check_keys(wt, _WHEEL, where)
+        for key in ("body", "axis", "inertia_kg_m2"):
+            _require(wt, key, where)
+        try:
+            out.append(Wheel(body=wt["body"], axis=wt["axis"], inertia=wt["inertia_kg_m2"],
+                             max_torque=wt.get("max_torque_N_m", math.inf),
+                             max_speed=_speed(wt, "max_speed", where, math.inf),
+                             speed=_speed(wt, "speed", where, 0.0),
+                             friction=wt.get("friction_N_m", 0.0),
+                             viscous=wt.get("viscous_N_m_s", 0.0), name=wt.get("name", "")))
+        except ModelError as err:
+            raise _renamed(err, f"wheel[{k}]") from None
+    return tuple(out)
+
+
+def _controllers(data: dict, sc: Spacecraft) -> tuple[Controller, ...]:
+    """The [[controller]] tables; ``bandwidth_orbits`` turns into Wie's gains
+    ``Kp = 2 w_n^2 J``, ``Kd = 2 zeta w_n J`` with J the diagonal of the composite inertia in
+    B0's axes at the initial state and ``w_n = 2 pi / (bandwidth_orbits * period)``."""
+    from ..rotations import euler321_to_quat
+
+    out = []
+    for k, ct in enumerate(_tables(data, "controller")):
+        where = f"controller[{k}]."
+        _check_keys(ct, _CONTROLLER, where)
+        for key in ("kind", "body", "sample_s"):
+            _require(ct, key, where)
+        if "target_quaternion" in ct and "target_attitude_deg" in ct:
+            raise ModelError(f"{where}target_quaternion", ct["target_quaternion"],
+                             "give target_quaternion or target_attitude_deg, not both")
+        if "target_attitude_deg" in ct:
+            att = _number_list(ct["target_attitude_deg"], f"{where}target_attitude_deg", 3)
+            target = tuple(float(x) for x in euler321_to_quat(*np.radians(att)))
+        else:
+            target = ct.get("target_quaternion", [1.0, 0.0, 0.0, 0.0])
+        gains = ("kp" in ct) + ("kd" in ct)
+        if "bandwidth_orbits" in ct:
+            if gains:
+                raise ModelError(f"{where}bandwidth_orbits", ct["bandwidth_orbits"],
+                                 "give bandwidth_orbits or kp and kd, not both")
+            kp, kd = _pd_gains(ct, where, sc)
+        elif gains == 2:
+            kp, kd = (ct[g] if isinstance(ct[g], list) else [ct[g]] * 3 for g in ("kp", "kd"))
+        else:
+            raise ModelError(f"{where}kp", ct.get("kp", NO_VALUE),
+                             "missing: give bandwidth_orbits, or kp and kd")
+        actuators = ct.get("actuators", ["wheel:*"])
+        if not isinstance(actuators, list):
+            raise ModelError(f"{where}actuators", actuators, "must be a list of names")
+        try:
+            out.append(Controller(ct["kind"], ct["body"], tuple(target), tuple(kp), tuple(kd),
+                                  tuple(actuators), ct["sample_s"]))
+        except ModelError as err:
+            raise _renamed(err, f"controller[{k}]") from None
+    return tuple(out)
+
+
+def _pd_gains(ct: dict, where: str, sc: Spacecraft) -> tuple[list[float], list[float]]:
+    from ..dynamics.coordinates import initial_state
+    from ..dynamics.spatial_model import SpatialModel, composite_inertia
+
+    period = ct["bandwidth_orbits"]
+    if isinstance(period, bool) or not isinstance(period, int | float) or not (
+            math.isfinite(period) and period > 0.0):
+        raise ModelError(f"{where}bandwidth_orbits", period,
+                         "must be > 0 (the closed loop's natural period, orbits)")
+    zeta = ct.get("damping_ratio", 1.0 / math.sqrt(2.0))
+    if isinstance(zeta, bool) or not isinstance(zeta, int | float) or not (
+            math.isfinite(zeta) and zeta > 0.0):
+        raise ModelError(f"{where}damping_ratio", zeta, "must be > 0")
+    wn = 2.0 * math.pi / (float(period) * sc.orbit.period)
+    model = SpatialModel.from_spacecraft(sc)
+    J = np.diag(composite_inertia(model, initial_state(sc, model.layout)))
+    return [float(x) for x in 2.0 * wn**2 * J], [float(x) for x in 2.0 * zeta * wn * J]
+
+
 def from_dict(data: dict) -> Spacecraft:
     """Build a :class:`Spacecraft` from the parsed TOML document (raises ModelError)."""
     _check_keys(data, _TOP, "")
@@ -396,8 +511,11 @@ def from_dict(data: dict) -> Spacecraft:
             raise ModelError("initial.angles", angles, "must be 'relative' or 'absolute'")
         initial = InitialState(tuple(phi_rad), tuple(rate), angles == "absolute")
     name = check_name("name", data.get("name", "spacecraft"))
-    return Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name, environment,
-                      surfaces)
+    sc = Spacecraft(tuple(bodies), tuple(hinges), orbit, initial, name, environment,
+                    surfaces, _wheels(data))
+    if "controller" in data:
+        sc = replace(sc, controllers=_controllers(data, sc))
+    return sc
 
 
 def loads(text: str, source: str = "<string>") -> Spacecraft:
@@ -514,7 +632,38 @@ def to_dict(sc: Spacecraft) -> dict:
     if sc.surfaces:
         doc["surface"] = [{key: (list(v) if isinstance(v := getattr(s, attr), tuple) else v)
                            for key, attr in _SURFACE.items()} for s in sc.surfaces]
+    if sc.wheels:
+        doc["wheel"] = [_wheel_out(w) for w in sc.wheels]
+    if sc.controllers:
+        doc["controller"] = [{"kind": c.kind, "body": c.body,
+                              "target_quaternion": list(c.target_quaternion),
+                              "kp": list(c.kp), "kd": list(c.kd),
+                              "actuators": list(c.actuators), "sample_s": c.sample}
+                             for c in sc.controllers]
     return doc
+
+
+def _speed_out(out: dict, key: str, value: float) -> None:
+    """rpm where it converts back bit for bit, rad/s otherwise (exact round trip)."""
+    if value == math.inf:
+        return
+    rpm = value / RPM
+    if rpm * RPM == value:
+        out[f"{key}_rpm"] = rpm
+    else:
+        out[f"{key}_rad_s"] = value
+
+
+def _wheel_out(w: Wheel) -> dict:
+    out: dict[str, Any] = {"name": w.name, "body": w.body, "axis": list(w.axis),
+                           "inertia_kg_m2": w.inertia}
+    if w.max_torque != math.inf:
+        out["max_torque_N_m"] = w.max_torque
+    _speed_out(out, "max_speed", w.max_speed)
+    _speed_out(out, "speed", w.speed)
+    out["friction_N_m"] = w.friction
+    out["viscous_N_m_s"] = w.viscous
+    return out
 
 
 def _deg_out(angle: float) -> float:

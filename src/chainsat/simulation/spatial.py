@@ -72,8 +72,10 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         file's initial state.
     body_torque : (n, 3) array or callable ``f(t, y)``, optional
         External torque on each body about its mass centre, body components, N m.
-    hinge_torque : (nv - 3,) array or callable ``f(t, y)``, optional
-        Applied torque per hinge degree of freedom, N m (springs and dampers act besides).
+    hinge_torque : (nv - 3 + nw,) array or callable ``f(t, y)``, optional
+        Applied torque per hinge degree of freedom, N m (springs and dampers act besides),
+        then each wheel's motor torque (on the wheel about its axis; saturated in the
+        kernel at the wheel's largest speed).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
 
@@ -93,7 +95,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     mu = dyn.mu
     model = dyn.spatial_model
     lay = model.layout
-    n, nh = lay.n, lay.nv - 3
+    n, nh = lay.n, model.n_joint_inputs
     t_eval = times.grid(sc)
     y_init = initial_state_spatial(sc, model, y0)
     bt, bt_const = _torque(body_torque, (n, 3), "body_torque")
@@ -180,6 +182,13 @@ def sampled(at, constant: bool, t: np.ndarray, y: np.ndarray) -> np.ndarray | No
     return np.array(rows)
 
 
+def padded_body_torque(model: SpatialModel, body_torque: np.ndarray) -> np.ndarray:
+    """(n, 3) body torques as the kernel's (rows, 3): zero rows for the wheels."""
+    bt = np.zeros((model.rows, 3))
+    bt[:model.n] = body_torque
+    return bt
+
+
 def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.ndarray,
                hinge_torque: np.ndarray, data: SpatialData) -> tuple:
     """The ``args`` of :func:`chainsat.dynamics.articulated.rhs_orbit_args` (the chain on a
@@ -207,6 +216,7 @@ def _run_compiled_spatial(model, data, bt, ht, y0, t_eval, solver, atol, progres
         shown[0] = done
 
     size = model.layout.size
+    bt = padded_body_torque(model, bt)
     if sc.orbit.is_circular and mu == 0.0:
         rhs = ab.rhs_args
         args = (model.ints, model.props, float(omega), np.ascontiguousarray(bt, dtype=float),
