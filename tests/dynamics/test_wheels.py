@@ -97,3 +97,63 @@ def test_driven_wheel_holds_its_largest_speed():
     assert w[5] == pytest.approx(5.0 * 0.2 * (1.0 / 0.05 + 1.0 / 14.0), rel=1e-9)
     assert np.all(w <= wmax * (1.0 + 1e-9))
     assert np.all(w[25:] >= wmax * (1.0 - 1e-3))
+
+
+def _gyrostat_polynomial_roots(inertia, J, n, wheel_speed):
+    """Roots of the characteristic polynomial of a rigid gyrostat in a circular orbit, a free
+    wheel along b3 (the orbit normal at rest), derived here from Euler's equations:
+    ``I w' + w x (I w + h_a b3) = 3 n^2 c1 x (I_t c1)`` with ``h_a = J (b3 . w + W)`` constant
+    (no motor torque), w the inertial rate, c1 the local vertical in body axes and
+    ``I_t = I + J b3 b3^T`` (the wheel's axial inertia feels the gradient too); attitude
+    theta small, ``C = 1 + [theta x]`` (body -> F_t), ``w = C^T n t3 + theta'``."""
+    import sympy as sp
+
+    s = sp.symbols("s")
+    th = sp.Matrix(sp.symbols("th1:4"))
+    I = sp.Matrix(inertia)
+    b3 = sp.Matrix([0, 0, 1])
+    t1, t3 = sp.Matrix([1, 0, 0]), sp.Matrix([0, 0, 1])
+
+    def skew(v):
+        return sp.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+    # Laplace form about rest: theta = X e^{st}, every term to first order in X
+    X = sp.Matrix(sp.symbols("X1:4"))
+    CT = sp.eye(3) - skew(X)
+    w = CT * t3 * n + s * X               # w, and w' = d/dt of it
+    wd = -skew(s * X) * t3 * n + s**2 * X
+    h_a = J * (n + wheel_speed)
+    It = I + J * b3 * b3.T
+    c1 = CT * t1
+    lhs = I * wd + w.cross(I * w + h_a * b3)
+    rhs = 3 * n**2 * c1.cross(It * c1)
+    eqs = [sp.expand(e) for e in (lhs - rhs)]
+    # keep the first-order part (the zero-order part vanishes at the equilibrium)
+    lin = sp.Matrix([[sp.diff(e, x).subs({xx: 0 for xx in X}) for x in X] for e in eqs])
+    assert all(sp.simplify(e.subs({xx: 0 for xx in X})) == 0 for e in eqs)
+    poly = sp.Poly(sp.expand(lin.det()), s)
+    del th
+    return np.roots([complex(c) for c in poly.all_coeffs()])
+
+
+def test_momentum_bias_wheel_gives_the_gyrostat_roll_yaw_frequencies():
+    """A pitch wheel of 50 N m s on one rigid body: the linear model about the steady spin
+    has the eigenvalues of the gyrostat's characteristic polynomial (Hughes, Spacecraft
+    Attitude Dynamics, ch. 9, derived above), plus one zero (the wheel's axial momentum)."""
+    n, J, speed = 1.1e-3, 0.1, 500.0
+    inertia = ((300.0, 0.0, 0.0), (0.0, 400.0, 0.0), (0.0, 0.0, 350.0))
+    sc = Spacecraft((Body("hub", 500.0, inertia),), (), Orbit.from_rate(n),
+                    wheels=(Wheel("hub", (0.0, 0.0, 1.0), J, speed=speed),))
+    model = SpatialModel.from_spacecraft(sc)
+    y0 = initial_state(sc, model.layout)
+    y0[model.layout.wheel_start] = speed
+    y_eq, res = sl.equilibrium(model, y0)
+    assert res < 1e-12 * n**2 and y_eq[model.layout.wheel_start] == speed
+    eig = np.linalg.eigvals(sl.state_matrix(model, y_eq))
+    expected = np.append(_gyrostat_polynomial_roots(inertia, J, n, speed), 0.0)
+    scale = np.abs(expected).max()
+    for lam in expected:
+        assert np.min(np.abs(eig - lam)) < 1e-7 * scale
+    # the momentum bias stiffens roll-yaw: the slow (orbital) and nutation pairs
+    freqs = np.sort(np.abs(eig.imag[eig.imag > 0]))
+    assert freqs[-1] == pytest.approx(J * (n + speed) / math.sqrt(300.0 * 400.0), rel=0.01)

@@ -713,7 +713,11 @@ def rhs_field(ints, props, rate, accel, tidal, mu, radius, y, body_torque, hinge
                     tau = tau * margin if margin.real > 0.0 else 0.0 * tau
                 # (u holds the raw input: swap it for the limited torque)
                 wk[W_UU] += tau - hinge_torque[hs]
-                wk[W_UU] -= props[k, P_FRICTION] * np.tanh(wv / band)
+                if props[k, P_FRICTION] != 0.0:  # (a model constant: complex steps alike)
+                    # tanh(wv / band) by exp(-2|x|): finite for complex steps at any speed
+                    e2 = np.exp(-2.0 * (wv / band if wv.real >= 0.0 else -wv / band))
+                    th = (1.0 - e2) / (1.0 + e2)
+                    wk[W_UU] -= props[k, P_FRICTION] * (th if wv.real >= 0.0 else -th)
             else:
                 for j in range(nd):
                     wk[W_UU + j] -= props[k, P_K + j] * y[qs + j]

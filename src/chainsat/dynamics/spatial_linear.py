@@ -32,7 +32,7 @@ def from_minimal(model: SpatialModel, y_eq: np.ndarray, x: np.ndarray,
     dtype = np.result_type(x, float if v is None else v)
     y = np.array(y_eq, dtype=dtype)
     if v is not None:
-        y[lay.nq:] = v
+        y[lay.nq:lay.nq + len(v)] = v  # the speeds (and, if given, the wheel speeds)
     j = 0
     for k in range(lay.n):
         qs, nd = lay.q_start[k], lay.v_count[k]
@@ -62,12 +62,17 @@ def to_minimal(model: SpatialModel, y_ref: np.ndarray, y: np.ndarray) -> np.ndar
 
 
 def _accel(model: SpatialModel, y: np.ndarray, bt=None, ht=None) -> np.ndarray:
-    return rhs(model, y, bt, ht)[model.layout.nq:]
+    lay = model.layout
+    return rhs(model, y, bt, ht)[lay.nq:lay.wheel_start]
 
 
 def equilibrium(model: SpatialModel, y0: np.ndarray | None = None, tol: float = 1e-13,
                 max_iter: int = 50) -> tuple[np.ndarray, float]:
     """A relative equilibrium (all bodies at rest in F_t) near ``y0`` by Newton's method.
+
+    Wheel speeds are held at ``y0``'s (a wheel spinning steadily, without motor torque or
+    friction, is a steady state of its body's rest: its momentum bias then shapes the
+    equilibrium and the linear model about it).
 
     Returns the state and the largest residual acceleration (rad/s^2).
     """
@@ -78,7 +83,7 @@ def equilibrium(model: SpatialModel, y0: np.ndarray | None = None, tol: float = 
         for k in range(1, lay.n):
             if lay.kinds[k] == "spherical":
                 y[lay.q_start[k]] = 1.0
-    y[lay.nq:] = 0.0
+    y[lay.nq:lay.wheel_start] = 0.0
     nv = lay.nv
     scale = model.omega**2
     res = np.inf
@@ -106,7 +111,7 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
     """
     lay = model.layout
     nv, n = lay.nv, lay.n
-    nh = nv - 3
+    nh = model.n_joint_inputs
     f0 = _accel(model, y_eq)
     # accelerations are linear in the inputs: unit generalized forces give M^-1 exactly
     Minv = np.empty((nv, nv))
@@ -133,7 +138,7 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
     DG = -M @ Av
     D = 0.5 * (DG + DG.T)
     G = 0.5 * (DG - DG.T)
-    # inputs: every body torque component, then every hinge torque
+    # inputs: every body torque component, then every hinge torque, then every wheel's
     nu = 3 * n + nh
     Bu = np.empty((nv, nu))
     for j in range(nu):
@@ -147,6 +152,28 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
     B = M @ Bu
     A = np.block([[np.zeros((nv, nv)), np.eye(nv)], [Ax, Av]])
     return {"M": M, "D": D, "G": G, "K": 0.5 * (K + K.T), "K_raw": K, "B": B, "A": A}
+
+
+def state_matrix(model: SpatialModel, y_eq: np.ndarray) -> np.ndarray:
+    """First-order state matrix about ``y_eq`` of z = [x (nv), v (nv), wheel speeds (nw)]:
+    the bodies' minimal coordinates and speeds, then each wheel's speed relative to its body
+    (free wheels: no motor torque). Without wheels it is ``linear_matrices(...)["A"]``; with
+    them it holds the gyrostat coupling of the spinning wheels (a wheel's own speed is cyclic,
+    so its column is the derivative of the accelerations by it, and ``A`` has one zero
+    eigenvalue per wheel: its axial momentum is conserved).
+    """
+    lay = model.layout
+    nv, nw = lay.nv, lay.nw
+    nz = 2 * nv + nw
+    A = np.zeros((nz, nz))
+    A[:nv, nv:2 * nv] = np.eye(nv)
+    v_eq = np.asarray(y_eq[lay.nq:], dtype=float)
+    for j in range(nz):
+        dz = np.zeros(nz, dtype=complex)
+        dz[j] = 1j * _H
+        y = from_minimal(model, y_eq, dz[:nv], v_eq + dz[nv:])
+        A[nv:, j] = np.imag(rhs(model, y)[lay.nq:]) / _H
+    return A
 
 
 def body_jacobians(model: SpatialModel, y_eq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
