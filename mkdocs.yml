@@ -9,10 +9,12 @@ nav:
   - Simulation: simulation.md
   - Three dimensions: three-dimensional.md
   - Eccentric orbits: eccentric-orbits.md
+  - Environment: environment.md
   - Control: control.md
   - Interactive report: view.md
   - Conventions: conventions.md
   - Performance: performance.md
+  - Architecture: architecture.md
   - Derivation: derivation.md
   - Errata: errata.md
   - API reference: api.md
