@@ -145,6 +145,10 @@ class StateLayout:
                 out += [f"dq[{hinge}].q{j + 1}" for j in range(self.v_count[k])]
         return out
 
+    def wheel_speed_names(self) -> list[str]:
+        """Names of the wheel speeds (relative to their bodies), after the speeds."""
+        return [f"W[{name}]" for name in self.wheel_names]
+
     def minimal_names(self) -> list[str]:
         """Names of the minimal position coordinates (rotation vectors for quaternions)."""
         out = [f"rot[{self.body_names[0]}].{c}" for c in "xyz"]

@@ -255,7 +255,7 @@ class SpatialDynamics(Dynamics):
     @property
     def state_names(self) -> list[str]:
         lay = self.layout
-        return lay.position_names() + lay.speed_names()
+        return lay.position_names() + lay.speed_names() + lay.wheel_speed_names()
 
     def initial_state(self) -> np.ndarray:
         from .coordinates import initial_state

@@ -53,7 +53,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                      solver: Solver | None = None, *, field: str = "gravity-gradient",
                      y0: np.ndarray | None = None,
                      body_torque: SpatialTorque = None, hinge_torque: SpatialTorque = None,
-                     progress: bool | None = None) -> SpatialSimulationResult:
+                     progress: bool | None = None,
+                     open_loop: bool = False) -> SpatialSimulationResult:
     """Integrate the three-dimensional chain (roll, pitch and yaw of every body).
 
     Parameters
@@ -78,6 +79,10 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         kernel at the wheel's largest speed).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
+    open_loop : bool
+        Ignore the spacecraft's controllers (by default they close the loop at their sample
+        rate, :mod:`chainsat.simulation.closed_loop`, commanding the wheels' entries of the
+        joint inputs; constant torques only, compiled DOP853).
 
     Returns
     -------
@@ -119,7 +124,15 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         raise ModelError("backend", "compiled", "applies to constant torques; use "
                          "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
-    if backend == "compiled":
+    closed = bool(sc.controllers) and not open_loop
+    if closed:
+        if not compiled_ok or solver.backend == "scipy":
+            raise ModelError("controller", sc.controllers[0].kind, "closes the loop in the "
+                             "compiled DOP853 loop: constant torques only (or open_loop=True)")
+        t, y, status, message, ht = _run_closed_loop_spatial(model, data, bt, ht, y_init,
+                                                             t_eval, solver, atol, sc, mu)
+        ht_const = False
+    elif backend == "compiled":
         t, y, status, message = _run_compiled_spatial(model, data, bt, ht, y_init, t_eval,
                                                       solver, atol, progress, sc, mu)
     else:
@@ -133,11 +146,13 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                 "body_torque": "none" if body_torque is None else (
                     "constant" if bt_const else "callable"),
                 "hinge_torque": "none" if hinge_torque is None else (
-                    "constant" if ht_const else "callable")}
+                    "constant" if ht_const else "callable"),
+                "loop": "closed" if closed else "open"}
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=sampled(body_at, bt_const, t, y),
-                                   hinge_torque=sampled(hinge_at, ht_const, t, y))
+                                   hinge_torque=ht if closed else sampled(hinge_at, ht_const,
+                                                                          t, y))
 
 
 def spatial_initial(layout, y: np.ndarray) -> SpatialInitialState:
@@ -187,6 +202,36 @@ def padded_body_torque(model: SpatialModel, body_torque: np.ndarray) -> np.ndarr
     bt = np.zeros((model.rows, 3))
     bt[:model.n] = body_torque
     return bt
+
+
+def _run_closed_loop_spatial(model, data, bt, ht, y0, t_eval, solver, atol, sc, mu):
+    """The controllers in the loop (:func:`chainsat.simulation.closed_loop.run_closed_loop`)
+    on the kernel of :func:`_run_compiled_spatial`; returns the samples and the joint inputs
+    held at each."""
+    from ..fast import integrator as fi
+    from .closed_loop import pd_laws, run_closed_loop
+
+    size = model.layout.size
+    ht = np.array(ht, dtype=float)  # the laws write their wheels' entries here
+    bt = padded_body_torque(model, bt)
+    if sc.orbit.is_circular and mu == 0.0:
+        rhs, y_start = ab.rhs_args, np.ascontiguousarray(y0, dtype=float)
+        args = (model.ints, model.props, float(model.omega), bt, ht, data.ws, data.IA,
+                data.tmp)
+    else:
+        rhs, y_start = ab.rhs_orbit_args, np.append(y0, sc.orbit.true_anomaly)
+        args = orbit_args(model, sc.orbit, mu, bt, ht, data)
+        ht = args[7]
+        atol = np.append(atol, solver.atol)
+    y, u, status, message, t_last, y_last, _ = run_closed_loop(
+        rhs, args, ht, pd_laws(model, sc), y_start, t_eval, solver.rtol, atol,
+        solver.max_steps)
+    y = y[:, :size]
+    if status == fi.OK:
+        return t_eval, y, "complete", f"integrated in closed loop (compiled): {message}", u
+    t_out = t_eval[:len(y)]
+    return (t_out, y, "failed", f"{message}; stopped at t = {t_last:.9g} s; the result holds "
+            f"the {len(t_out)} samples computed up to then", u)
 
 
 def orbit_args(model: SpatialModel, orbit: Orbit, mu: float, body_torque: np.ndarray,

@@ -105,6 +105,40 @@ class SpatialSimulationResult(SimulationResult):
     def _applied_torques(self):
         return self.body_torque, self.hinge_torque
 
+    # ---- reaction wheels ------------------------------------------------------------------
+    @property
+    def wheel_speed(self) -> np.ndarray:
+        """(nt, nw) each wheel's speed relative to its body, rad/s."""
+        lay = self.layout
+        return np.asarray(self.y)[:, lay.wheel_start:lay.wheel_start + lay.nw]
+
+    @property
+    def wheel_momentum(self) -> np.ndarray:
+        """(nt, nw) each wheel's axial momentum relative to its body, J W, N m s."""
+        return self.wheel_speed * np.array([w.inertia for w in self.spacecraft.wheels])
+
+    @property
+    def wheel_torque(self) -> np.ndarray:
+        """(nt, nw) the motor torque each wheel received, N m (its command clipped and
+        faded out at the largest speed, :func:`chainsat.simulation.closed_loop.
+        wheel_torque_applied`)."""
+        from .closed_loop import wheel_torque_applied
+
+        lay = self.layout
+        nt = len(self.t)
+        ht = (np.zeros((nt, lay.nv - 3 + lay.nw)) if self.hinge_torque is None
+              else np.broadcast_to(self.hinge_torque, (nt, lay.nv - 3 + lay.nw)))
+        return wheel_torque_applied(self.spatial_model, self.y, ht)
+
+    def pointing_error_deg(self, target: np.ndarray | None = None) -> np.ndarray:
+        """(nt,) angle of B0's attitude from ``target`` (quaternion body -> F_t; default the
+        first controller's target, else the orbital frame), deg."""
+        if target is None:
+            ctl = self.spacecraft.controllers
+            target = np.array(ctl[0].target_quaternion if ctl else (1.0, 0.0, 0.0, 0.0))
+        dot = np.abs(self.quaternion[:, 0] @ np.asarray(target, dtype=float))
+        return np.degrees(2.0 * np.arccos(np.clip(dot, 0.0, 1.0)))
+
     @cached_property
     def mass_centres(self) -> np.ndarray:
         """(nt, n, 3) mass-centre positions in F_t about the composite mass centre, m."""
@@ -167,7 +201,8 @@ class SpatialSimulationResult(SimulationResult):
         for name, value, dims, what in (
                 ("body_torque", self.body_torque, ("body", "axis"),
                  "applied external torque on each body, body components"),
-                ("hinge_torque", self.hinge_torque, ("hinge_dof",),
+                ("hinge_torque", None if self.hinge_torque is None else
+                 np.asarray(self.hinge_torque)[..., :lay.nv - 3], ("hinge_dof",),
                  "applied torque per hinge degree of freedom (springs and dampers act "
                  "besides)")):
             if value is None:
@@ -175,6 +210,22 @@ class SpatialSimulationResult(SimulationResult):
             value = np.asarray(value, dtype=float)
             data[name] = ((("time", *dims) if value.ndim == len(dims) + 1 else dims), value,
                           {"units": "N m", "long_name": what})
+        if lay.nw:
+            from ..model import RPM
+
+            coords["wheel"] = ("wheel", list(lay.wheel_names), {"long_name": "reaction wheel"})
+            for name, value, units, what in (
+                    ("wheel_speed_rpm", self.wheel_speed / RPM, "rpm",
+                     "wheel speed relative to its body"),
+                    ("wheel_torque", self.wheel_torque, "N m",
+                     "motor torque on the wheel about its axis (reaction on its body)"),
+                    ("wheel_momentum", self.wheel_momentum, "N m s",
+                     "wheel axial momentum relative to its body")):
+                data[name] = (("time", "wheel"), value, {"units": units, "long_name": what})
+            if self.spacecraft.controllers:
+                data["pointing_error_deg"] = ("time", self.pointing_error_deg(),
+                                              {"units": "degree", "long_name": "angle of B0 "
+                                               "from the first controller's target"})
         from ..io.model_file import dumps
 
         attrs = {"title": f"chainsat three-dimensional simulation of {sc.name}",
