@@ -1449,6 +1449,8 @@ class Spacecraft:
         """
         if not self.is_chain or not all(h.is_planar for h in self.hinges):
             return False
+        if self.wheels:  # wheel speeds are states of the three-dimensional model only
+            return False
         if not self.orbit.is_circular:  # the planar routes assume the paper's circular orbit
             return False
         for body in self.bodies:

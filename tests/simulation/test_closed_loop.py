@@ -4,12 +4,15 @@ rigid body is the second-order loop's (closed form), and the wheels absorb the m
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from chainsat import cli
 from chainsat.dynamics.spatial_model import SpatialModel, angular_momentum
-from chainsat.model import Body, Controller, Orbit, Spacecraft, Wheel
+from chainsat.io.model_file import save
+from chainsat.model import Body, Controller, Orbit, Spacecraft, SpatialInitialState, Wheel
 from chainsat.simulation.options import OutputTimes
 from chainsat.simulation.spatial import simulate_spatial
 
@@ -75,3 +78,28 @@ def test_zero_order_hold_between_samples():
     # open loop ignores the controller: nothing moves
     still = simulate_spatial(_slew(2.0), OutputTimes(t=tuple(t)), open_loop=True)
     assert np.max(np.abs(still.euler_deg)) == 0.0
+
+
+def test_cli_closes_the_loop_and_writes_the_wheels(tmp_path, capsys):
+    """``chainsat simulate`` flies the file's controller (a 2 deg pitch offset corrected
+    within a fraction of an orbit, the pointing error reported), ``--open-loop`` ignores it,
+    and the NetCDF file carries the wheel histories."""
+    import xarray as xr
+
+    q = (math.cos(SLEW / 2), 0.0, 0.0, -math.sin(SLEW / 2))  # 4 deg from the target
+    sc = replace(_slew(1.0).with_orbit(Orbit.from_rate(1e-3)),
+                 initial=SpatialInitialState((q,), ((0.0, 0.0, 0.0),)))
+    path = tmp_path / "pd.toml"
+    save(sc, path)
+    out = tmp_path / "run.nc"
+    assert cli.main(["simulate", str(path), "--orbits", "0.2", "--out", str(out),
+                     "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "pointing error" in text and "closed loop" in text
+    with xr.open_dataset(out) as ds:
+        assert ds["wheel_speed_rpm"].dims == ("time", "wheel")
+        assert ds["wheel_torque"].attrs["units"] == "N m"
+        assert float(ds["pointing_error_deg"][-1]) < 0.05 * 4.0  # from 4 deg
+    assert cli.main(["simulate", str(path), "--orbits", "0.2", "--open-loop",
+                     "--no-progress"]) == 0
+    assert "pointing error" not in capsys.readouterr().out

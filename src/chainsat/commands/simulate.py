@@ -58,6 +58,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--3d", dest="three_d", action="store_true",
                    help="integrate the three-dimensional model (roll, pitch, yaw) even for a "
                         "planar model; it is the default whenever the model is not planar")
+    p.add_argument("--open-loop", action="store_true",
+                   help="ignore the model file's [[controller]] tables (by default they close "
+                        "the loop on the wheels at their sample rate)")
     p.add_argument("--out", metavar="FILE.nc", help="write the full result as NetCDF")
     p.add_argument("--csv", metavar="FILE.csv", help="write the result as CSV")
     p.add_argument("--plot", metavar="FIG.png", help="write a figure laid out like Fig. 3")
@@ -445,6 +448,8 @@ def _rerun(args: argparse.Namespace, sc, res: SimulationResult, model: str) -> S
 def run(args: argparse.Namespace) -> int:
     """Load, simulate, write, report; see the module docstring for the exit status."""
     sc = with_eccentricity(load(args.model), args.eccentricity)
+    if args.open_loop:
+        sc = replace(sc, controllers=())
     if sc.needs_3d or args.three_d:
         return _run_spatial(args, sc)
     inputs = _inputs(args, sc)
@@ -600,6 +605,8 @@ def spatial_summary(res, torques: bool) -> str:
              "(deg, from F_t)"]
     for name, peak in zip(sc.body_names, _peaks(res), strict=True):
         lines.append(f"{name:<10} {peak[0]:>12.4f} {peak[1]:>11.4f} {peak[2]:>10.4f}")
+    if sc.wheels:
+        lines += wheel_summary(res)
     if sc.orbit.is_circular:
         why = "torques or dampers act" if torques else ""
         rel = res.jacobi_drift()
@@ -609,6 +616,32 @@ def spatial_summary(res, torques: bool) -> str:
                      f"Jacobi integral drift: {res.jacobi_drift(relative=False):.3g} J{note} "
                      "(absolute: the run starts at rest in equilibrium)")
     return "\n".join(lines)
+
+
+def wheel_summary(res) -> list[str]:
+    """Per wheel: peak speed, time at the speed limit, peak torque; then the pointing error
+    of a closed loop."""
+    from ..model import RPM
+
+    sc = res.spacecraft
+    speed, torque = np.abs(res.wheel_speed), np.abs(res.wheel_torque)
+    dt = np.diff(res.t, prepend=res.t[0]) if len(res.t) else np.zeros(0)
+    lines = [f"{'wheel':<10} {'max |speed|':>12} {'at limit':>9} {'max |torque|':>13}  "
+             "(rpm, s, N m)"]
+    for j, wheel in enumerate(sc.wheels):
+        saturated = speed[:, j] >= wheel.max_speed * (1.0 - 1e-3)
+        lines.append(f"{wheel.name:<10} {speed[:, j].max() / RPM:>12.1f} "
+                     f"{float(np.sum(dt[saturated])):>9.1f} {torque[:, j].max():>13.4g}")
+    if sc.controllers:
+        err = res.pointing_error_deg()
+        half = len(err) // 2
+        lines.append(f"pointing error (B0 from the target): max {err.max():.4g} deg, "
+                     f"final {err[-1]:.4g} deg, max over the second half {err[half:].max():.4g}"
+                     " deg (closed loop)")
+    elif len(sc.wheels):
+        lines.append("open loop: the controllers are ignored" if res.settings.get("loop")
+                     == "open" else "")
+    return [line for line in lines if line]
 
 
 def spatial_summary_dict(res) -> dict:

@@ -348,7 +348,7 @@ def initial_state(sc: Spacecraft, layout: StateLayout, y0: np.ndarray | None = N
                   ) -> np.ndarray:
     """The initial state in ``layout``: ``y0`` if given (checked, quaternions normalized),
     else the spacecraft's [initial] (three-dimensional or planar), else rest at the vertical
-    attitude."""
+    attitude; the wheels at their initial speeds."""
     from ..model import InitialState
 
     if y0 is not None:
@@ -358,8 +358,11 @@ def initial_state(sc: Spacecraft, layout: StateLayout, y0: np.ndarray | None = N
                              "in the state layout of chainsat.dynamics.coordinates")
         return layout.normalize(y)
     if isinstance(sc.initial, SpatialInitialState):
-        return layout.from_initial(sc.initial)
-    if isinstance(sc.initial, InitialState):
+        y = layout.from_initial(sc.initial)
+    elif isinstance(sc.initial, InitialState):
         phi, rate = sc.initial.relative()
-        return layout.from_planar(phi, rate * sc.orbit.rate)
-    return layout.from_planar(np.zeros(layout.n), np.zeros(layout.n))
+        y = layout.from_planar(phi, rate * sc.orbit.rate)
+    else:
+        y = layout.from_planar(np.zeros(layout.n), np.zeros(layout.n))
+    y[layout.wheel_start:] = [w.speed for w in sc.wheels]  # each wheel's initial speed
+    return y

@@ -104,6 +104,9 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     t_eval = times.grid(sc)
     y_init = initial_state_spatial(sc, model, y0)
     bt, bt_const = _torque(body_torque, (n, 3), "body_torque")
+    if lay.nw and not callable(hinge_torque) and hinge_torque is not None and np.shape(
+            hinge_torque) == (lay.nv - 3,):  # hinges only: the wheels' motors off
+        hinge_torque = np.concatenate([np.asarray(hinge_torque, dtype=float), np.zeros(lay.nw)])
     ht, ht_const = _torque(hinge_torque, (nh,), "hinge_torque")
     body_at = applied(bt, bt_const, (n, 3), "body_torque")
     hinge_at = applied(ht, ht_const, (nh,), "hinge_torque")
@@ -113,6 +116,11 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     orbit = sc.orbit
     if y0 is not None:  # the exported model file reproduces this run
         sc = sc.with_initial(spatial_initial(lay, y_init))
+        if lay.nw:
+            from dataclasses import replace
+
+            sc = replace(sc, wheels=tuple(replace(w, speed=float(y_init[lay.wheel_start + j]))
+                                          for j, w in enumerate(sc.wheels)))
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
         return dyn.rhs(t, y, body_at(t, y), hinge_at(t, y))
@@ -223,7 +231,7 @@ def _run_closed_loop_spatial(model, data, bt, ht, y0, t_eval, solver, atol, sc, 
         args = orbit_args(model, sc.orbit, mu, bt, ht, data)
         ht = args[7]
         atol = np.append(atol, solver.atol)
-    y, u, status, message, t_last, y_last, _ = run_closed_loop(
+    y, u, status, message, t_last, _, _ = run_closed_loop(
         rhs, args, ht, pd_laws(model, sc), y_start, t_eval, solver.rtol, atol,
         solver.max_steps)
     y = y[:, :size]
