@@ -11,6 +11,7 @@ nav:
   - Eccentric orbits: eccentric-orbits.md
   - Environment: environment.md
   - Control: control.md
+  - Actuators and closed loops: actuators.md
   - Interactive report: view.md
   - Conventions: conventions.md
   - Performance: performance.md

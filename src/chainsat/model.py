@@ -1204,7 +1204,7 @@ class Wheel:
         return self.inertia * self.speed
 
 
-CONTROLLER_KINDS = ("attitude_pd",)
+CONTROLLER_KINDS = ("attitude_pd", "python")
 
 
 @dataclass(frozen=True)
@@ -1220,8 +1220,14 @@ class Controller:
 
     Parameters
     ----------
+    ``python`` calls ``function(t, sensed) -> commands`` once per sample: ``sensed`` a dict of
+    ``t`` (s), ``quaternion`` (B0, body -> F_t), ``omega`` (B0's rate relative to F_t, body
+    components, rad/s), ``wheel_speed`` (rad/s, the commanded wheels, in order) and ``state``
+    (the full state vector); ``commands`` the motor torques of its wheels, N m (clipped to their
+    limits).
+
     kind : str
-        ``"attitude_pd"``.
+        ``"attitude_pd"`` or ``"python"``.
     body : str
         The body whose attitude is controlled (B0).
     target_quaternion : tuple of 4 float
@@ -1232,15 +1238,18 @@ class Controller:
         ``"wheel:*"`` (every wheel on ``body``) or ``"wheel:NAME"``.
     sample : float
         Sample period, s (> 0).
+    function : callable or str, optional
+        The ``python`` law: a callable, or ``"module:function"`` (imported when flown).
     """
 
     kind: str
     body: str
-    target_quaternion: tuple[float, float, float, float]
-    kp: Vector3
-    kd: Vector3
+    target_quaternion: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    kp: Vector3 = (0.0, 0.0, 0.0)
+    kd: Vector3 = (0.0, 0.0, 0.0)
     actuators: tuple[str, ...] = ("wheel:*",)
     sample: float = 1.0
+    function: object = None
 
     def __post_init__(self) -> None:
         if self.kind not in CONTROLLER_KINDS:
@@ -1267,6 +1276,16 @@ class Controller:
                                  "'wheel:NAME' (wheels are the actuators so far)")
         object.__setattr__(self, "actuators", acts)
         object.__setattr__(self, "sample", _positive("controller.sample_s", self.sample, "s"))
+        if self.kind == "python":
+            f = self.function
+            if not (callable(f) or (isinstance(f, str) and f.count(":") == 1
+                                    and all(f.split(":")))):
+                raise ModelError("controller.function", f, "must be a callable f(t, sensed) "
+                                 "or 'module:function'")
+        elif self.function is not None:
+            raise ModelError("controller.function", self.function,
+                             f"only a 'python' controller takes a function (kind is "
+                             f"{self.kind!r})")
 
 
 @dataclass(frozen=True)
@@ -1393,6 +1412,10 @@ class Spacecraft:
         for k, ctl in enumerate(self.controllers):
             if not isinstance(ctl, Controller):
                 raise ModelError(f"controller[{k}]", ctl, "must be a Controller")
+            if ctl.sample != self.controllers[0].sample:
+                raise ModelError(f"controller[{k}].sample_s", ctl.sample,
+                                 f"the controllers run at one sample period "
+                                 f"({self.controllers[0].sample:g} s, controller[0]'s)")
             if ctl.body not in names:
                 raise ModelError(f"controller[{k}].body", ctl.body,
                                  f"unknown body; the bodies are {', '.join(names)}")

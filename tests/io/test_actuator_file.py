@@ -84,3 +84,19 @@ def test_bad_actuator_input_names_the_field(edit, field):
         loads(text)
     assert err.value.field == field
     assert "\n" not in str(err.value)
+
+
+def test_python_controller_round_trips_and_needs_a_function():
+    text = BASE + WHEELS + """
+[[controller]]
+kind = "python"
+body = "hub"
+function = "mypackage.laws:hold"
+sample_s = 1.0
+"""
+    sc = loads(text)
+    assert sc.controllers[0].function == "mypackage.laws:hold"
+    assert loads(dumps(sc)) == sc
+    with pytest.raises(ModelError) as err:
+        loads(text.replace('"mypackage.laws:hold"', '"hold"'))
+    assert err.value.field == "controller[0].function"

@@ -103,3 +103,25 @@ def test_cli_closes_the_loop_and_writes_the_wheels(tmp_path, capsys):
     assert cli.main(["simulate", str(path), "--orbits", "0.2", "--open-loop",
                      "--no-progress"]) == 0
     assert "pointing error" not in capsys.readouterr().out
+
+
+def test_python_controller_flies_like_the_compiled_law():
+    """The same quaternion-feedback law written in NumPy as a ``python`` controller (called
+    once per sample) gives the compiled law's run."""
+    sc = _slew(0.5)
+    ctl = sc.controllers[0]
+    qt, kp, kd = np.array(ctl.target_quaternion), np.array(ctl.kp), np.array(ctl.kd)
+
+    def law(t, sensed):
+        q = sensed["quaternion"]
+        w = qt[0] * q[0] + qt[1:] @ q[1:]
+        v = qt[0] * q[1:] - q[0] * qt[1:] - np.cross(qt[1:], q[1:])  # vector part of qt* q
+        u = -kp * np.sign(w) * v - kd * sensed["omega"]
+        return -u  # wheel axes along the body axes: tau = -u
+
+    py = replace(sc, controllers=(Controller("python", "hub", actuators=("wheel:*",),
+                                             sample=0.5, function=law),))
+    t = tuple(np.linspace(0.0, 60.0, 13))
+    a = simulate_spatial(sc, OutputTimes(t=t))
+    b = simulate_spatial(py, OutputTimes(t=t))
+    assert np.max(np.abs(a.y - b.y)) < 1e-12

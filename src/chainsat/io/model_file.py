@@ -81,7 +81,7 @@ _SURFACE = {"body": "body", "area_m2": "area", "normal": "normal", "center_m": "
 _WHEEL = {"name", "body", "axis", "inertia_kg_m2", "max_torque_N_m", "max_speed_rpm",
           "max_speed_rad_s", "speed_rpm", "speed_rad_s", "friction_N_m", "viscous_N_m_s"}
 _CONTROLLER = {"kind", "body", "target_quaternion", "target_attitude_deg", "bandwidth_orbits",
-               "damping_ratio", "kp", "kd", "actuators", "sample_s"}
+               "damping_ratio", "kp", "kd", "actuators", "sample_s", "function"}
 _HINGE = {"stiffness_N_m_per_rad", "damping_N_m_s_per_rad", "kind", "axis", "axes", "at_m",
           "limits_rad"}
 _INITIAL_PLANAR = {"phi_deg", "phi_rad", "dphi_dtheta", "dphi_rad_s", "angles"}
@@ -373,7 +373,9 @@ def _controllers(data: dict, sc: Spacecraft) -> tuple[Controller, ...]:
         else:
             target = ct.get("target_quaternion", [1.0, 0.0, 0.0, 0.0])
         gains = ("kp" in ct) + ("kd" in ct)
-        if "bandwidth_orbits" in ct:
+        if ct["kind"] == "python":
+            kp = kd = [0.0, 0.0, 0.0]
+        elif "bandwidth_orbits" in ct:
             if gains:
                 raise ModelError(f"{where}bandwidth_orbits", ct["bandwidth_orbits"],
                                  "give bandwidth_orbits or kp and kd, not both")
@@ -388,7 +390,7 @@ def _controllers(data: dict, sc: Spacecraft) -> tuple[Controller, ...]:
             raise ModelError(f"{where}actuators", actuators, "must be a list of names")
         try:
             out.append(Controller(ct["kind"], ct["body"], tuple(target), tuple(kp), tuple(kd),
-                                  tuple(actuators), ct["sample_s"]))
+                                  tuple(actuators), ct["sample_s"], ct.get("function")))
         except ModelError as err:
             raise _renamed(err, f"controller[{k}]") from None
     return tuple(out)
@@ -637,12 +639,22 @@ def to_dict(sc: Spacecraft) -> dict:
     if sc.wheels:
         doc["wheel"] = [_wheel_out(w) for w in sc.wheels]
     if sc.controllers:
-        doc["controller"] = [{"kind": c.kind, "body": c.body,
-                              "target_quaternion": list(c.target_quaternion),
-                              "kp": list(c.kp), "kd": list(c.kd),
-                              "actuators": list(c.actuators), "sample_s": c.sample}
-                             for c in sc.controllers]
+        doc["controller"] = [_controller_out(c) for c in sc.controllers]
     return doc
+
+
+def _controller_out(c: Controller) -> dict:
+    out: dict[str, Any] = {"kind": c.kind, "body": c.body}
+    if c.kind == "python":
+        if not isinstance(c.function, str):
+            raise ModelError("controller.function", c.function, "a callable cannot be "
+                             "written to a model file: give it as 'module:function'")
+        out["function"] = c.function
+    else:
+        out.update({"target_quaternion": list(c.target_quaternion), "kp": list(c.kp),
+                    "kd": list(c.kd)})
+    out.update({"actuators": list(c.actuators), "sample_s": c.sample})
+    return out
 
 
 def _speed_out(out: dict, key: str, value: float) -> None:

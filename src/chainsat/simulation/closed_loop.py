@@ -29,7 +29,8 @@ from numba import njit
 from ..dynamics.spatial_model import SpatialModel
 from ..model import Spacecraft
 
-__all__ = ["PDLaw", "attitude_pd_command", "pd_laws", "run_closed_loop", "wheel_torque_applied"]
+__all__ = ["PDLaw", "PythonLaw", "attitude_pd_command", "pd_laws", "run_closed_loop",
+           "wheel_torque_applied"]
 
 
 @njit(cache=True, nogil=True)
@@ -84,14 +85,62 @@ class PDLaw:
         self.tmax = np.array([min(sc.wheels[j].max_torque, 1e300) for j in wheels])
         self.wheels = wheels
 
-    def __call__(self, y: np.ndarray, ht: np.ndarray) -> None:
+    def __call__(self, t: float, y: np.ndarray, ht: np.ndarray) -> None:
         attitude_pd_command(y, self.nq, self.qt, self.kp, self.kd, self.alloc, self.joint,
                             self.tmax, ht)
 
 
-def pd_laws(model: SpatialModel, sc: Spacecraft) -> list[PDLaw]:
-    """The spacecraft's controllers, packed (all ``attitude_pd`` so far)."""
-    return [PDLaw(model, sc, k) for k in range(len(sc.controllers))]
+class PythonLaw:
+    """A ``python`` controller: ``function(t, sensed) -> commands`` once per sample
+    (:class:`chainsat.model.Controller`), its commands checked and clipped."""
+
+    def __init__(self, model: SpatialModel, sc: Spacecraft, index: int) -> None:
+        ctl = sc.controllers[index]
+        self.function = _resolve(ctl.function, f"controller[{index}].function")
+        self.name = f"controller[{index}].function"
+        self.sample = float(ctl.sample)
+        self.wheels = sc.controlled_wheels(ctl)
+        lay = model.layout
+        self.nq = int(lay.nq)
+        self.speed_at = np.array([lay.wheel_start + j for j in self.wheels])
+        self.joint = np.array([lay.nv - 3 + j for j in self.wheels], dtype=np.int64)
+        self.tmax = np.array([sc.wheels[j].max_torque for j in self.wheels])
+
+    def __call__(self, t: float, y: np.ndarray, ht: np.ndarray) -> None:
+        from ..errors import ModelError
+
+        sensed = {"t": t, "quaternion": y[0:4] / np.linalg.norm(y[0:4]),
+                  "omega": y[self.nq:self.nq + 3].copy(), "wheel_speed": y[self.speed_at],
+                  "state": y.copy()}
+        out = np.asarray(self.function(t, sensed), dtype=float).ravel()
+        if out.shape != (len(self.wheels),) or not np.all(np.isfinite(out)):
+            raise ModelError(f"{self.name}(t, sensed)", f"{out[:6]} at t = {t:.9g} s",
+                             f"must return {len(self.wheels)} finite motor torques, N m")
+        ht[self.joint] = np.clip(out, -self.tmax, self.tmax)
+
+
+def _resolve(function, name: str):
+    """A callable, or ``module:function`` imported."""
+    if callable(function):
+        return function
+    import importlib
+
+    from ..errors import ModelError
+
+    module, attr = function.split(":")
+    try:
+        found = getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as err:
+        raise ModelError(name, function, f"cannot be imported ({err})") from None
+    if not callable(found):
+        raise ModelError(name, function, "is not callable")
+    return found
+
+
+def pd_laws(model: SpatialModel, sc: Spacecraft) -> list:
+    """The spacecraft's controllers, packed: :class:`PDLaw` or :class:`PythonLaw`."""
+    return [PDLaw(model, sc, k) if c.kind == "attitude_pd" else PythonLaw(model, sc, k)
+            for k, c in enumerate(sc.controllers)]
 
 
 def run_closed_loop(rhs: Callable, args: tuple, ht: np.ndarray, laws: list,
@@ -103,8 +152,8 @@ def run_closed_loop(rhs: Callable, args: tuple, ht: np.ndarray, laws: list,
     ----------
     rhs, args : the compiled right-hand side and its data (:mod:`chainsat.fast.integrator`);
         ``ht`` is the joint-input array inside ``args`` that the laws write.
-    laws : controllers, each ``law(y, ht)`` with a ``sample`` period (s); all share the
-        first one's sample period.
+    laws : controllers, each ``law(t, y, ht)`` with a ``sample`` period (s); all run at the
+        first one's sample period (the spacecraft's controllers must share it).
     y0 : state at t = 0; ``t_eval``: increasing output times from 0, s.
 
     Returns
@@ -133,7 +182,7 @@ def run_closed_loop(rhs: Callable, args: tuple, ht: np.ndarray, laws: list,
     sample = laws[0].sample
     t_end = float(t_eval[-1])
     for law in laws:
-        law(y, ht)
+        law(0.0, y, ht)
     rows = 0
     while rows < nt and t_eval[rows] <= 0.0:  # outputs at the start: the initial state
         out_y[rows] = y
@@ -173,7 +222,7 @@ def run_closed_loop(rhs: Callable, args: tuple, ht: np.ndarray, laws: list,
         rows = hi
         t = t1
         for law in laws:
-            law(y, ht)
+            law(t1, y, ht)
     if status == fi.OK:
         message = fi.MESSAGES[fi.OK]
     return (out_y[:rows], out_u[:rows], int(status), message, t, y.copy(),
