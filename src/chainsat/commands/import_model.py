@@ -10,6 +10,7 @@ from collections import Counter
 
 from ..errors import ModelError
 from ..model import ORBIT_KINDS, Orbit, check_name
+from ._types import eccentricity
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,8 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("source", help="URDF or MJCF file (URDF meshes are never read)")
     p.add_argument("--orbit", required=True, metavar="KIND=VALUE",
                    help=f"the orbit, one of {', '.join(ORBIT_KINDS)}, e.g. altitude_km=500")
-    p.add_argument("--eccentricity", type=float, default=0.0,
-                   help="orbit eccentricity, 0 <= e < 1 (default 0: circular)")
+    p.add_argument("--eccentricity", type=eccentricity, default=0.0, metavar="E",
+                   help="orbit eccentricity, 0 <= E < 1 (default 0, circular); --orbit then "
+                        "gives the mean motion, period, semi-major axis or perigee altitude")
     p.add_argument("-o", "--out", required=True, metavar="MODEL.toml", help="model file to write")
     p.add_argument("--name", help="model name (default: the source file's stem)")
     p.add_argument("--lock-prismatic", action="store_true",
