@@ -23,6 +23,7 @@ from .results import (
     actuator_table,
     driven_rates,
     expand_inputs,
+    hold_html,
     label_axes,
     new_figure,
     per_actuator,
@@ -286,25 +287,6 @@ class HoldResult:
         label_axes(ax, [r"pointing error $\phi_{0p} - \phi_{0p,\mathrm{ref}}$ (deg)",
                         "torque $G$ (N m)", "power $P$ (W)"], THETA_LABEL)
         return fig
-
-
-def hold_html(res, title: str) -> str:
-    """The HTML view of a hold result: pointing and actuator tables, pointing error plot."""
-    from .. import display as d
-
-    point, acts = res.pointing(), res.actuators()
-    rows_p = [(name, *(d.number(v, ".4g") for v in row)) for name, row in point.iterrows()]
-    rows_a = [(name, *(d.number(v, ".4g") for v in row)) for name, row in acts.iterrows()]
-    poles = np.asarray(res.design.poles)
-    parts = [d.text(f"{res.sim.orbits[-1]:.3g} orbits; closed loop (linear): slowest Re "
-                    f"{np.max(poles.real):.3g} rad/s, fastest |p| {np.max(np.abs(poles)):.3g} "
-                    "rad/s"),
-             d.table(["body", *point.columns], rows_p),
-             d.table(["actuator", *acts.columns], rows_a)]
-    note = resolution_note(res.t, poles)
-    if note:
-        parts.append(d.text(note))
-    return d.block(title, *parts)
 
 
 def feedback_law(design: LQRDesign, phi_ref: np.ndarray, u_ff: np.ndarray,

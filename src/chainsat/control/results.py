@@ -226,3 +226,22 @@ def per_actuator(name: str, value: float | Sequence[float] | None, m: int) -> np
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
         raise ModelError(name, value, "must be > 0 (one value or one per actuator)")
     return arr
+
+
+def hold_html(res, title: str) -> str:
+    """The HTML view of a hold result: pointing and actuator tables, pointing error plot."""
+    from .. import display as d
+
+    point, acts = res.pointing(), res.actuators()
+    rows_p = [(name, *(d.number(v, ".4g") for v in row)) for name, row in point.iterrows()]
+    rows_a = [(name, *(d.number(v, ".4g") for v in row)) for name, row in acts.iterrows()]
+    poles = np.asarray(res.design.poles)
+    parts = [d.text(f"{res.sim.orbits[-1]:.3g} orbits; closed loop (linear): slowest Re "
+                    f"{np.max(poles.real):.3g} rad/s, fastest |p| {np.max(np.abs(poles)):.3g} "
+                    "rad/s"),
+             d.table(["body", *point.columns], rows_p),
+             d.table(["actuator", *acts.columns], rows_a)]
+    note = resolution_note(res.t, poles)
+    if note:
+        parts.append(d.text(note))
+    return d.block(title, *parts)

@@ -21,6 +21,7 @@ from ..errors import ModelError
 from ..model import Spacecraft
 from .results import (
     actuator_table,
+    hold_html,
     label_axes,
     new_figure,
     per_actuator,
@@ -133,8 +134,6 @@ class SpatialHoldResult:
         return wide_table(self.to_xarray())
 
     def _repr_html_(self) -> str:
-        from .lqr import hold_html
-
         return hold_html(self, "LQR attitude hold on the exact three-dimensional model")
 
     def plot(self):
