@@ -315,10 +315,15 @@ def linearize_spatial(sc: Spacecraft, warn: bool) -> LinearModel:
 
     model = SpatialModel.from_spacecraft(sc)
     lay = model.layout
-    y_vertical, res = sl.equilibrium(model, max_iter=0)
+    # the wheels spin steadily at their initial speeds (their momentum bias shapes the
+    # equilibrium); the second-order model below holds them there, the first-order one of
+    # spatial_linear.state_matrix carries them as states
+    y_start = lay.from_planar(np.zeros(lay.n), np.zeros(lay.n))
+    y_start[lay.wheel_start:] = [w.speed for w in sc.wheels]
+    y_vertical, res = sl.equilibrium(model, y_start, max_iter=0)
     y_eq = y_vertical
     if res > 1e-12 * model.omega**2:
-        y_eq, res = sl.equilibrium(model)
+        y_eq, res = sl.equilibrium(model, y_start)
         if warn:
             from ..rotations import quat_to_euler321
 
@@ -339,6 +344,7 @@ def linearize_spatial(sc: Spacecraft, warn: bool) -> LinearModel:
     inputs = [f"G_E[{b}].{c}" for b in sc.body_names for c in "xyz"]
     inputs += [name.replace("dq[", "G_H[").replace("w[", "G_H[")
                for name in lay.speed_names()[3:]]
+    inputs += [f"tau[{name}]" for name in lay.wheel_names]
     C, _, _ = positions(model, y_eq)
     inertia_eq = np.einsum("kab,kbc,kdc->kad", C, np.array([b.inertia for b in sc.bodies]), C)
     lin = LinearModel(sc.body_names, model.omega, lay.hinge_coordinates(y_eq), mats["M"],

@@ -204,9 +204,9 @@ def body_jacobians(model: SpatialModel, y_eq: np.ndarray) -> tuple[np.ndarray, n
     Jv = np.empty((lay.n, 3, lay.nv))
     for j in range(lay.nv):
         y = np.array(y_eq, dtype=float)
-        y[lay.nq:] = 0.0
+        y[lay.nq:] = 0.0  # (wheel speeds too: the bodies' velocities are linear in v)
         y[lay.nq + j] = 1.0
         ab.kinematics(model.ints, model.props, model.omega, y, data.ws, data.tmp)
-        Jw[:, :, j] = data.ws[:, ab.W_W:ab.W_W + 3]
-        Jv[:, :, j] = data.ws[:, ab.W_VG:ab.W_VG + 3]
+        Jw[:, :, j] = data.ws[:lay.n, ab.W_W:ab.W_W + 3]  # the bodies (wheel rows follow)
+        Jv[:, :, j] = data.ws[:lay.n, ab.W_VG:ab.W_VG + 3]
     return Jw, Jv
