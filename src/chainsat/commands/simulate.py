@@ -651,10 +651,7 @@ def wheel_summary(res) -> list[str]:
         lines.append(f"pointing error (B0 from the target): max {err.max():.4g} deg, "
                      f"final {err[-1]:.4g} deg, max over the second half {err[half:].max():.4g}"
                      " deg (closed loop)")
-    elif len(sc.wheels):
-        lines.append("open loop: the controllers are ignored" if res.settings.get("loop")
-                     == "open" else "")
-    return [line for line in lines if line]
+    return lines
 
 
 def spatial_summary_dict(res) -> dict:
