@@ -143,6 +143,74 @@ def pd_laws(model: SpatialModel, sc: Spacecraft) -> list:
             for k, c in enumerate(sc.controllers)]
 
 
+def _pd_samples(args, ht, t_eval, sample, nseg, y, f, K, work, fstate, istate, buf, seg,
+                out_y, out_u, rows, rtol, atol, A, B, D, E3, E5, max_steps, qt, kp, kd, alloc,
+                joint, tmax, nq):
+    """The sample loop of :func:`run_closed_loop` for one ``attitude_pd`` law, compiled with
+    the integrator's loop for one rhs (template bound by :func:`_compiled_samples`).
+    Returns (status, rows filled, segments done)."""
+    nt = t_eval.shape[0]
+    t_end = t_eval[nt - 1]
+    status = 0
+    for k in range(nseg):
+        t0 = k * sample
+        t1 = t_end if k == nseg - 1 else (k + 1) * sample
+        hi = rows
+        while hi < nt and t_eval[hi] <= t1:
+            hi += 1
+        m = hi - rows
+        seg[0] = t0
+        for i in range(m):
+            seg[1 + i] = t_eval[rows + i]
+        count = m + 1
+        if m == 0 or seg[m] < t1:
+            seg[count] = t1
+            count += 1
+        if istate[0] != 0:
+            fstate[0] = t0
+            istate[1] = 1
+            _rhs(args, y, f)  # noqa: F821 (bound by _compiled_samples)
+        status = _loop(args, seg[:count], rtol, atol, A, B, D, E3, E5, K, buf, y, f,  # noqa: F821
+                       work, fstate, istate, max_steps, 1 << 60)
+        if status != 0:
+            return status, rows, k
+        for i in range(m):
+            for j in range(y.shape[0]):
+                out_y[rows + i, j] = buf[1 + i, j]
+            for j in range(ht.shape[0]):
+                out_u[rows + i, j] = ht[j]
+        rows = hi
+        attitude_pd_command(y, nq, qt, kp, kd, alloc, joint, tmax, ht)
+    return status, rows, nseg
+
+
+_SAMPLE_LOOPS: dict = {}
+
+
+def _compiled_samples(rhs):
+    """:func:`_pd_samples` compiled for ``rhs`` (its integrator loop inlined, cached on disk
+    under a name carrying the stamps of the rhs's file and of the integrator's)."""
+    loop = _SAMPLE_LOOPS.get(rhs)
+    if loop is None:
+        import hashlib
+        import os
+
+        from ..fast import integrator as fi
+
+        st = os.stat(fi.__file__)
+        stamp = hashlib.blake2s(f"{st.st_mtime_ns}:{st.st_size}".encode(),
+                                digest_size=4).hexdigest()
+        func = rhs.py_func
+        tag = (f"{func.__module__}.{func.__qualname__}".replace(".", "_") + "_"
+               + fi._stamp(rhs) + stamp)
+        namespace = dict(globals())
+        namespace["_rhs"] = rhs
+        namespace["_loop"] = fi.compiled_loop(rhs)
+        loop = fi._bind(_pd_samples, tag, namespace)
+        _SAMPLE_LOOPS[rhs] = loop
+    return loop
+
+
 def run_closed_loop(rhs: Callable, args: tuple, ht: np.ndarray, laws: list,
                     y0: np.ndarray, t_eval: np.ndarray, rtol: float, atol: np.ndarray,
                     max_steps: int = 10_000_000):
@@ -190,7 +258,28 @@ def run_closed_loop(rhs: Callable, args: tuple, ht: np.ndarray, laws: list,
         rows += 1
     status, message, t = fi.OK, "", 0.0
     nseg = max(1, math.ceil(t_end / sample - 1e-12))
-    for k in range(nseg):
+    first = 0
+    if len(laws) == 1 and isinstance(laws[0], PDLaw):  # the whole sample loop compiled
+        law = laws[0]
+        status, rows, first = _compiled_samples(rhs)(
+            args, ht, t_eval, sample, nseg, y, f, K, work, fstate, istate, buf, seg, out_y,
+            out_u, rows, float(rtol), atol, fi.TAB_A, fi.TAB_B, fi.TAB_D, fi.TAB_E3, fi.TAB_E5,
+            int(max_steps), law.qt, law.kp, law.kd, law.alloc, law.joint, law.tmax, law.nq)
+        if status != fi.OK:  # the failed segment again in Python, for its partial rows
+            t = float(fstate[fi._T])
+            message = fi.MESSAGES.get(int(status), f"status {status}")
+            done = max(0, int(istate[fi._ROWS]) - 1)
+            hi = int(np.searchsorted(t_eval, t_end if first == nseg - 1
+                                     else (first + 1) * sample, side="right"))
+            keep = min(hi - rows, done)
+            out_y[rows:rows + keep] = buf[1:1 + keep]
+            out_u[rows:rows + keep] = ht
+            rows += keep
+            return (out_y[:rows], out_u[:rows], int(status), message, t, y.copy(),
+                    int(istate[fi._NFEV]))
+        first = nseg
+        t = t_end
+    for k in range(first, nseg):
         t0 = k * sample
         t1 = t_end if k == nseg - 1 else (k + 1) * sample
         hi = int(np.searchsorted(t_eval, t1, side="right"))
