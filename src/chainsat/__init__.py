@@ -24,8 +24,8 @@ from .errors import (
 # use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
     **{name: "model" for name in
-       ("Body", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
-        "SpatialInitialState", "Surface")},
+       ("Body", "Controller", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
+        "SpatialInitialState", "Surface", "Wheel")},
     "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
@@ -66,6 +66,7 @@ __all__ = [
     "EARTH",
     "Body",
     "ChainsatWarning",
+    "Controller",
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
@@ -90,6 +91,7 @@ __all__ = [
     "SpatialSimulationResult",
     "Surface",
     "UnstableConfigurationWarning",
+    "Wheel",
     "control",
     "controllability",
     "dumps",
