@@ -25,6 +25,7 @@ nav:
   - Eccentric orbits: eccentric-orbits.md
   - Environment: environment.md
   - Control: control.md
+  - Environment loads and budget: disturbances.md
   - Actuators and closed loops: actuators.md
   - Interactive report: view.md
   - Conventions: conventions.md

@@ -10,6 +10,7 @@ Quick start::
 
 from . import _providers  # noqa: F401 (the view, modes... of low-level objects)
 from ._version import __version__ as __version__
+from .disturbances import disturbances  # eager, as sweep
 from .errors import (
     ChainsatWarning,
     ModelError,
@@ -31,6 +32,7 @@ _LAZY = {
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
+    "DisturbanceBudget": "disturbances",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
@@ -67,6 +69,7 @@ __all__ = [
     "Body",
     "ChainsatWarning",
     "Controller",
+    "DisturbanceBudget",
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
@@ -94,6 +97,7 @@ __all__ = [
     "Wheel",
     "control",
     "controllability",
+    "disturbances",
     "dumps",
     "dynamics_of",
     "environment",

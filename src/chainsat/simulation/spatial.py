@@ -55,6 +55,7 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                      y0: np.ndarray | None = None,
                      body_torque: SpatialTorque = None, hinge_torque: SpatialTorque = None,
                      progress: bool | None = None,
+                     environment: bool | None = None,
                      open_loop: bool = False) -> SpatialSimulationResult:
     """Integrate the three-dimensional chain (roll, pitch and yaw of every body).
 
@@ -80,6 +81,16 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         kernel at the wheel's largest speed).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
+    environment : bool, optional
+        The environment's loads in the loop (None, default: when the model's environment
+        acts on it, :func:`chainsat.dynamics.load_field.active_sources`, and the run can take
+        them, else off with one warning saying why): plate drag and solar pressure of the
+        model's ``[[surface]]`` plates and the residual dipoles' torques, computed inside the
+        compiled right-hand side from the kinematics and the environment sampled along the
+        orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
+        gravity-gradient field, compiled backend, constant torques. The result's hinge
+        loads include the environment's loads (``environment_loads``). Not yet with reaction
+        wheels.
     open_loop : bool
         Ignore the spacecraft's controllers (by default they close the loop at their sample
         rate, :mod:`chainsat.simulation.closed_loop`, commanding the wheels' entries of the
@@ -132,6 +143,33 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         raise ModelError("backend", "compiled", "applies to constant torques; use "
                          "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
+    env = None
+    if environment is None:
+        from ..dynamics.load_field import active_sources
+
+        acting = active_sources(sc)
+        why = ("" if not acting else "it needs the compiled backend (DOP853, constant "
+               "torques)" if not (compiled_ok and solver.backend != "scipy") else
+               "it runs on a circular orbit in the gravity-gradient field"
+               if not orbit.is_circular or mu != 0.0 else
+               "not yet with reaction wheels" if lay.nw else "")
+        if acting and why:
+            from ..errors import ChainsatWarning, warn
+
+            warn(f"{sc.name}: the environment's loads ({', '.join(acting)}) are left out of "
+                 f"this run: {why}", ChainsatWarning)
+        environment = bool(acting) and not why
+    if environment:
+        if not (compiled_ok and solver.backend != "scipy"):
+            raise ModelError("environment", True, "runs on the compiled backend (DOP853, "
+                             "constant torques)")
+        if not orbit.is_circular or mu != 0.0:
+            raise ModelError("environment", True, "the environment's loads run on a "
+                             "circular orbit in the gravity-gradient field")
+        if lay.nw:
+            raise ModelError("environment", True, "the environment's loads do not run with "
+                             "reaction wheels yet")
+        env = environment_table(sc, float(t_eval[-1]))
     closed = bool(sc.controllers) and not open_loop
     if closed:
         if not compiled_ok or solver.backend == "scipy":
@@ -141,7 +179,12 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                                                              solver, atol, sc)
         ht_const = False
     elif backend == "compiled":
-        kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
+        if env is not None:
+            from ..dynamics.load_field import compiled_rhs
+
+            kernel = compiled_rhs(model, bt, ht, env)
+        else:
+            kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
         t, y, status, message = run_compiled(kernel, y_init, t_eval, solver.rtol, atol,
                                              solver.max_steps, progress, sc)
     else:
@@ -156,12 +199,15 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                     "constant" if bt_const else "callable"),
                 "hinge_torque": "none" if hinge_torque is None else (
                     "constant" if ht_const else "callable"),
+                "environment": bool(environment),
                 "loop": "closed" if closed else "open"}
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=sampled(body_at, bt_const, t, y),
                                    hinge_torque=ht if closed else sampled(hinge_at, ht_const,
-                                                                          t, y))
+                                                                          t, y),
+                                   environment_loads=None if env is None else
+                                   environment_wrenches(model, env, t, y))
 
 
 def spatial_initial(layout, y: np.ndarray) -> SpatialInitialState:
@@ -204,6 +250,37 @@ def sampled(at, constant: bool, t: np.ndarray, y: np.ndarray) -> np.ndarray | No
     if rows and rows[0] is None:
         return None
     return np.array(rows)
+
+
+#: Environment samples per orbit of the table the load field interpolates (0.5 deg).
+ENVIRONMENT_SAMPLES_PER_ORBIT = 720
+
+
+def environment_table(sc: Spacecraft, t_end: float) -> tuple:
+    """(plates, dipoles, table, t0, dt) of :mod:`chainsat.dynamics.load_field` covering
+    [0, t_end] s: the environment sampled every 1/720 orbit."""
+    from ..dynamics import load_field as lf
+    from ..environment import environment_samples
+
+    dt = 2.0 * np.pi / sc.orbit.rate / ENVIRONMENT_SAMPLES_PER_ORBIT
+    grid = np.arange(int(np.ceil(t_end / dt)) + 2) * dt
+    table = lf.pack_environment(environment_samples(sc, grid))
+    return lf.pack_plates(sc), lf.pack_dipoles(sc), table, 0.0, dt
+
+
+def environment_wrenches(model: SpatialModel, env: tuple, t: np.ndarray, y: np.ndarray
+                         ) -> np.ndarray:
+    """The environment's (nt, n, 9) wrench rows at the samples (t, y) of a run, by the load
+    field's kernel on the run's own table (:func:`environment_table`)."""
+    from ..dynamics import load_field as lf
+
+    plates, dipoles, table, t0, dt = env
+    row = np.zeros(lf.NENV)
+    out = np.zeros((len(t), model.n, 9))
+    for i, (ti, yi) in enumerate(zip(t, y, strict=True)):
+        lf.environment_at(table, t0, dt, float(ti), row)
+        out[i] = lf.wrenches_at(model, yi, plates, dipoles, row, np.ones(3))
+    return out
 
 
 def _run_closed_loop_spatial(dyn, bt, ht, y0, t_eval, solver, atol, sc):
