@@ -130,7 +130,8 @@ class SpatialModel:
         ``aba(model, data, q, v, tau)``): one compiled call, nothing allocated.
 
         The same kernel as :func:`rhs` (all terms, O(N)), with the applied torques held in
-        ``data.body_torque`` (n, 3) and ``data.hinge_torque`` (nv - 3,) (N m, set them in
+        ``data.body_torque`` (rows, 3: the bodies', then zero for the wheels) and
+        ``data.hinge_torque`` (nv - 3 + nw,) (N m, set them in
         place; zero when made).
 
         Parameters
