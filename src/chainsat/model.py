@@ -1235,14 +1235,14 @@ class Controller:
     (body components); the wheels listed produce it through their motor torques (least-squares
     allocation, each torque clipped to its limit).
 
-    Parameters
-    ----------
     ``python`` calls ``function(t, sensed) -> commands`` once per sample: ``sensed`` a dict of
     ``t`` (s), ``quaternion`` (B0, body -> F_t), ``omega`` (B0's rate relative to F_t, body
     components, rad/s), ``wheel_speed`` (rad/s, the commanded wheels, in order) and ``state``
     (the full state vector); ``commands`` the motor torques of its wheels, N m (clipped to their
     limits).
 
+    Parameters
+    ----------
     kind : str
         ``"attitude_pd"`` or ``"python"``.
     body : str
