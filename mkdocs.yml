@@ -26,6 +26,7 @@ nav:
   - Environment: environment.md
   - Control: control.md
   - Environment loads and budget: disturbances.md
+  - Actuators and closed loops: actuators.md
   - Interactive report: view.md
   - Conventions: conventions.md
   - Performance: performance.md

@@ -53,6 +53,12 @@ class StateLayout:
     nq, nv : int
         Numbers of position coordinates and speeds; ``len(y) == nq + nv``.
     body_names : tuple of str
+    parent : tuple of int
+        Each body's inboard body (-1 for B0).
+    wheel_parent : tuple of int
+        The body carrying each reaction wheel; the wheels' speeds relative to their bodies
+        (rad/s) close the state, after the bodies' speeds: ``len(y) == nq + nv + nw``.
+    wheel_names : tuple of str
     """
 
     kinds: tuple[str, ...]
@@ -65,6 +71,8 @@ class StateLayout:
     nv: int
     body_names: tuple[str, ...]
     parent: tuple[int, ...] = ()
+    wheel_parent: tuple[int, ...] = ()
+    wheel_names: tuple[str, ...] = ()
 
     @classmethod
     def from_spacecraft(cls, sc: Spacecraft) -> StateLayout:
@@ -82,8 +90,10 @@ class StateLayout:
         vs = (nq + np.concatenate([[0], np.cumsum(vc)[:-1]])).astype(np.int64)
         for arr in (axes, qs, qc, vs, vc):
             arr.flags.writeable = False
+        index = {name: k for k, name in enumerate(sc.body_names)}
         return cls(kinds, axes, qs, qc, vs, vc, nq, int(vc.sum()), tuple(sc.body_names),
-                   tuple(sc.parents))
+                   tuple(sc.parents), tuple(index[w.body] for w in sc.wheels),
+                   tuple(w.name for w in sc.wheels))
 
     def __post_init__(self) -> None:
         if not self.parent:
@@ -99,9 +109,19 @@ class StateLayout:
         return len(self.kinds)
 
     @property
+    def nw(self) -> int:
+        """Number of reaction wheels."""
+        return len(self.wheel_parent)
+
+    @property
+    def wheel_start(self) -> int:
+        """Index in ``y`` of the first wheel speed."""
+        return self.nq + self.nv
+
+    @property
     def size(self) -> int:
         """Length of the state vector."""
-        return self.nq + self.nv
+        return self.nq + self.nv + self.nw
 
     def position_names(self) -> list[str]:
         """Names of the position coordinates, in order."""
@@ -124,6 +144,10 @@ class StateLayout:
             else:
                 out += [f"dq[{hinge}].q{j + 1}" for j in range(self.v_count[k])]
         return out
+
+    def wheel_speed_names(self) -> list[str]:
+        """Names of the wheel speeds (relative to their bodies), after the speeds."""
+        return [f"W[{name}]" for name in self.wheel_names]
 
     def minimal_names(self) -> list[str]:
         """Names of the minimal position coordinates (rotation vectors for quaternions)."""
@@ -324,7 +348,7 @@ def initial_state(sc: Spacecraft, layout: StateLayout, y0: np.ndarray | None = N
                   ) -> np.ndarray:
     """The initial state in ``layout``: ``y0`` if given (checked, quaternions normalized),
     else the spacecraft's [initial] (three-dimensional or planar), else rest at the vertical
-    attitude."""
+    attitude; the wheels at their initial speeds."""
     from ..model import InitialState
 
     if y0 is not None:
@@ -334,8 +358,11 @@ def initial_state(sc: Spacecraft, layout: StateLayout, y0: np.ndarray | None = N
                              "in the state layout of chainsat.dynamics.coordinates")
         return layout.normalize(y)
     if isinstance(sc.initial, SpatialInitialState):
-        return layout.from_initial(sc.initial)
-    if isinstance(sc.initial, InitialState):
+        y = layout.from_initial(sc.initial)
+    elif isinstance(sc.initial, InitialState):
         phi, rate = sc.initial.relative()
-        return layout.from_planar(phi, rate * sc.orbit.rate)
-    return layout.from_planar(np.zeros(layout.n), np.zeros(layout.n))
+        y = layout.from_planar(phi, rate * sc.orbit.rate)
+    else:
+        y = layout.from_planar(np.zeros(layout.n), np.zeros(layout.n))
+    y[layout.wheel_start:] = [w.speed for w in sc.wheels]  # each wheel's initial speed
+    return y

@@ -34,7 +34,7 @@ def from_minimal(model: SpatialModel, y_eq: np.ndarray, x: np.ndarray,
     dtype = np.result_type(x, float if v is None else v)
     y = np.array(y_eq, dtype=dtype)
     if v is not None:
-        y[lay.nq:] = v
+        y[lay.nq:lay.nq + len(v)] = v  # the speeds (and, if given, the wheel speeds)
     j = 0
     for k in range(lay.n):
         qs, nd = lay.q_start[k], lay.v_count[k]
@@ -64,12 +64,17 @@ def to_minimal(model: SpatialModel, y_ref: np.ndarray, y: np.ndarray) -> np.ndar
 
 
 def _accel(model: SpatialModel, y: np.ndarray, bt=None, ht=None) -> np.ndarray:
-    return rhs(model, y, bt, ht)[model.layout.nq:]
+    lay = model.layout
+    return rhs(model, y, bt, ht)[lay.nq:lay.wheel_start]
 
 
 def equilibrium(model: SpatialModel, y0: np.ndarray | None = None, tol: float = 1e-13,
                 max_iter: int = 50) -> tuple[np.ndarray, float]:
     """A relative equilibrium (all bodies at rest in F_t) near ``y0`` by Newton's method.
+
+    Wheel speeds are held at ``y0``'s (a wheel spinning steadily, without motor torque or
+    friction, is a steady state of its body's rest: its momentum bias then shapes the
+    equilibrium and the linear model about it).
 
     Returns the state and the largest residual acceleration (rad/s^2).
     """
@@ -80,7 +85,7 @@ def equilibrium(model: SpatialModel, y0: np.ndarray | None = None, tol: float = 
         for k in range(1, lay.n):
             if lay.kinds[k] == "spherical":
                 y[lay.q_start[k]] = 1.0
-    y[lay.nq:] = 0.0
+    y[lay.nq:lay.wheel_start] = 0.0
     nv = lay.nv
     scale = model.omega**2
     res = np.inf
@@ -156,7 +161,7 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
     """
     lay = model.layout
     nv, n = lay.nv, lay.n
-    nh = nv - 3
+    nh = model.n_joint_inputs
     # M^-1, M, Ax, Av, K, D, G, their sums and B: about 12 (nv, nv) float arrays
     check_memory(12 * 8.0 * nv * (nv + 3 * n), "body", f"{n} bodies",
                  f"the three-dimensional linear model's dense {nv} x {nv} matrices")
@@ -185,7 +190,7 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
     DG = -M @ Av
     D = 0.5 * (DG + DG.T)
     G = 0.5 * (DG - DG.T)
-    # inputs: every body torque component, then every hinge torque
+    # inputs: every body torque component, then every hinge torque, then every wheel's
     nu = 3 * n + nh
     Bu = np.empty((nv, nu))
     for j in range(nu):
@@ -201,6 +206,28 @@ def linear_matrices(model: SpatialModel, y_eq: np.ndarray) -> dict[str, np.ndarr
     return {"M": M, "D": D, "G": G, "K": 0.5 * (K + K.T), "K_raw": K, "B": B, "A": A}
 
 
+def state_matrix(model: SpatialModel, y_eq: np.ndarray) -> np.ndarray:
+    """First-order state matrix about ``y_eq`` of z = [x (nv), v (nv), wheel speeds (nw)]:
+    the bodies' minimal coordinates and speeds, then each wheel's speed relative to its body
+    (free wheels: no motor torque). Without wheels it is ``linear_matrices(...)["A"]``; with
+    them it holds the gyrostat coupling of the spinning wheels (a wheel's own speed is cyclic,
+    so its column is the derivative of the accelerations by it, and ``A`` has one zero
+    eigenvalue per wheel: its axial momentum is conserved).
+    """
+    lay = model.layout
+    nv, nw = lay.nv, lay.nw
+    nz = 2 * nv + nw
+    A = np.zeros((nz, nz))
+    A[:nv, nv:2 * nv] = np.eye(nv)
+    v_eq = np.asarray(y_eq[lay.nq:], dtype=float)
+    for j in range(nz):
+        dz = np.zeros(nz, dtype=complex)
+        dz[j] = 1j * _H
+        y = from_minimal(model, y_eq, dz[:nv], v_eq + dz[nv:])
+        A[nv:, j] = np.imag(rhs(model, y)[lay.nq:]) / _H
+    return A
+
+
 def body_jacobians(model: SpatialModel, y_eq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Jacobians of each body's angular velocity (n, 3, nv) and mass-centre velocity
     (n, 3, nv), F_t components, with respect to the speeds at ``y_eq`` (exactly linear)."""
@@ -210,9 +237,9 @@ def body_jacobians(model: SpatialModel, y_eq: np.ndarray) -> tuple[np.ndarray, n
     Jv = np.empty((lay.n, 3, lay.nv))
     for j in range(lay.nv):
         y = np.array(y_eq, dtype=float)
-        y[lay.nq:] = 0.0
+        y[lay.nq:] = 0.0  # (wheel speeds too: the bodies' velocities are linear in v)
         y[lay.nq + j] = 1.0
         ab.kinematics(model.ints, model.props, model.omega, y, data.ws, data.tmp)
-        Jw[:, :, j] = data.ws[:, ab.W_W:ab.W_W + 3]
-        Jv[:, :, j] = data.ws[:, ab.W_VG:ab.W_VG + 3]
+        Jw[:, :, j] = data.ws[:lay.n, ab.W_W:ab.W_W + 3]  # the bodies (wheel rows follow)
+        Jv[:, :, j] = data.ws[:lay.n, ab.W_VG:ab.W_VG + 3]
     return Jw, Jv

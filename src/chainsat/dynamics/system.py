@@ -301,7 +301,7 @@ class SpatialDynamics(Dynamics):
     @property
     def state_names(self) -> list[str]:
         lay = self.layout
-        return lay.position_names() + lay.speed_names()
+        return lay.position_names() + lay.speed_names() + lay.wheel_speed_names()
 
     def initial_state(self) -> np.ndarray:
         from .coordinates import initial_state
@@ -346,13 +346,16 @@ class SpatialDynamics(Dynamics):
             data.hinge_torque[...] = hinge_torque
         else:
             bt, ht = self._spatial_inputs(1, body_torque, hinge_torque, body_force, force_point)
+            n = self.spacecraft.n_bodies
             if bt.shape[-1] == 3:
                 self._cache["zero_torques"] = False
-                data.body_torque[...] = bt[0]
+                data.body_torque[:n] = bt[0]  # wheel rows (after the bodies) stay zero
                 data.hinge_torque[...] = ht[0]
-            else:  # a wrench per body: the field kernel, with writable copies
+            else:  # a wrench per body, zero rows for the wheels: the field kernel
                 plain = False
-                bt, ht = np.array(bt[0], order="C"), np.array(ht[0], order="C")
+                body = np.zeros((model.rows, bt.shape[-1]))
+                body[:n] = bt[0]
+                bt, ht = body, np.array(ht[0], order="C")
         if plain or bt.shape[-1] == 3:
             if self._steady:
                 return model.rhs(y, data).copy()
@@ -381,10 +384,10 @@ class SpatialDynamics(Dynamics):
 
         model, sc = self.spatial_model, self.spacecraft
         bt, ht = self._spatial_inputs(1, body_torque, hinge_torque)
-        # writable copies (not the read-only broadcast rows): every route into the kernels
-        # then passes one array type, and each kernel compiles once
-        bt, ht = np.array(bt[0], order="C"), np.array(ht[0], order="C")
         data = model.create_data(float)
+        data.body_torque[:sc.n_bodies] = bt[0]  # the kernel's rows: wheel rows stay zero
+        data.hinge_torque[:] = ht[0]
+        bt, ht = data.body_torque, data.hinge_torque
         if sc.orbit.is_circular and self.mu == 0.0:
             return CompiledRHS(ab.rhs_args, (model.ints, model.props, float(model.omega), bt,
                                              ht, data.ws, data.IA, data.tmp), self.size)
@@ -428,7 +431,7 @@ class SpatialDynamics(Dynamics):
                         force_point=None):
         from .loads import mass_centres, pack_wrenches
 
-        n, nh = self.spacecraft.n_bodies, self.layout.nv - 3
+        n, nh = self.spacecraft.n_bodies, self.spatial_model.n_joint_inputs
         bt = _broadcast("body_torque", body_torque, (nt, n, 3), "N m, body components")
         if body_force is not None:
             bt = pack_wrenches(
@@ -439,7 +442,7 @@ class SpatialDynamics(Dynamics):
         elif force_point is not None:
             raise ModelError("force_point", "given", "needs body_force (the forces it places)")
         return bt, _broadcast("hinge_torque", hinge_torque, (nt, nh),
-                              "N m, one per hinge degree of freedom")
+                              "N m, one per hinge degree of freedom, then one per wheel")
 
 
 @dataclass(frozen=True, eq=False, repr=False)

@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..dynamics import articulated as ab
 from ..dynamics.coordinates import initial_state
 from ..dynamics.spatial_model import SpatialModel
 from ..dynamics.system import orbit_args  # noqa: F401 (the name callers knew)
@@ -54,7 +55,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                      y0: np.ndarray | None = None,
                      body_torque: SpatialTorque = None, hinge_torque: SpatialTorque = None,
                      progress: bool | None = None,
-                     environment: bool | None = None) -> SpatialSimulationResult:
+                     environment: bool | None = None,
+                     open_loop: bool = False) -> SpatialSimulationResult:
     """Integrate the three-dimensional chain (roll, pitch and yaw of every body).
 
     Parameters
@@ -73,8 +75,10 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         file's initial state.
     body_torque : (n, 3) array or callable ``f(t, y)``, optional
         External torque on each body about its mass centre, body components, N m.
-    hinge_torque : (nv - 3,) array or callable ``f(t, y)``, optional
-        Applied torque per hinge degree of freedom, N m (springs and dampers act besides).
+    hinge_torque : (nv - 3 + nw,) array or callable ``f(t, y)``, optional
+        Applied torque per hinge degree of freedom, N m (springs and dampers act besides),
+        then each wheel's motor torque (on the wheel about its axis; saturated in the
+        kernel at the wheel's largest speed).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
     environment : bool, optional
@@ -85,7 +89,12 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         compiled right-hand side from the kinematics and the environment sampled along the
         orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
         gravity-gradient field, compiled backend, constant torques. The result's hinge
-        loads include the environment's loads (``environment_loads``).
+        loads include the environment's loads (``environment_loads``). Not yet with reaction
+        wheels.
+    open_loop : bool
+        Ignore the spacecraft's controllers (by default they close the loop at their sample
+        rate, :mod:`chainsat.simulation.closed_loop`, commanding the wheels' entries of the
+        joint inputs; constant torques only, compiled DOP853).
 
     Returns
     -------
@@ -103,10 +112,13 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     mu = dyn.mu
     model = dyn.spatial_model
     lay = model.layout
-    n, nh = lay.n, lay.nv - 3
+    n, nh = lay.n, model.n_joint_inputs
     t_eval = times.grid(sc)
     y_init = initial_state_spatial(sc, model, y0)
     bt, bt_const = _torque(body_torque, (n, 3), "body_torque")
+    if lay.nw and not callable(hinge_torque) and hinge_torque is not None and np.shape(
+            hinge_torque) == (lay.nv - 3,):  # hinges only: the wheels' motors off
+        hinge_torque = np.concatenate([np.asarray(hinge_torque, dtype=float), np.zeros(lay.nw)])
     ht, ht_const = _torque(hinge_torque, (nh,), "hinge_torque")
     body_at = applied(bt, bt_const, (n, 3), "body_torque")
     hinge_at = applied(ht, ht_const, (nh,), "hinge_torque")
@@ -115,6 +127,11 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
     orbit = sc.orbit
     if y0 is not None:  # the exported model file reproduces this run
         sc = sc.with_initial(spatial_initial(lay, y_init))
+        if lay.nw:
+            from dataclasses import replace
+
+            sc = replace(sc, wheels=tuple(replace(w, speed=float(y_init[lay.wheel_start + j]))
+                                          for j, w in enumerate(sc.wheels)))
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
         return dyn.rhs(t, y, body_at(t, y), hinge_at(t, y))
@@ -134,7 +151,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         why = ("" if not acting else "it needs the compiled backend (DOP853, constant "
                "torques)" if not (compiled_ok and solver.backend != "scipy") else
                "it runs on a circular orbit in the gravity-gradient field"
-               if not orbit.is_circular or mu != 0.0 else "")
+               if not orbit.is_circular or mu != 0.0 else
+               "not yet with reaction wheels" if lay.nw else "")
         if acting and why:
             from ..errors import ChainsatWarning, warn
 
@@ -148,8 +166,19 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         if not orbit.is_circular or mu != 0.0:
             raise ModelError("environment", True, "the environment's loads run on a "
                              "circular orbit in the gravity-gradient field")
+        if lay.nw:
+            raise ModelError("environment", True, "the environment's loads do not run with "
+                             "reaction wheels yet")
         env = environment_table(sc, float(t_eval[-1]))
-    if backend == "compiled":
+    closed = bool(sc.controllers) and not open_loop
+    if closed:
+        if not compiled_ok or solver.backend == "scipy":
+            raise ModelError("controller", sc.controllers[0].kind, "closes the loop in the "
+                             "compiled DOP853 loop: constant torques only (or open_loop=True)")
+        t, y, status, message, ht = _run_closed_loop_spatial(dyn, bt, ht, y_init, t_eval,
+                                                             solver, atol, sc)
+        ht_const = False
+    elif backend == "compiled":
         if env is not None:
             from ..dynamics.load_field import compiled_rhs
 
@@ -170,11 +199,13 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                     "constant" if bt_const else "callable"),
                 "hinge_torque": "none" if hinge_torque is None else (
                     "constant" if ht_const else "callable"),
-                "environment": bool(environment)}
+                "environment": bool(environment),
+                "loop": "closed" if closed else "open"}
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=sampled(body_at, bt_const, t, y),
-                                   hinge_torque=sampled(hinge_at, ht_const, t, y),
+                                   hinge_torque=ht if closed else sampled(hinge_at, ht_const,
+                                                                          t, y),
                                    environment_loads=None if env is None else
                                    environment_wrenches(model, env, t, y))
 
@@ -250,3 +281,25 @@ def environment_wrenches(model: SpatialModel, env: tuple, t: np.ndarray, y: np.n
         lf.environment_at(table, t0, dt, float(ti), row)
         out[i] = lf.wrenches_at(model, yi, plates, dipoles, row, np.ones(3))
     return out
+
+
+def _run_closed_loop_spatial(dyn, bt, ht, y0, t_eval, solver, atol, sc):
+    """The controllers in the loop (:func:`chainsat.simulation.closed_loop.run_closed_loop`)
+    on the compiled kernel of ``dyn``; returns the samples and the joint inputs held at
+    each."""
+    from ..fast import integrator as fi
+    from .closed_loop import pd_laws, run_closed_loop
+
+    kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
+    ht = kernel.args[4 if kernel.rhs is ab.rhs_args else 7]  # the laws write their entries
+    y_start = np.concatenate([y0, kernel.extra_state])
+    atol = np.concatenate([atol, kernel.extra_atol])
+    y, u, status, message, t_last, _, _ = run_closed_loop(
+        kernel.rhs, kernel.args, ht, pd_laws(dyn.spatial_model, sc), y_start, t_eval,
+        solver.rtol, atol, solver.max_steps)
+    y = y[:, :kernel.size]
+    if status == fi.OK:
+        return t_eval, y, "complete", f"integrated in closed loop (compiled): {message}", u
+    t_out = t_eval[:len(y)]
+    return (t_out, y, "failed", f"{message}; stopped at t = {t_last:.9g} s; the result holds "
+            f"the {len(t_out)} samples computed up to then", u)
