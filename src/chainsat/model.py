@@ -187,6 +187,9 @@ class Body:
     residual_dipole : tuple of float
         Residual magnetic dipole moment, A m^2, body frame (zero: none); the magnetic field
         turns it with the torque m x B.
+    flex : Flex, optional
+        Small elastic deformation in the body's cantilever modes (None: rigid). The mass,
+        inertia, ``l`` and ``c`` are those of the undeformed body.
     """
 
     name: str
@@ -196,6 +199,7 @@ class Body:
     c: Vector3 = (0.0, 0.0, 0.0)
     parent: str | None = None
     residual_dipole: Vector3 = (0.0, 0.0, 0.0)
+    flex: Flex | None = None
 
     def __post_init__(self) -> None:
         check_name("name", self.name)
@@ -214,6 +218,24 @@ class Body:
         dipole = _vector3(f"{self.name}.residual_dipole_A_m2", self.residual_dipole,
                           MAX_DIPOLE_A_M2, "A m^2")
         object.__setattr__(self, "residual_dipole", dipole)
+        if self.flex is not None:
+            self._check_flex()
+
+    def _check_flex(self) -> None:
+        if not isinstance(self.flex, Flex):
+            raise ModelError(f"{self.name}.flex", self.flex, "must be a Flex")
+        beam = self.flex.beam
+        if beam is None:
+            return
+        c = np.array(self.c)
+        half = float(np.linalg.norm(c))
+        if abs(2.0 * half - beam.length) > 1e-6 * beam.length:
+            raise ModelError(f"{self.name}.flex.beam.length_m", beam.length,
+                             f"must be twice |c_m| = {2.0 * half:.9g} m (the beam runs along c "
+                             "from the inboard hinge; its mass centre is at mid-length)")
+        if abs(float(np.dot(c / half, beam.bending_axis))) > 1e-9:
+            raise ModelError(f"{self.name}.flex.beam.bending_axis", list(beam.bending_axis),
+                             "must be normal to c_m (the beam's axis)")
 
     @property
     def principal_moments(self) -> np.ndarray:
@@ -1100,6 +1122,170 @@ class Surface:
                              f"absorbed + specular + diffuse must be 1 (they sum to {total:.9g})")
 
 
+#: Most elastic modes of one body (a generated beam's closed form keeps its precision to here).
+MAX_MODES = 20
+#: Mass normalization of a modal file: Phi^T M Phi = I to within this (absolute).
+MODAL_NORM_TOL = 1e-6
+
+
+def _positive_list(name: str, value: object, unit: str) -> tuple[float, ...]:
+    try:
+        items = list(value)  # type: ignore[call-overload]
+    except TypeError:
+        raise ModelError(name, value, f"must be a list of numbers in {unit}") from None
+    if not 1 <= len(items) <= MAX_MODES:
+        raise ModelError(name, value, f"must list 1 to {MAX_MODES} modes")
+    out = tuple(_finite(f"{name}[{k}]", v) for k, v in enumerate(items))
+    for k, x in enumerate(out):
+        if x <= 0.0:
+            raise ModelError(f"{name}[{k}]", x, f"must be > 0 {unit}")
+    return out
+
+
+@dataclass(frozen=True)
+class Beam:
+    """A generated uniform Euler-Bernoulli cantilever: the elastic model of its body.
+
+    The beam lies along the body's ``c`` from the inboard hinge O_n (clamped there) to twice
+    ``c`` (its free end; the uniform beam's mass centre is at mid-length), its mass per length
+    is the body's mass over ``length``, and it bends about ``bending_axis`` (a body axis
+    normal to ``c``; the default t3 is bending in the orbit plane of a chain on the vertical).
+
+    Parameters
+    ----------
+    length : float
+        Length L, m (twice ``|c|``).
+    EI : float
+        Bending stiffness, N m^2 (> 0).
+    modes : int
+        Number of cantilever modes kept, 1 to :data:`MAX_MODES`.
+    bending_axis : 3-vector
+        Unit axis in the body frame the cross-sections turn about when the beam bends.
+    """
+
+    length: float
+    EI: float
+    modes: int
+    bending_axis: Vector3 = (0.0, 0.0, 1.0)
+
+    def __post_init__(self) -> None:
+        length = _finite("beam.length_m", self.length)
+        if not 0.0 < length <= MAX_LENGTH_M:
+            raise ModelError("beam.length_m", self.length, f"must be > 0 and at most "
+                                                           f"{MAX_LENGTH_M:g} m")
+        EI = _finite("beam.EI_N_m2", self.EI)
+        if EI <= 0.0:
+            raise ModelError("beam.EI_N_m2", self.EI, "must be > 0 N m^2")
+        if (not isinstance(self.modes, numbers.Integral) or isinstance(self.modes, bool)
+                or not 1 <= self.modes <= MAX_MODES):
+            raise ModelError("beam.modes", self.modes, f"must be a whole number from 1 to "
+                                                       f"{MAX_MODES}")
+        object.__setattr__(self, "length", length)
+        object.__setattr__(self, "EI", EI)
+        object.__setattr__(self, "modes", int(self.modes))
+        object.__setattr__(self, "bending_axis", _unit_axis("beam.bending_axis",
+                                                            self.bending_axis))
+
+
+@dataclass(frozen=True)
+class Flex:
+    """Small elastic deformation of a body in the modes of the body clamped at its inboard
+    hinge (cantilevered, hinge-fixed modes): a generated :class:`Beam`, or modal data.
+
+    Parameters
+    ----------
+    frequencies_hz : tuple of float, optional
+        Cantilever natural frequencies, Hz (> 0): modal data. None for a beam (its
+        frequencies follow from its closed form).
+    damping_ratio : float or tuple of float
+        Modal damping ratio zeta (0 <= zeta < 1): one value for every mode or one per mode.
+    beam : Beam, optional
+        A generated uniform cantilever instead of modal data.
+    translation : tuple of tuple of float, optional
+        Modal data: the translation participation P = int phi dm, (3, modes), kg^(1/2), body
+        frame, of mass-normalized shapes (int phi_i . phi_j dm = delta_ij).
+    rotation : tuple of tuple of float, optional
+        Modal data: the rotation participation about the inboard hinge H = int r x phi dm,
+        (3, modes), kg^(1/2) m, body frame (r from the hinge).
+    modal_file : str, optional
+        The .npz the modal data were read from (kept to write the model file back).
+    """
+
+    frequencies_hz: tuple[float, ...] | None = None
+    damping_ratio: float | tuple[float, ...] = 0.0
+    beam: Beam | None = None
+    translation: tuple[tuple[float, ...], ...] | None = None
+    rotation: tuple[tuple[float, ...], ...] | None = None
+    modal_file: str | None = None
+
+    def __post_init__(self) -> None:
+        modal = self.translation is not None or self.rotation is not None
+        if self.beam is not None:
+            if not isinstance(self.beam, Beam):
+                raise ModelError("flex.beam", self.beam, "must be a Beam")
+            if self.frequencies_hz is not None or modal:
+                raise ModelError("flex.beam", "beam", "a generated beam takes no "
+                                 "frequencies_hz or modal data (it has its own)")
+            count = self.beam.modes
+        else:
+            if self.frequencies_hz is None:
+                raise ModelError("flex.frequencies_hz", NO_VALUE, "give the cantilever "
+                                 "frequencies with modal data, or a beam")
+            freq = _positive_list("flex.frequencies_hz", self.frequencies_hz, "Hz")
+            object.__setattr__(self, "frequencies_hz", freq)
+            count = len(freq)
+            if self.translation is None or self.rotation is None:
+                raise ModelError("flex.modal_file", NO_VALUE, "modal data need the "
+                                 "translation and rotation participation matrices")
+            for attr in ("translation", "rotation"):
+                arr = self._matrix(attr, getattr(self, attr), count)
+                object.__setattr__(self, attr, tuple(tuple(float(x) for x in row)
+                                                     for row in arr))
+        zeta = self.damping_ratio
+        if _is_number(zeta):
+            zeta = (zeta,) * count
+        try:
+            zeta = tuple(zeta)  # type: ignore[arg-type]
+        except TypeError:
+            raise ModelError("flex.damping_ratio", self.damping_ratio,
+                             f"must be a number or {count} numbers (one per mode)") from None
+        if len(zeta) != count:
+            raise ModelError("flex.damping_ratio", list(zeta), f"must be a number or {count} "
+                                                                "numbers (one per mode)")
+        zeta = tuple(_finite(f"flex.damping_ratio[{k}]", z) for k, z in enumerate(zeta))
+        for k, z in enumerate(zeta):
+            if not 0.0 <= z < 1.0:
+                raise ModelError(f"flex.damping_ratio[{k}]", z, "must be >= 0 and < 1")
+        # one value for all modes stays one value (the file writes it back as given)
+        same = _is_number(self.damping_ratio)
+        object.__setattr__(self, "damping_ratio", zeta[0] if same else zeta)
+
+    @staticmethod
+    def _matrix(attr: str, value: object, count: int) -> np.ndarray:
+        name = f"flex.{attr}"
+        try:
+            arr = np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ModelError(name, "...", f"must be a 3 x {count} array of numbers") from None
+        if arr.shape != (3, count):
+            raise ModelError(name, f"shape {arr.shape}", f"must be 3 x {count} (one column "
+                             "per mode of frequencies_hz)")
+        if not np.all(np.isfinite(arr)):
+            raise ModelError(name, "...", "must be finite")
+        return arr
+
+    @property
+    def n_modes(self) -> int:
+        """Number of elastic modes."""
+        return self.beam.modes if self.beam is not None else len(self.frequencies_hz or ())
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """zeta of each mode, (n_modes,)."""
+        return np.broadcast_to(np.asarray(self.damping_ratio, float), (self.n_modes,)).copy()
+
+
+
 @dataclass(frozen=True)
 class Spacecraft:
     """A chain of N+1 rigid bodies B0..BN joined by N revolute hinges, in a circular orbit.
@@ -1156,6 +1342,9 @@ class Spacecraft:
         if any(v != 0.0 for v in self.bodies[0].c):
             raise ModelError(f"{self.bodies[0].name}.c_m", self.bodies[0].c,
                              "B0 has no inboard hinge; c must be zero")
+        if self.bodies[0].flex is not None:
+            raise ModelError(f"{self.bodies[0].name}.flex", "flex", "B0 has no inboard hinge "
+                             "to be cantilevered from; only outboard bodies bend")
         if isinstance(self.initial, SpatialInitialState):
             if self.initial.n != len(self.bodies):
                 raise ModelError("initial.quaternion", self.initial.n,
@@ -1244,6 +1433,11 @@ class Spacecraft:
             w = np.array(self.initial.omega)
             return bool(np.any(q[:, 1:3] != 0.0) or np.any(w[:, :2] != 0.0))
         return False
+
+    @property
+    def is_flexible(self) -> bool:
+        """Whether any body has elastic modes (:class:`Flex`)."""
+        return any(b.flex is not None for b in self.bodies)
 
     @property
     def n_bodies(self) -> int:
