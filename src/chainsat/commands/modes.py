@@ -27,6 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--all", dest="dense", action="store_true",
                    help="the full dense modal table for any size (the time it will take is "
                         "printed first for long chains)")
+    p.add_argument("--hinges", choices=("free", "locked"), default=None,
+                   help="the coupled modes with the flexible bodies' elastic coordinates, the "
+                        "hinges free or locked (default for a model with [body.flex]: free)")
     p.set_defaults(func=run)
 
 
@@ -168,9 +171,29 @@ def spatial_report(sc, lin, res) -> str:
     return "\n".join(out)
 
 
+def flexible_report(res) -> str:
+    """The table of coupled modes in hybrid coordinates (attitude, hinge, elastic)."""
+    out = [f"coupled modes with the elastic coordinates, hinges {res.hinges} "
+           f"({len(res.labels)} modes; the elastic block to zeroth order in the orbital rate, "
+           "docs/flexible.md):",
+           f"{'mode':>4} {'Hz':>12} {'cyc/orbit':>12} {'zeta':>8} {'label':>9}  "
+           "kinetic-energy share: attitude  hinge  elastic"]
+    for k, lab in enumerate(res.labels):
+        z = res.damping_ratio[k]
+        zeta = "" if np.isnan(z) else f"{round(float(z), 4) + 0.0:.4f}"
+        shares = "  ".join(f"{100 * s:6.1f}%" for s in res.energy_share[k])
+        out.append(f"{k + 1:>4} {res.frequencies_hz[k]:>12.6g} {res.cycles_per_orbit[k]:>12.5g} "
+                   f"{zeta:>8} {lab:>9}  {' ' * 21}{shares}")
+    return "\n".join(out)
+
+
 def run(args: argparse.Namespace) -> int:
     """Load, check, linearize and print."""
     sc = load(args.model)
+    if args.hinges is not None or sc.is_flexible:
+        from ..flexible_modes import flexible_modes
+
+        flex = flexible_modes(sc, args.hinges or "free", warn=False)
     spatial_only = sc.needs_3d
     if (sc.n_bodies > SPARSE_ABOVE and not args.dense and not args.three_d
             and not spatial_only):
@@ -188,6 +211,13 @@ def run(args: argparse.Namespace) -> int:
         res3 = lin3.modes()
     if args.json:
         doc = res.to_dict()
+        if args.hinges is not None or sc.is_flexible:
+            doc["flexible_modes"] = {
+                "hinges": flex.hinges, "frequency_hz": flex.frequencies_hz.tolist(),
+                "damping_ratio": [None if np.isnan(z) else float(z)
+                                  for z in flex.damping_ratio],
+                "label": flex.labels, "energy_share": flex.energy_share.tolist(),
+                "coordinates": flex.dof_names}
         doc["model"] = sc.name
         doc["orbit"] = {"rate_rad_s": sc.orbit.rate, "period_s": sc.orbit.period,
                         "radius_m": sc.orbit.radius}
@@ -215,4 +245,9 @@ def run(args: argparse.Namespace) -> int:
         if res3 is not None:
             print()
             print(spatial_report(sc, lin3, res3))
+    if not args.json and (args.hinges is not None or sc.is_flexible):
+        if sc.is_flexible:
+            print("\n(the tables above treat every body as rigid)")
+        print()
+        print(flexible_report(flex))
     return 0

@@ -48,9 +48,12 @@ from ..errors import NO_VALUE, ChainsatWarning, ModelError, warn
 from ..model import (
     HINGE_DOF,
     HINGE_KINDS,
+    MODAL_NORM_TOL,
     ORBIT_KINDS,
+    Beam,
     Body,
     Environment,
+    Flex,
     Hinge,
     InitialState,
     Orbit,
@@ -67,7 +70,13 @@ _TOP = {"name", "orbit", "body", "hinge", "initial", "environment", "surface"}
 _ORIENTATION = ("inclination_deg", "raan_deg", "arg_perigee_deg")
 _ORBIT = (set(ORBIT_KINDS) | {"planet", "eccentricity", "true_anomaly_deg", "epoch", "j2",
                               "tle"} | set(_ORIENTATION))
-_BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m", "parent", "residual_dipole_A_m2"}
+_BODY = {"name", "mass_kg", "inertia_kg_m2", "l_m", "c_m", "parent", "residual_dipole_A_m2",
+         "flex"}
+_FLEX = {"frequencies_hz", "damping_ratio", "modal_file", "beam"}
+_BEAM = {"length_m", "EI_N_m2", "modes", "bending_axis"}
+#: Arrays of a modal file (.npz): mass-normalized shapes at the nodes, the nodes' mass matrix,
+#: and the participation matrices (body frame, about the inboard hinge).
+MODAL_FILE_KEYS = ("shapes", "mass", "translation", "rotation")
 _ENVIRONMENT = {"atmosphere", "f107", "ap", "atmosphere_rotates", "solar_pressure", "shadow",
                 "magnetic_field"}
 _SURFACE = {"body": "body", "area_m2": "area", "normal": "normal", "center_m": "center",
@@ -298,8 +307,76 @@ def _surfaces(data: dict) -> tuple[Surface, ...]:
     return tuple(out)
 
 
-def from_dict(data: dict) -> Spacecraft:
-    """Build a :class:`Spacecraft` from the parsed TOML document (raises ModelError)."""
+def read_modal_file(path: Path, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The participation matrices (translation, rotation) of a modal file, checked.
+
+    The .npz holds ``shapes`` (n_dof, modes), mass-normalized on ``mass`` (n_dof, n_dof):
+    ``shapes^T mass shapes = I`` within :data:`~chainsat.model.MODAL_NORM_TOL`;
+    ``translation`` and ``rotation`` (3, modes): ``int phi dm`` and ``int r x phi dm`` about
+    the inboard hinge, body frame. ``count`` is the number of frequencies given.
+    """
+    field = "flex.modal_file"
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            arrays = {k: np.array(npz[k], dtype=float) for k in MODAL_FILE_KEYS if k in npz}
+    except (OSError, ValueError) as err:
+        raise ModelError(field, str(path), f"cannot be read as .npz ({err})") from None
+    missing = [k for k in MODAL_FILE_KEYS if k not in arrays]
+    if missing:
+        raise ModelError(field, str(path), f"lacks the arrays {', '.join(missing)} (needs "
+                         f"{', '.join(MODAL_FILE_KEYS)})")
+    shapes, mass = arrays["shapes"], arrays["mass"]
+    if shapes.ndim != 2 or shapes.shape[1] != count:
+        raise ModelError(field, str(path), f"shapes have shape {shapes.shape}; need (n_dof, "
+                         f"{count}): one column per frequency")
+    if mass.shape != (shapes.shape[0],) * 2:
+        raise ModelError(field, str(path), f"mass has shape {mass.shape}; need "
+                         f"({shapes.shape[0]}, {shapes.shape[0]}) for the shapes' nodes")
+    for key in ("translation", "rotation"):
+        if arrays[key].shape != (3, count):
+            raise ModelError(field, str(path), f"{key} has shape {arrays[key].shape}; need "
+                             f"(3, {count})")
+    if not all(np.all(np.isfinite(a)) for a in arrays.values()):
+        raise ModelError(field, str(path), "holds values that are not finite")
+    off = float(np.max(np.abs(shapes.T @ mass @ shapes - np.eye(count))))
+    if not off <= MODAL_NORM_TOL:
+        raise ModelError(field, str(path), f"shapes are not mass-normalized: max |Phi^T M Phi "
+                         f"- I| = {off:.3g} (must be within {MODAL_NORM_TOL:g})")
+    return arrays["translation"], arrays["rotation"]
+
+
+def _flex(value: Any, where: str, base: Path) -> Flex:
+    ft = _table(value, f"{where}flex", "a [body.flex] table")
+    _check_keys(ft, _FLEX, f"{where}flex.")
+    zeta = ft.get("damping_ratio", 0.0)
+    if "beam" in ft:
+        bt = _table(ft["beam"], f"{where}flex.beam", "a table {length_m, EI_N_m2, modes}")
+        _check_keys(bt, _BEAM, f"{where}flex.beam.")
+        if "frequencies_hz" in ft or "modal_file" in ft:
+            raise ModelError(f"{where}flex.beam", "beam", "give a beam or frequencies_hz with "
+                             "a modal_file, not both")
+        beam = Beam(_require(bt, "length_m", f"{where}flex.beam."),
+                    _require(bt, "EI_N_m2", f"{where}flex.beam."),
+                    _require(bt, "modes", f"{where}flex.beam."),
+                    bt.get("bending_axis", (0.0, 0.0, 1.0)))
+        return Flex(damping_ratio=zeta, beam=beam)
+    freq = _require(ft, "frequencies_hz", f"{where}flex.")
+    name = _require(ft, "modal_file", f"{where}flex.")
+    if not isinstance(name, str) or not name:
+        raise ModelError(f"{where}flex.modal_file", name, "must be a file name (.npz)")
+    count = len(freq) if isinstance(freq, list) else 0
+    P, H = read_modal_file(base / name, count) if count else (None, None)
+    return Flex(frequencies_hz=freq, damping_ratio=zeta, translation=P, rotation=H,
+                modal_file=name)
+
+
+def from_dict(data: dict, base: str | os.PathLike | None = None) -> Spacecraft:
+    """Build a :class:`Spacecraft` from the parsed TOML document (raises ModelError).
+
+    ``base`` is the directory relative file names (modal files) are read from (default: the
+    working directory).
+    """
+    base = Path(base) if base is not None else Path()
     _check_keys(data, _TOP, "")
     orbit_t = _table(_require(data, "orbit", ""), "orbit", "an [orbit] table")
     _check_keys(orbit_t, _ORBIT, "orbit.")
@@ -329,10 +406,11 @@ def from_dict(data: dict) -> Spacecraft:
         if k > 0 and "c_m" not in bt:
             raise ModelError(f"{where}c_m", NO_VALUE, "missing required field (outboard body)")
         try:
+            flex = _flex(bt["flex"], "", base) if "flex" in bt else None
             bodies.append(Body(name, mass, inertia, l=bt.get("l_m", (0.0, 0.0, 0.0)),
                                c=bt.get("c_m", (0.0, 0.0, 0.0)), parent=bt.get("parent"),
                                residual_dipole=bt.get("residual_dipole_A_m2",
-                                                      (0.0, 0.0, 0.0))))
+                                                      (0.0, 0.0, 0.0)), flex=flex))
         except ModelError as err:
             # Name the field by its place in the file: body[k].mass_kg, body[k].l_m[1], ...
             prefix = f"{name}." if isinstance(name, str) else ""
@@ -417,8 +495,9 @@ def loads(text: str, source: str = "<string>") -> Spacecraft:
     except RecursionError:
         raise ModelError("file", NO_VALUE, "not valid TOML: arrays or tables nested too deeply",
                          source) from None
+    base = Path(source).parent if source != "<string>" else None
     try:
-        return from_dict(data)
+        return from_dict(data, base)
     except ModelError as err:
         raise err.with_source(source) from None
     except (TypeError, ValueError, AttributeError, IndexError, KeyError, OverflowError,
@@ -491,6 +570,8 @@ def to_dict(sc: Spacecraft) -> dict:
             bt["parent"] = b.parent
         if any(b.residual_dipole):
             bt["residual_dipole_A_m2"] = list(b.residual_dipole)
+        if b.flex is not None:
+            bt["flex"] = _flex_out(b)
         bodies.append(bt)
     doc["body"] = bodies
     if sc.hinges:
@@ -568,6 +649,23 @@ def _hinge_out(h: Hinge) -> dict:
     for key, value in (("stiffness_N_m_per_rad", h.stiffness),
                        ("damping_N_m_s_per_rad", h.damping)):
         out[key] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def _flex_out(body: Body) -> dict:
+    flex = body.flex
+    zeta = flex.damping_ratio
+    out: dict[str, Any] = {"damping_ratio": zeta if isinstance(zeta, float) else list(zeta)}
+    if flex.beam is not None:
+        beam = flex.beam
+        out["beam"] = {"length_m": beam.length, "EI_N_m2": beam.EI, "modes": beam.modes,
+                       "bending_axis": list(beam.bending_axis)}
+        return out
+    if flex.modal_file is None:
+        raise ModelError(f"{body.name}.flex.modal_file", NO_VALUE, "modal data are written "
+                         "to a model file by naming their .npz (modal_file)")
+    out["frequencies_hz"] = list(flex.frequencies_hz)
+    out["modal_file"] = flex.modal_file
     return out
 
 
