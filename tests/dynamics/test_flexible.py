@@ -1,0 +1,174 @@
+"""Flexible appendages in the linear model, against closed forms and the rigid chain.
+
+References, each obtained here independently of the code under test:
+- Euler-Bernoulli eigenvalues from their frequency equations solved with SciPy's brentq:
+  clamped-free cosh x cos x = -1 (1.8751, 4.6941, 7.8548), pinned-free tan x = tanh x
+  (3.9266, 7.0686), free-free cosh x cos x = 1 (4.7300, 7.8532).
+- The modal momentum coefficients by quadrature of the shapes; their completeness (Hablani's
+  identities: effective masses sum to the mass, effective inertias to the inertia about the
+  hinge, m L^2 / 3 for the uniform beam).
+- The same beam as a chain of rigid segments with hinge springs EI / dx (chainsat's rigid
+  chain, an independent discretization).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from scipy import optimize
+
+from chainsat.dynamics.flexible import (
+    beam_shapes,
+    cantilever_roots,
+    flexible_linear_model,
+    modal_data,
+)
+from chainsat.flexible_modes import flexible_modes, modes_of
+from chainsat.model import Beam, Body, Flex, Hinge, Orbit, Spacecraft
+
+L, MASS, EI = 6.0, 30.0, 4.0e3
+#: Orbit rate small enough that the gravity gradient is nothing beside the bending.
+RATE = 1e-6
+
+
+def _roots(f, n: int, lo: float = 0.5) -> np.ndarray:
+    """The first n roots of f beyond lo, bracketed on a fine grid and polished by brentq."""
+    x = np.linspace(lo, 40.0, 40001)
+    y = f(x)
+    idx = np.flatnonzero(np.sign(y[:-1]) != np.sign(y[1:]))[:n]
+    return np.array([optimize.brentq(f, x[i], x[i + 1], xtol=1e-14) for i in idx])
+
+
+def clamped_free(n):
+    return _roots(lambda x: np.cosh(x) * np.cos(x) + 1.0, n)
+
+
+def beam_ref_hz(bl: np.ndarray) -> np.ndarray:
+    return bl**2 * np.sqrt(EI / (MASS / L * L**4)) / (2 * np.pi)
+
+
+def wing_craft(hub_mass: float, hub_inertia: float, kind: str, modes: int,
+               stiffness: float = 0.0) -> Spacecraft:
+    wing = Body("wing", MASS, [MASS * L**2 / 12, 0.01, MASS * L**2 / 12], c=(0.0, L / 2, 0.0),
+                parent="hub", flex=Flex(beam=Beam(L, EI, modes)))
+    hub = Body("hub", hub_mass, [hub_inertia] * 3)
+    hinge = Hinge(kind=kind, at=(0.0, 0.0, 0.0), stiffness=stiffness)
+    return Spacecraft((hub, wing), (hinge,), Orbit("rate_rad_s", RATE))
+
+
+def elastic_hz(sc: Spacecraft, hinges: str = "free") -> np.ndarray:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = flexible_modes(sc, hinges, warn=False)
+    return res.frequencies_hz[np.array(res.labels) == "elastic"]
+
+
+def test_cantilever_roots_match_the_frequency_equation():
+    ref = clamped_free(8)
+    assert np.allclose(cantilever_roots(8), ref, rtol=0, atol=1e-12)
+    assert np.allclose(ref[:3], [1.8751, 4.6941, 7.8548], atol=5e-5)  # the textbook values
+
+
+def test_shapes_are_mass_normalized_and_the_coefficients_are_their_integrals():
+    beam = Beam(L, EI, 6)
+    x, w = np.polynomial.legendre.leggauss(200)
+    x, w = 0.5 * L * (x + 1.0), 0.5 * L * w
+    phi = beam_shapes(beam, MASS, x)
+    mu = MASS / L
+    assert np.allclose((phi * w * mu) @ phi.T, np.eye(6), atol=1e-10)
+    assert np.allclose(phi[:, 0] if x[0] == 0 else beam_shapes(beam, MASS, [0.0])[:, 0], 0.0,
+                       atol=1e-12)
+    body = Body("wing", MASS, [1, 1, 1], c=(0.0, L / 2, 0.0), flex=Flex(beam=beam))
+    d = modal_data(body)
+    # along c = t2 bending about t3: deflection along t3 x t2 = -t1, rotation about t3
+    assert np.allclose(d.P[0], -(phi * w * mu).sum(axis=1), rtol=1e-10)
+    assert np.allclose(d.H[2], (phi * w * mu * x).sum(axis=1), rtol=1e-10)
+    assert np.allclose(d.P[1:], 0.0) and np.allclose(d.H[:2], 0.0)
+    assert np.allclose(d.omega / (2 * np.pi), beam_ref_hz(clamped_free(6)), rtol=1e-12)
+
+
+def test_effective_masses_and_inertias_sum_to_the_beam():
+    """Hablani's identities: sum P_i^2 -> m and sum H_i^2 -> m L^2 / 3 as the modes are
+    completed. What N modes leave out is the tail of the series, whose terms beyond the
+    first few are 4 / (beta L)^2 and 4 L^2 / (beta L)^4 with beta L = (i - 1/2) pi to
+    round-off: 4 / pi^2 polygamma(1, N + 1/2) of the mass (2.0 % at N = 20: a 1/N rate) and
+    4 / (6 pi^4) polygamma(3, N + 1/2) of m L^2 (6e-6 of the inertia at N = 20: 1/N^3)."""
+    from scipy.special import polygamma
+
+    n = 20
+    body = Body("wing", MASS, [1, 1, 1], c=(0.0, L / 2, 0.0),
+                flex=Flex(beam=Beam(L, EI, n)))
+    d = modal_data(body)
+    mass = np.cumsum(d.P[0] ** 2)
+    inertia = np.cumsum(d.H[2] ** 2)
+    assert mass[0] / MASS == pytest.approx(0.6131, abs=1e-4)  # first mode: 61.3 % (textbook)
+    assert np.all(np.diff(mass) > 0) and np.all(np.diff(inertia) > 0)
+    tail_mass = 4.0 / np.pi**2 * polygamma(1, n + 0.5)
+    tail_inertia = 4.0 / (6.0 * np.pi**4) * polygamma(3, n + 0.5) * L**2
+    assert MASS - mass[-1] == pytest.approx(MASS * tail_mass, rel=1e-9)
+    assert MASS * L**2 / 3 - inertia[-1] == pytest.approx(MASS * tail_inertia, rel=1e-6)
+    assert 1.9e-2 < tail_mass < 2.1e-2 and tail_inertia / (L**2 / 3) < 1e-5
+
+
+def test_heavy_hub_clamped_gives_the_cantilever():
+    f = elastic_hz(wing_craft(1e9, 1e9, "fixed", 4))
+    assert np.allclose(f[:3], beam_ref_hz(clamped_free(3)), rtol=1e-6)
+
+
+def test_heavy_hub_free_hinge_gives_the_pinned_free_beam():
+    ref = beam_ref_hz(_roots(lambda x: np.sin(x) - np.cos(x) * np.tanh(x), 2, lo=1.0))
+    assert np.allclose(ref / beam_ref_hz(np.ones(1)), [3.9266**2, 7.0686**2], rtol=2e-5)
+    f = elastic_hz(wing_craft(1e9, 1e9, "revolute", 10))
+    assert np.allclose(f[:2], ref, rtol=2e-4)  # Ritz: from above, converging with the modes
+    assert np.all(f[:2] >= ref * (1 - 1e-9))
+    # locked, the same spacecraft is the cantilever again
+    f_locked = elastic_hz(wing_craft(1e9, 1e9, "revolute", 4), hinges="locked")
+    assert np.allclose(f_locked[:3], beam_ref_hz(clamped_free(3)), rtol=1e-6)
+
+
+def test_weightless_hub_locked_hinge_gives_the_free_free_beam():
+    """The composite mass centre constraint at work: the beam alone floats, free-free."""
+    ref = beam_ref_hz(_roots(lambda x: np.cosh(x) * np.cos(x) - 1.0, 2, lo=1.0))
+    assert np.allclose(ref / beam_ref_hz(np.ones(1)), [4.7300**2, 7.8532**2], rtol=2e-5)
+    errors = []
+    for modes in (4, 8):
+        f = elastic_hz(wing_craft(1e-6, 1e-12, "fixed", modes))
+        errors.append(f[:2] / ref - 1.0)
+    assert np.all(np.array(errors) >= -1e-9)  # Ritz bound
+    assert np.all(np.abs(errors[1]) < 3e-4)
+    assert np.all(np.abs(errors[1]) < np.abs(errors[0]))
+
+
+def _rigid_chain(n: int) -> Spacecraft:
+    """The wing as n rigid segments on a heavy hub, hinge springs EI / dx at each joint."""
+    dx = L / n
+    m = MASS / n
+    bodies = [Body("hub", 1e9, [1e9] * 3, l=(0.0, 0.0, 0.0))]
+    hinges = []
+    for k in range(n):
+        bodies.append(Body(f"s{k}", m, [m * dx**2 / 12, 1e-3 * m * dx**2, m * dx**2 / 12],
+                           l=(0.0, dx, 0.0), c=(0.0, dx / 2, 0.0)))
+        # each joint stands for dx of the beam; the root for the half dx next to the clamp
+        hinges.append(Hinge(stiffness=(2.0 if k == 0 else 1.0) * EI / dx))
+    return Spacecraft(tuple(bodies), tuple(hinges), Orbit("rate_rad_s", RATE))
+
+
+def test_rigid_chain_with_hinge_springs_converges_to_the_flexible_beam():
+    """The rigid chain's first two bending frequencies approach the flexible model's as the
+    segments shrink, the error falling as 1/N^2 (measured: f1 off by 2.8 %, 0.71 %, 0.18 %
+    at N = 4, 8, 16, ratios 3.9 and 4.0). With EI/dx at the root too the chain is stiff by
+    half a segment there and the error falls only as 1/N (20 %, 11 %, 5.9 %)."""
+    flex = elastic_hz(wing_craft(1e9, 1e9, "fixed", 6))[:2]
+    errors = []
+    for n in (4, 8, 16):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = modes_of(flexible_linear_model(_rigid_chain(n), warn=False))
+        f = res.frequencies_hz[res.frequencies_hz > 1e-3][:2]
+        errors.append(np.abs(f / flex - 1.0))
+    errors = np.array(errors)
+    assert errors[-1, 0] < 2e-3 and errors[-1, 1] < 2e-2
+    ratios = errors[:-1] / errors[1:]
+    assert np.all((ratios > 3.5) & (ratios < 4.5)), ratios
