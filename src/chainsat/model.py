@@ -1128,6 +1128,11 @@ MAX_MODES = 20
 MODAL_NORM_TOL = 1e-6
 
 
+def check_frequencies(value: object) -> tuple[float, ...]:
+    """Cantilever frequencies, Hz: 1 to :data:`MAX_MODES` numbers, each > 0 (ModelError)."""
+    return _positive_list("flex.frequencies_hz", value, "Hz")
+
+
 def _positive_list(name: str, value: object, unit: str) -> tuple[float, ...]:
     try:
         items = list(value)  # type: ignore[call-overload]
@@ -1231,7 +1236,7 @@ class Flex:
             if self.frequencies_hz is None:
                 raise ModelError("flex.frequencies_hz", NO_VALUE, "give the cantilever "
                                  "frequencies with modal data, or a beam")
-            freq = _positive_list("flex.frequencies_hz", self.frequencies_hz, "Hz")
+            freq = check_frequencies(self.frequencies_hz)
             object.__setattr__(self, "frequencies_hz", freq)
             count = len(freq)
             if self.translation is None or self.rotation is None:

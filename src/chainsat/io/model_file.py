@@ -60,6 +60,7 @@ from ..model import (
     Spacecraft,
     SpatialInitialState,
     Surface,
+    check_frequencies,
     check_name,
     format_epoch,
 )
@@ -341,7 +342,7 @@ def read_modal_file(path: Path, count: int) -> tuple[np.ndarray, np.ndarray]:
     off = float(np.max(np.abs(shapes.T @ mass @ shapes - np.eye(count))))
     if not off <= MODAL_NORM_TOL:
         raise ModelError(field, str(path), f"shapes are not mass-normalized: max |Phi^T M Phi "
-                         f"- I| = {off:.3g} (must be within {MODAL_NORM_TOL:g})")
+                         f"- I| = {off:.6g} (must be within {MODAL_NORM_TOL:g})")
     return arrays["translation"], arrays["rotation"]
 
 
@@ -364,8 +365,8 @@ def _flex(value: Any, where: str, base: Path) -> Flex:
     name = _require(ft, "modal_file", f"{where}flex.")
     if not isinstance(name, str) or not name:
         raise ModelError(f"{where}flex.modal_file", name, "must be a file name (.npz)")
-    count = len(freq) if isinstance(freq, list) else 0
-    P, H = read_modal_file(base / name, count) if count else (None, None)
+    count = len(check_frequencies(freq))
+    P, H = read_modal_file(base / name, count)
     return Flex(frequencies_hz=freq, damping_ratio=zeta, translation=P, rotation=H,
                 modal_file=name)
 
