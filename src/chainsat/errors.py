@@ -108,6 +108,11 @@ class NonPlanarWarning(ChainsatWarning):
     """Input that couples the pitch plane to roll/yaw, which the planar model ignores."""
 
 
+class RigidFlexWarning(ChainsatWarning):
+    """Flexible bodies taken as rigid: the nonlinear equations carry no elastic coordinates
+    yet (the linear model and the modes do, :mod:`chainsat.flexible_modes`)."""
+
+
 class CompilationCacheWarning(UserWarning):
     """No writable directory for numba's on-disk cache: kernels compile in every process."""
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 
 import numpy as np
 
-from ..errors import ModelError
+from ..errors import ModelError, RigidFlexWarning
 from ..io.model_file import load
 from ..linear import linearize
 from ._overrides import with_eccentricity
@@ -223,11 +224,15 @@ def run(args: argparse.Namespace) -> int:
     if sc.n_bodies > SPARSE_ABOVE:
         print(f"chainsat: the dense modal analysis of {sc.n_bodies} bodies takes about "
               f"{dense_seconds(sc.n_bodies):.0f} s", file=sys.stderr, flush=True)
-    lin = linearize(sc, spatial=spatial_only)
+    with warnings.catch_warnings():  # the rigid tables say so themselves
+        warnings.simplefilter("ignore", RigidFlexWarning)
+        lin = linearize(sc, spatial=spatial_only)
     res = lin.modes()
     lin3 = res3 = None
     if spatial_only or args.three_d:
-        lin3 = lin if spatial_only else linearize(sc, spatial=True, warn=False)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RigidFlexWarning)
+            lin3 = lin if spatial_only else linearize(sc, spatial=True, warn=False)
         res3 = lin3.modes()
     if args.json:
         doc = res.to_dict()

@@ -720,6 +720,12 @@ def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = Non
     >>> dydt = dyn.rhs(0.0, dyn.initial_state())     # doctest: +SKIP
     >>> dyn.linearize().modes()                      # doctest: +SKIP
     """
+    if sc.is_flexible:
+        from ..errors import RigidFlexWarning, warn
+
+        warn(f"{sc.name}: the flexible bodies are rigid in these equations (elastic "
+             "coordinates are in the linear model and the modes only: chainsat.flexible_modes, "
+             "chainsat modes)", RigidFlexWarning)
     if spatial is None:
         spatial = sc.needs_3d
     if spatial:
