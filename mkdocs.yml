@@ -22,6 +22,7 @@ nav:
   - Model file: model-format.md
   - Simulation: simulation.md
   - Three dimensions: three-dimensional.md
+  - Flexible appendages: flexible.md
   - Eccentric orbits: eccentric-orbits.md
   - Environment: environment.md
   - Control: control.md

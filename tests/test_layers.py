@@ -23,7 +23,7 @@ FLOORS: list[tuple[str, tuple[str, ...]]] = [
                 "environment", "hooks", "numba_cache", "io.atomic", "io.netcdf", "plotting")),
     ("dynamics", ("dynamics", "fast")),
     ("formats", ("io.model_file",)),
-    ("analyses", ("linear", "modal", "flexible_modes", "simulation", "floquet", "control",
+    ("analyses", ("linear", "modal", "flex_modes", "simulation", "floquet", "control",
                   "sweep",
                   "sweep_paths", "sweep_response", "batch", "disturbances")),
     ("edge", ("", "_providers", "io", "view", "commands", "cli", "__main__", "examples",

@@ -24,13 +24,14 @@ from .errors import (
 # use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
     **{name: "model" for name in
-       ("Body", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
+       ("Beam", "Body", "Environment", "Flex", "Hinge", "InitialState", "Orbit", "Spacecraft",
         "SpatialInitialState", "Surface")},
     "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
+    "FlexibleModes": "flex_modes", "flexible_modes": "flex_modes",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
@@ -64,11 +65,14 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "EARTH",
+    "Beam",
     "Body",
     "ChainsatWarning",
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
+    "Flex",
+    "FlexibleModes",
     "Hinge",
     "InitialState",
     "Inputs",
@@ -99,6 +103,7 @@ __all__ = [
     "equilibrium",
     "estimate",
     "examples",
+    "flexible_modes",
     "floquet",
     "hold",
     "linearize",

@@ -110,7 +110,7 @@ class NonPlanarWarning(ChainsatWarning):
 
 class RigidFlexWarning(ChainsatWarning):
     """Flexible bodies taken as rigid: the nonlinear equations carry no elastic coordinates
-    yet (the linear model and the modes do, :mod:`chainsat.flexible_modes`)."""
+    yet (the linear model and the modes do, :func:`chainsat.flexible_modes`)."""
 
 
 class CompilationCacheWarning(UserWarning):

@@ -25,7 +25,7 @@ from chainsat.dynamics.flexible import (
     flexible_linear_model,
     modal_data,
 )
-from chainsat.flexible_modes import flexible_modes, modes_of
+from chainsat.flex_modes import flexible_modes, modes_of
 from chainsat.model import Beam, Body, Flex, Hinge, Orbit, Spacecraft
 
 L, MASS, EI = 6.0, 30.0, 4.0e3

@@ -212,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
                          + (f" with --eccentricity {args.eccentricity:g}" if args.eccentricity
                             else "") + " finds its periodic solution and Floquet multipliers")
     if args.hinges is not None or sc.is_flexible:
-        from ..flexible_modes import flexible_modes
+        from ..flex_modes import flexible_modes
 
         flex = flexible_modes(sc, args.hinges or "free", warn=False)
     spatial_only = sc.needs_3d

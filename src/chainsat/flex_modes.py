@@ -1,4 +1,5 @@
-"""Coupled modes of a spacecraft with flexible bodies, labelled by their energy.
+"""Coupled modes of a spacecraft with flexible bodies, labelled by their energy (the function
+:func:`flexible_modes`, ``chainsat.flexible_modes``).
 
 The modes of the hybrid-coordinate linear model (:mod:`chainsat.dynamics.flexible`): the
 eigenvalues of its first-order state matrix, each mode labelled "attitude", "hinge" or
