@@ -172,3 +172,70 @@ def test_rigid_chain_with_hinge_springs_converges_to_the_flexible_beam():
     assert errors[-1, 0] < 2e-3 and errors[-1, 1] < 2e-2
     ratios = errors[:-1] / errors[1:]
     assert np.all((ratios > 3.5) & (ratios < 4.5)), ratios
+
+
+def test_result_views_and_locked_model():
+    sc = wing_craft(800.0, 533.3, "revolute", 3, stiffness=0.01)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = flexible_linear_model(sc, warn=False)
+    locked = lin.locked()
+    assert "hinge" not in locked.groups and locked.n == lin.n - 1 and locked.hinges_locked
+    # locking is holding the hinge coordinate at zero: the rows and columns removed
+    keep = [i for i, g in enumerate(lin.groups) if g != "hinge"]
+    assert np.array_equal(locked.M, lin.M[np.ix_(keep, keep)])
+    res = modes_of(lin, "w")
+    assert np.allclose(res.energy_share.sum(axis=1), 1.0)
+    assert res.labels.count("elastic") == 3 and res.labels.count("hinge") == 1
+    df = res.to_pandas()
+    assert list(df["label"]) == res.labels and len(df) == len(res.labels)
+    ds = res.to_xarray()
+    assert ds["energy_share"].shape == (len(res.labels), 3)
+    assert "FlexibleModes(w" in repr(res) and "<" in res._repr_html_()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    assert res.plot() is not None
+
+
+def test_rigid_jacobians_are_relative_to_the_composite_mass_centre():
+    """hybrid_matrices relies on it: the mass-weighted mass-centre Jacobians sum to zero."""
+    from chainsat.dynamics.linearization import linearize_spatial
+
+    sc = wing_craft(800.0, 533.3, "revolute", 2, stiffness=0.01)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = linearize_spatial(sc, warn=False)
+    _, Jv = lin.body_jacobians
+    m = np.array([b.mass for b in sc.bodies])
+    assert np.allclose(np.einsum("k,kaj->aj", m, Jv), 0.0, atol=1e-12 * m.sum() * L)
+
+
+def test_a_modal_file_of_the_beam_gives_the_beams_modes(tmp_path):
+    """The modal-file route end to end: the generated beam's shapes at Gauss points (their
+    mass matrix the quadrature weights times mu) written as an .npz, read back as modal data."""
+    from chainsat.io import model_file as mf
+
+    beam_sc = wing_craft(800.0, 533.3, "revolute", 3, stiffness=0.01)
+    beam = beam_sc.bodies[1].flex.beam
+    x, w = np.polynomial.legendre.leggauss(60)
+    x, w = 0.5 * L * (x + 1.0), 0.5 * L * w
+    phi = beam_shapes(beam, MASS, x).T  # (nodes, modes): deflection along -t1
+    mass = np.diag(w * MASS / L)
+    P = np.zeros((3, 3))
+    H = np.zeros((3, 3))
+    P[0] = -(w * MASS / L) @ phi
+    H[2] = (w * MASS / L * x) @ phi
+    np.savez(tmp_path / "wing.npz", shapes=phi, mass=mass, translation=P, rotation=H)
+    doc = mf.to_dict(beam_sc)
+    d = modal_data(beam_sc.bodies[1])
+    doc["body"][1]["flex"] = {"frequencies_hz": list(d.omega / (2 * np.pi)),
+                              "modal_file": "wing.npz"}
+    text = mf.tomli_w.dumps(doc)
+    (tmp_path / "m.toml").write_text(text)
+    file_sc = mf.load(tmp_path / "m.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = flexible_modes(beam_sc, warn=False)
+        b = flexible_modes(file_sc, warn=False)
+    assert np.allclose(a.frequencies_hz, b.frequencies_hz, rtol=1e-9)
