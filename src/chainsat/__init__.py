@@ -10,6 +10,7 @@ Quick start::
 
 from . import _providers  # noqa: F401 (the view, modes... of low-level objects)
 from ._version import __version__ as __version__
+from .disturbances import disturbances  # eager, as sweep
 from .errors import (
     ChainsatWarning,
     ModelError,
@@ -32,6 +33,7 @@ _LAZY = {
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
     "FlexibleModes": "flex_modes", "flexible_modes": "flex_modes",
+    "DisturbanceBudget": "disturbances",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
@@ -68,6 +70,7 @@ __all__ = [
     "Beam",
     "Body",
     "ChainsatWarning",
+    "DisturbanceBudget",
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
@@ -96,6 +99,7 @@ __all__ = [
     "UnstableConfigurationWarning",
     "control",
     "controllability",
+    "disturbances",
     "dumps",
     "dynamics_of",
     "environment",

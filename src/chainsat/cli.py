@@ -24,6 +24,7 @@ from typing import NoReturn
 from . import __version__, commands
 from .errors import ChainsatWarning, MissingExtraError, ModelError, SimulationError
 from .errors import one_line as _one_line
+from .io.atomic import reading
 from .io.netcdf import recording_command
 
 #: Exit status after SIGTERM (128 + 15), as a shell reports a process the signal ended.
@@ -96,7 +97,30 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the process exit status."""
+    """Entry point; returns the process exit status.
+
+    SIGTERM is handled from the first statement on, and Ctrl-C or SIGTERM at any moment (while
+    the command's modules load, the model is read or anything runs) ends the command with one
+    line and status 130 (143 after SIGTERM), never a traceback.
+    """
+    _received.clear()
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread (an embedding application): leave it alone
+        previous = None
+    try:
+        return _start(argv)
+    except KeyboardInterrupt:
+        terminated = signal.SIGTERM in _received
+        print("chainsat: terminated (SIGTERM)" if terminated else "chainsat: interrupted",
+              file=sys.stderr)
+        return EXIT_SIGTERM if terminated else 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _start(argv: list[str] | None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     if command is None and "--version" in argv:
@@ -107,18 +131,9 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as done:  # usage error (2) or --help (0): a status, like the rest
         return int(done.code or 0) if not isinstance(done.code, str) else 2
     except ModelError as err:  # a flag value that breaks its rule
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 2
-    _received.clear()
-    try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:  # not the main thread (an embedding application): leave it alone
-        previous = None
-    try:
-        return _main(args, argv)
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+    return _main(args, argv)
 
 
 def _main(args: argparse.Namespace, argv: list[str]) -> int:
@@ -143,8 +158,11 @@ def _main(args: argparse.Namespace, argv: list[str]) -> int:
 
         warnings.formatwarning = one_line
         command = ["chainsat", *argv]
+        # no output of the command may replace one of its inputs (checked by every writer)
+        inputs = [(key.upper(), value) for key in ("model", "source")
+                  if isinstance(value := getattr(args, key, None), str)]
         try:
-            with recording_command(command):  # NetCDF history names the command line
+            with recording_command(command), reading(inputs):  # history names the command
                 return _dispatch(args)
         finally:
             warnings.formatwarning = old_format
@@ -160,20 +178,33 @@ def _dispatch(args: argparse.Namespace) -> int:
     return status
 
 
+#: Longest error line printed, characters (values in messages are shortened already; this
+#: bounds what is left, such as a message quoting two long paths).
+MAX_ERROR_CHARS = 1000
+
+
+def _error(err: BaseException) -> None:
+    """Print ``chainsat: error: ...`` on stderr: one line, at most MAX_ERROR_CHARS long."""
+    text = _one_line(f"chainsat: error: {err}")
+    if len(text) > MAX_ERROR_CHARS:
+        text = text[:MAX_ERROR_CHARS - 3] + "..."
+    print(text, file=sys.stderr)
+
+
 def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args) or 0)
     except ModelError as err:
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 2
     except ChainsatWarning as err:  # a warning turned into an error (-W error, PYTHONWARNINGS)
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 2
     except MissingExtraError as err:  # as view and import: what to install, in one line
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 2
     except SimulationError as err:
-        print(f"chainsat: error: {err}", file=sys.stderr)
+        _error(err)
         return 3
     except KeyboardInterrupt:
         print("chainsat: terminated (SIGTERM)" if _received else "chainsat: interrupted",
