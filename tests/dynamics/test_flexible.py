@@ -239,3 +239,11 @@ def test_a_modal_file_of_the_beam_gives_the_beams_modes(tmp_path):
         a = flexible_modes(beam_sc, warn=False)
         b = flexible_modes(file_sc, warn=False)
     assert np.allclose(a.frequencies_hz, b.frequencies_hz, rtol=1e-9)
+
+
+def test_the_nonlinear_equations_say_they_take_the_wings_as_rigid():
+    from chainsat.dynamics.system import dynamics_of
+    from chainsat.errors import RigidFlexWarning
+
+    with pytest.warns(RigidFlexWarning, match="rigid in these equations"):
+        dynamics_of(wing_craft(800.0, 533.3, "revolute", 2, stiffness=0.01))

@@ -270,6 +270,16 @@ class Dynamics(ABC):
         (nt, n, 9) wrenches with forces; (nt, nh) hinge torques."""
 
 
+def warn_rigid_flex(sc: Spacecraft) -> None:
+    """Say that these equations take the flexible bodies of ``sc`` as rigid (if it has any)."""
+    if sc.is_flexible:
+        from ..errors import RigidFlexWarning, warn
+
+        warn("the flexible bodies are rigid in these equations (elastic "
+             "coordinates are in the linear model and the modes only: chainsat.flexible_modes, "
+             "chainsat modes)", RigidFlexWarning)
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class SpatialDynamics(Dynamics):
     """The three-dimensional chain (any hinge kinds; trees): the general case.
@@ -288,6 +298,7 @@ class SpatialDynamics(Dynamics):
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
+        warn_rigid_flex(self.spacecraft)
         if self.model not in ("exact", "inverse-square"):
             raise ModelError("model", self.model, "the three-dimensional nonlinear model is "
                              "'exact' or 'inverse-square' (the paper's Eq. 45 is planar; "
@@ -429,6 +440,9 @@ class SpatialLinearDynamics(Dynamics):
     spacecraft: Spacecraft
     model: str = "linear"
 
+    def __post_init__(self) -> None:
+        warn_rigid_flex(self.spacecraft)
+
     @cached_property
     def lin(self) -> LinearModel:
         """The linear model (warnings were given by the caller's linearization)."""
@@ -544,6 +558,7 @@ class PlanarDynamics(Dynamics):
     paper_route: str = "lagrange"
 
     def __post_init__(self) -> None:
+        warn_rigid_flex(self.spacecraft)
         if self.model not in PLANAR_MODELS:
             raise ModelError("model", self.model, f"must be one of {', '.join(PLANAR_MODELS)}")
         if self.paper_route not in ("lagrange", "literal"):
@@ -781,12 +796,6 @@ def dynamics_of(sc: Spacecraft, model: str = "exact", spatial: bool | None = Non
     >>> dydt = dyn.rhs(0.0, dyn.initial_state())     # doctest: +SKIP
     >>> dyn.linearize().modes()                      # doctest: +SKIP
     """
-    if sc.is_flexible:
-        from ..errors import RigidFlexWarning, warn
-
-        warn(f"{sc.name}: the flexible bodies are rigid in these equations (elastic "
-             "coordinates are in the linear model and the modes only: chainsat.flexible_modes, "
-             "chainsat modes)", RigidFlexWarning)
     if spatial is None:
         spatial = sc.needs_3d
     if spatial:
