@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -125,6 +126,10 @@ def test_cli_modes_hinges_locked_and_bad_input(tmp_path):
                           "--hinges", "locked"], capture_output=True, text=True, check=False)
     assert out.returncode == 0, out.stderr
     assert "hinges locked" in out.stdout and "elastic" in out.stdout
+    out = subprocess.run([sys.executable, "-m", "chainsat", "modes", str(tmp_path / "m.toml"),
+                          "--json"], capture_output=True, text=True, check=False)
+    flex = json.loads(out.stdout)["flexible_modes"]
+    assert flex["hinges"] == "free" and flex["label"].count("elastic") == 3
     (tmp_path / "bad.toml").write_text(HEAD + BEAM.replace("6.0", "5.0") + TAIL)
     out = subprocess.run([sys.executable, "-m", "chainsat", "modes", str(tmp_path / "bad.toml")],
                          capture_output=True, text=True, check=False)
