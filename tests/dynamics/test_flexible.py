@@ -247,3 +247,49 @@ def test_the_nonlinear_equations_say_they_take_the_wings_as_rigid():
 
     with pytest.warns(RigidFlexWarning, match="rigid in these equations"):
         dynamics_of(wing_craft(800.0, 533.3, "revolute", 2, stiffness=0.01))
+
+
+def test_the_dropped_orbital_terms_are_of_order_omega_over_bending_squared():
+    """A soft radial wing (first mode at 10 Omega on a 550 km orbit) on a heavy hub. The rigid
+    chain of 16 segments carries every orbital-rate term of the bending (gravity-gradient
+    stiffening of the beam in tension, Coriolis); the flexible model drops them. Between a
+    vanishing orbit rate and 550 km the chain's first bending frequency rises by 1.8 % and
+    the attitude mode moves by 1.4 % against the flexible model: both (Omega / omega_1)^2 =
+    1 % times a coefficient of order one, as docs/flexible.md states."""
+    orbit = Orbit("altitude_km", 550.0)
+    ei = (10.0 * orbit.rate / 1.8751**2) ** 2 * MASS / L * L**4
+
+    def craft(n, rate_orbit):
+        hub = Body("hub", 1e6, [1e6] * 3)
+        if n is None:
+            wing = Body("wing", MASS, [0.01, MASS * L**2 / 12, MASS * L**2 / 12],
+                        c=(L / 2, 0.0, 0.0), parent="hub", flex=Flex(beam=Beam(L, ei, 4)))
+            return Spacecraft((hub, wing), (Hinge(kind="fixed", at=(0.0, 0.0, 0.0)),),
+                              rate_orbit)
+        dx, ms = L / n, MASS / n
+        bodies = [hub] + [Body(f"s{k}", ms, [1e-3 * ms * dx**2, ms * dx**2 / 12,
+                                              ms * dx**2 / 12], l=(dx, 0.0, 0.0),
+                               c=(dx / 2, 0.0, 0.0)) for k in range(n)]
+        hinges = [Hinge(stiffness=(2.0 if k == 0 else 1.0) * ei / dx) for k in range(n)]
+        return Spacecraft(tuple(bodies), tuple(hinges), rate_orbit)
+
+    def cycles(sc):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = modes_of(flexible_linear_model(sc, warn=False))
+        f = res.frequencies_hz * 2 * np.pi / orbit.rate
+        return f[f > 1e-3]
+
+    still = Orbit("rate_rad_s", 1e-9)
+    ratio = (orbit.rate / (2 * np.pi * beam_ref_hz(np.array([1.8751]))[0]
+                           * np.sqrt(ei / EI))) ** 2
+    assert ratio == pytest.approx(0.01, rel=1e-3)
+    chain_still, chain = cycles(craft(16, still)), cycles(craft(16, orbit))
+    flex_still, flex = cycles(craft(None, still)), cycles(craft(None, orbit))
+    bend = lambda f: f[np.argmin(np.abs(f - 10.0))]  # noqa: E731
+    # nothing orbital on eta: only the attitude coupling moves it (2e-9)
+    assert bend(flex) == pytest.approx(bend(flex_still), rel=1e-7)
+    stiffening = bend(chain) / bend(chain_still) - 1.0
+    assert 0.5 * ratio < stiffening < 3.0 * ratio
+    attitude = flex[0] / chain[0] - 1.0
+    assert abs(attitude) < 3.0 * ratio
