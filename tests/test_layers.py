@@ -26,7 +26,7 @@ FLOORS: list[tuple[str, tuple[str, ...]]] = [
     ("analyses", ("linear", "modal", "flex_modes", "simulation", "floquet", "control",
                   "sweep",
                   "sweep_paths", "sweep_response", "batch", "disturbances")),
-    ("edge", ("", "_providers", "io", "view", "commands", "cli", "__main__", "examples",
+    ("edge", ("", "_providers", "io", "view", "commands", "cli", "_launch", "__main__", "examples",
               "fast.warmup")),
 ]
 
