@@ -24,13 +24,14 @@ from .errors import (
 # use, so `import chainsat` and the CLI start fast: name -> submodule that defines it.
 _LAZY = {
     **{name: "model" for name in
-       ("Body", "Controller", "Environment", "Hinge", "InitialState", "Orbit", "Spacecraft",
-        "SpatialInitialState", "Surface", "Wheel")},
+       ("Beam", "Body", "Controller", "Environment", "Flex", "Hinge", "InitialState", "Orbit",
+        "Spacecraft", "SpatialInitialState", "Surface", "Wheel")},
     "EARTH": "planets", "Planet": "planets",
     "dumps": "io.model_file", "load": "io.model_file", "loads": "io.model_file",
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
+    "FlexibleModes": "flex_modes", "flexible_modes": "flex_modes",
     "DisturbanceBudget": "disturbances",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
@@ -65,6 +66,7 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "EARTH",
+    "Beam",
     "Body",
     "ChainsatWarning",
     "Controller",
@@ -72,6 +74,8 @@ __all__ = [
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
+    "Flex",
+    "FlexibleModes",
     "Hinge",
     "InitialState",
     "Inputs",
@@ -104,6 +108,7 @@ __all__ = [
     "equilibrium",
     "estimate",
     "examples",
+    "flexible_modes",
     "floquet",
     "hold",
     "linearize",
