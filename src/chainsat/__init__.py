@@ -10,6 +10,7 @@ Quick start::
 
 from . import _providers  # noqa: F401 (the view, modes... of low-level objects)
 from ._version import __version__ as __version__
+from .disturbances import disturbances  # eager, as sweep
 from .errors import (
     ChainsatWarning,
     ModelError,
@@ -31,6 +32,7 @@ _LAZY = {
     "save": "io.model_file",
     "LinearModel": "linear", "equilibrium": "linear", "linearize": "linear",
     "ModalResult": "modal", "modes": "modal",
+    "DisturbanceBudget": "disturbances",
     "SimulationResult": "simulation", "simulate": "simulation",
     "PlanarSimulationResult": "simulation", "SpatialSimulationResult": "simulation",
     "Dynamics": "dynamics.system", "dynamics_of": "dynamics.system",
@@ -66,6 +68,7 @@ __all__ = [
     "EARTH",
     "Body",
     "ChainsatWarning",
+    "DisturbanceBudget",
     "Dynamics",
     "Environment",
     "EnvironmentSamples",
@@ -92,6 +95,7 @@ __all__ = [
     "UnstableConfigurationWarning",
     "control",
     "controllability",
+    "disturbances",
     "dumps",
     "dynamics_of",
     "environment",

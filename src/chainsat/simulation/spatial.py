@@ -53,7 +53,8 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                      solver: Solver | None = None, *, field: str = "gravity-gradient",
                      y0: np.ndarray | None = None,
                      body_torque: SpatialTorque = None, hinge_torque: SpatialTorque = None,
-                     progress: bool | None = None) -> SpatialSimulationResult:
+                     progress: bool | None = None,
+                     environment: bool | None = None) -> SpatialSimulationResult:
     """Integrate the three-dimensional chain (roll, pitch and yaw of every body).
 
     Parameters
@@ -76,6 +77,15 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         Applied torque per hinge degree of freedom, N m (springs and dampers act besides).
     progress : bool, optional
         Progress bar on stderr (None: only on a terminal).
+    environment : bool, optional
+        The environment's loads in the loop (None, default: when the model's environment
+        acts on it, :func:`chainsat.dynamics.load_field.active_sources`, and the run can take
+        them, else off with one warning saying why): plate drag and solar pressure of the
+        model's ``[[surface]]`` plates and the residual dipoles' torques, computed inside the
+        compiled right-hand side from the kinematics and the environment sampled along the
+        orbit (:mod:`chainsat.dynamics.load_field`); a circular orbit in the
+        gravity-gradient field, compiled backend, constant torques. The result's hinge
+        loads include the environment's loads (``environment_loads``).
 
     Returns
     -------
@@ -116,8 +126,36 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
         raise ModelError("backend", "compiled", "applies to constant torques; use "
                          "backend='scipy'")
     backend = "compiled" if (solver.backend != "scipy" and compiled_ok) else "scipy"
+    env = None
+    if environment is None:
+        from ..dynamics.load_field import active_sources
+
+        acting = active_sources(sc)
+        why = ("" if not acting else "it needs the compiled backend (DOP853, constant "
+               "torques)" if not (compiled_ok and solver.backend != "scipy") else
+               "it runs on a circular orbit in the gravity-gradient field"
+               if not orbit.is_circular or mu != 0.0 else "")
+        if acting and why:
+            from ..errors import ChainsatWarning, warn
+
+            warn(f"{sc.name}: the environment's loads ({', '.join(acting)}) are left out of "
+                 f"this run: {why}", ChainsatWarning)
+        environment = bool(acting) and not why
+    if environment:
+        if not (compiled_ok and solver.backend != "scipy"):
+            raise ModelError("environment", True, "runs on the compiled backend (DOP853, "
+                             "constant torques)")
+        if not orbit.is_circular or mu != 0.0:
+            raise ModelError("environment", True, "the environment's loads run on a "
+                             "circular orbit in the gravity-gradient field")
+        env = environment_table(sc, float(t_eval[-1]))
     if backend == "compiled":
-        kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
+        if env is not None:
+            from ..dynamics.load_field import compiled_rhs
+
+            kernel = compiled_rhs(model, bt, ht, env)
+        else:
+            kernel = dyn.compiled_rhs(bt, ht, atol=solver.atol)
         t, y, status, message = run_compiled(kernel, y_init, t_eval, solver.rtol, atol,
                                              solver.max_steps, progress, sc)
     else:
@@ -131,11 +169,14 @@ def simulate_spatial(sc: Spacecraft, times: OutputTimes | None = None,
                 "body_torque": "none" if body_torque is None else (
                     "constant" if bt_const else "callable"),
                 "hinge_torque": "none" if hinge_torque is None else (
-                    "constant" if ht_const else "callable")}
+                    "constant" if ht_const else "callable"),
+                "environment": bool(environment)}
     return SpatialSimulationResult(spacecraft=sc, t=t, y=y, status=status, message=message,
                                    settings=settings, dynamics=dyn, model=dyn.model,
                                    body_torque=sampled(body_at, bt_const, t, y),
-                                   hinge_torque=sampled(hinge_at, ht_const, t, y))
+                                   hinge_torque=sampled(hinge_at, ht_const, t, y),
+                                   environment_loads=None if env is None else
+                                   environment_wrenches(model, env, t, y))
 
 
 def spatial_initial(layout, y: np.ndarray) -> SpatialInitialState:
@@ -178,3 +219,34 @@ def sampled(at, constant: bool, t: np.ndarray, y: np.ndarray) -> np.ndarray | No
     if rows and rows[0] is None:
         return None
     return np.array(rows)
+
+
+#: Environment samples per orbit of the table the load field interpolates (0.5 deg).
+ENVIRONMENT_SAMPLES_PER_ORBIT = 720
+
+
+def environment_table(sc: Spacecraft, t_end: float) -> tuple:
+    """(plates, dipoles, table, t0, dt) of :mod:`chainsat.dynamics.load_field` covering
+    [0, t_end] s: the environment sampled every 1/720 orbit."""
+    from ..dynamics import load_field as lf
+    from ..environment import environment_samples
+
+    dt = 2.0 * np.pi / sc.orbit.rate / ENVIRONMENT_SAMPLES_PER_ORBIT
+    grid = np.arange(int(np.ceil(t_end / dt)) + 2) * dt
+    table = lf.pack_environment(environment_samples(sc, grid))
+    return lf.pack_plates(sc), lf.pack_dipoles(sc), table, 0.0, dt
+
+
+def environment_wrenches(model: SpatialModel, env: tuple, t: np.ndarray, y: np.ndarray
+                         ) -> np.ndarray:
+    """The environment's (nt, n, 9) wrench rows at the samples (t, y) of a run, by the load
+    field's kernel on the run's own table (:func:`environment_table`)."""
+    from ..dynamics import load_field as lf
+
+    plates, dipoles, table, t0, dt = env
+    row = np.zeros(lf.NENV)
+    out = np.zeros((len(t), model.n, 9))
+    for i, (ti, yi) in enumerate(zip(t, y, strict=True)):
+        lf.environment_at(table, t0, dt, float(ti), row)
+        out[i] = lf.wrenches_at(model, yi, plates, dipoles, row, np.ones(3))
+    return out
