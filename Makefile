@@ -2,6 +2,8 @@
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
+# The suite starts hundreds of Python processes (every CLI test): let them keep compiled bytecode.
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: demo test docs bench lint clean
 
