@@ -129,7 +129,9 @@ def test_installed_cli_version_and_bundled_examples(installed):
     assert out.stdout.strip() == f"chainsat {chainsat.__version__}"
     listed = _run_read_only(installed, "example", "--list")
     assert listed.returncode == 0
-    assert {line.split()[0] for line in listed.stdout.splitlines()} == {
+    # a name starts each entry; its description's wrapped lines are indented
+    assert {line.split()[0] for line in listed.stdout.splitlines()
+            if line and not line[0].isspace()} == {
         p.stem for p in (ROOT / "src" / "chainsat" / "examples").glob("*.toml")}
     text = _run_read_only(installed, "example", "table1")
     assert text.stdout == (ROOT / "src" / "chainsat" / "examples" / "table1.toml").read_text()

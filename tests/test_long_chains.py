@@ -47,9 +47,12 @@ def test_assembling_a_long_chain_is_linear_in_its_bodies():
 
 @pytest.mark.skipif(not hasattr(os, "fork") or sys.platform != "linux",
                     reason="RLIMIT_AS in a Linux subprocess")
-@pytest.mark.parametrize("argv", [["simulate", "{model}", "--orbits", "0.01", "--no-progress"],
-                                  ["modes", "{model}", "--all"]])
-def test_dense_steps_that_would_not_fit_are_refused_in_one_line(tmp_path, argv):
+@pytest.mark.parametrize(("argv", "fits"),
+                         [(["simulate", "{model}", "--orbits", "0.01", "--no-progress"], True),
+                          (["modes", "{model}", "--all"], False)])
+def test_dense_steps_that_would_not_fit_are_refused_in_one_line(tmp_path, argv, fits):
+    """A 2,500-body planar chain under 1.2 GB: the full modal analysis needs the N x N
+    matrices and is refused in one line; the run needs no N x N object and completes."""
     model = tmp_path / "long.toml"
     model.write_text(_chain_text(2500), encoding="utf-8")
     # 2,500 bodies: the planar equations' N x N coefficients need ~1.6 GB; allow 1.2 GB
@@ -63,6 +66,9 @@ def test_dense_steps_that_would_not_fit_are_refused_in_one_line(tmp_path, argv):
                            *(a.format(model=model) for a in argv)],
                           capture_output=True, text=True, env=env, timeout=120, cwd=tmp_path)
     lines = proc.stderr.strip().splitlines()
+    if fits:
+        assert proc.returncode == 0, proc.stderr
+        return
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and "MemoryError" not in proc.stderr
     error = [ln for ln in lines if ln.startswith("chainsat: error:")]

@@ -958,8 +958,7 @@ def plot(ds, ax=None):
         if vals.size:
             a.hist(vals, bins=np.histogram_bin_edges(vals, bins="auto"))
         a.set_title(f"mode {label}" if dim == "mode" else str(label), fontsize="small")
-        if j // cols == rows - 1 or j + cols >= len(entries):  # the lowest panel of a column
-            a.set_xlabel(labels[var], fontsize="small")
+        a.set_xlabel(labels[var], fontsize="small")  # every panel says its unit
         a.tick_params(labelsize="x-small")
         a.xaxis.set_major_locator(MaxNLocator(4))  # labels that do not run into each other
         a.ticklabel_format(axis="x", useOffset=False)  # values, not "+2.496e1" by the label
