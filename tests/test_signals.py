@@ -223,6 +223,8 @@ _LONG = {
     "simulate-3d": ["simulate", "boom_gimbal", "--orbits", "2000", "--out", "run.nc"],
     "maneuver": ["maneuver", "table1", "--to", "phi0=20deg,phi1=-30deg", "--duration",
                  "0.25orbit", "--intervals", "3000", "--no-replay", "--out", "m.nc"],
+    "stability": ["stability", "boom_gimbal", "--eccentricity", "0.2", "--rtol", "1e-13",
+                  "--monodromy", "differences"],
     "import": ["import", "long.urdf", "--orbit", "altitude_km=500", "-o", "long.toml"],
 }
 

@@ -324,6 +324,8 @@ class _BatchedFlow:
         atol = np.concatenate([np.tile(self.atol1, c), [self.solver.atol]])
         res = fi.run(ab.rhs_orbit_args, self.args, y0, t_eval, self.solver.rtol, atol,
                      max_steps=min(self.solver.max_steps, ORBIT_STEPS))
+        if res.status == fi.INTERRUPTED:  # Ctrl-C or SIGTERM: the caller's to handle
+            raise KeyboardInterrupt
         if res.status != fi.OK:
             raise SimulationError(f"one-orbit flow failed: {res.message}")
         return res.y[:, :-1].reshape(len(t_eval), c, size)
@@ -414,6 +416,8 @@ def floquet(sc: Spacecraft, solver: Solver | None = None, tol: float = 1e-9,
         xs = x * scale
         y0 = sl.from_minimal(model, y_ref, xs[:nv], xs[nv:])
         res = simulate_spatial(sc, times, solver, y0=lay.normalize(y0), progress=False)
+        if res.status == "interrupted":  # Ctrl-C or SIGTERM: the caller's to handle
+            raise KeyboardInterrupt
         if not res.complete:
             raise SimulationError(f"one-orbit flow failed: {res.message}")
         return to_minimal(model, y_ref, res.y[-1]) / scale
