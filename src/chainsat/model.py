@@ -106,7 +106,8 @@ def _vector3(name: str, value: object, bound: float = MAX_LENGTH_M, unit: str = 
     return out  # type: ignore[return-value]
 
 
-def finite_array(name: str, value: object, n: int, unit: str = "") -> np.ndarray:
+def finite_array(name: str, value: object, n: int, unit: str = "",
+                 per: str | None = "body") -> np.ndarray:
     """``value`` as a finite float array of shape (n,), or a ModelError naming ``name``.
 
     Parameters
@@ -119,8 +120,10 @@ def finite_array(name: str, value: object, n: int, unit: str = "") -> np.ndarray
         Required length (one value per body).
     unit : str
         Unit named in the message, e.g. "N m".
+    per : str or None
+        What each entry belongs to, named in the message ("(one per body)"); None: nothing.
     """
-    what = f"{n} numbers{' in ' + unit if unit else ''} (one per body)"
+    what = f"{n} numbers{' in ' + unit if unit else ''}" + (f" (one per {per})" if per else "")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -1153,18 +1156,6 @@ def _positive(name: str, value: object, unit: str, allow_inf: bool = False) -> f
     return x
 
 
-def _numbers(name: str, value: object, n: int) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ModelError(name, value, f"must be {n} numbers") from None
-    if arr.shape != (n,):
-        raise ModelError(name, value, f"must be {n} numbers")
-    if not np.all(np.isfinite(arr)):
-        raise ModelError(name, value, "must be finite")
-    return arr
-
-
 def _nonnegative(name: str, value: object, unit: str) -> float:
     x = _finite(name, value)  # type: ignore[arg-type]
     if x < 0.0:
@@ -1295,14 +1286,14 @@ class Controller:
             raise ModelError("controller.kind", self.kind,
                              f"must be one of {', '.join(CONTROLLER_KINDS)}")
         check_name("controller.body", self.body)
-        q = _numbers("controller.target_quaternion", self.target_quaternion, 4)
+        q = finite_array("controller.target_quaternion", self.target_quaternion, 4, per=None)
         norm = float(np.linalg.norm(q))
         if abs(norm - 1.0) > 1e-6:
             raise ModelError("controller.target_quaternion", list(self.target_quaternion),
                              f"must be a unit quaternion (its norm is {norm:.6g})")
         object.__setattr__(self, "target_quaternion", tuple(float(x) for x in q / norm))
         for attr in ("kp", "kd"):
-            g = _numbers(f"controller.{attr}", getattr(self, attr), 3)
+            g = finite_array(f"controller.{attr}", getattr(self, attr), 3, per=None)
             if np.any(g < 0.0):
                 raise ModelError(f"controller.{attr}", list(g), "must be >= 0")
             object.__setattr__(self, attr, tuple(float(x) for x in g))
