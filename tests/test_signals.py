@@ -118,7 +118,7 @@ def test_sigterm_ends_a_two_worker_sweep_and_its_workers(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     proc = subprocess.Popen(
         [sys.executable, "-m", "chainsat", "-q", "sweep", "table1", "--vary",
-         "B1.mass_kg=uniform(20,40)", "--samples", "2000000", "--workers", "2", "--no-progress",
+         "B1.mass_kg=uniform(20,40)", "--samples", "400000", "--workers", "2", "--no-progress",
          "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
         cwd=tmp_path)
     try:
@@ -152,7 +152,7 @@ def test_sigterm_ends_a_two_worker_sweep_and_its_workers(tmp_path):
 
         with xr.open_dataset(out) as ds:
             assert ds.attrs["complete"] == 0
-            assert 0 < ds.attrs["samples_done"] < 2000000
+            assert 0 < ds.attrs["samples_done"] < 400000
 
 
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
