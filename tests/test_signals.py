@@ -112,6 +112,22 @@ def _children(pid: int) -> set[int]:
     return found
 
 
+def _signal_and_wait(proc: subprocess.Popen, signum: int, timeout: float) -> tuple[str, float]:
+    """Send ``signum``, wait for the exit (a hang guard of ``timeout`` s); stderr and the time
+    the exit took."""
+    start = time.monotonic()
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=timeout)
+    return err.decode(), time.monotonic() - start
+
+
+def _alive(pids: set[int]) -> list[int]:
+    """Those of ``pids`` still running (not zombies), a moment after their parent ended."""
+    time.sleep(1.0)
+    return [p for p in pids if Path(f"/proc/{p}").exists()
+            and "zombie" not in Path(f"/proc/{p}/status").read_text().lower()]
+
+
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
 def test_sigterm_ends_a_two_worker_sweep_and_its_workers(tmp_path):
     out = tmp_path / "s.nc"
@@ -130,21 +146,15 @@ def test_sigterm_ends_a_two_worker_sweep_and_its_workers(tmp_path):
             assert proc.poll() is None, proc.communicate()
         time.sleep(2.0)
         workers = _children(proc.pid)
-        start = time.monotonic()
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=30)
-        took = time.monotonic() - start
+        text, took = _signal_and_wait(proc, signal.SIGTERM, 30)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    text = err.decode()
     assert proc.returncode == 143, text
     assert "Traceback" not in text, text
     assert took < 10.0, took  # about a second unloaded
-    time.sleep(1.0)
-    alive = [p for p in workers if Path(f"/proc/{p}").exists()
-             and "zombie" not in Path(f"/proc/{p}/status").read_text().lower()]
+    alive = _alive(workers)
     assert alive == [], alive
     assert not list(tmp_path.glob(".*.part"))
     if out.exists():  # the chunks done are kept, marked incomplete
@@ -246,21 +256,15 @@ def test_sigint_stops_each_long_running_command(tmp_path, name):
         time.sleep(2.0)
         assert proc.poll() is None, ("finished before the signal", proc.communicate())
         children = _children(proc.pid)
-        start = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-        took = time.monotonic() - start
+        text, took = _signal_and_wait(proc, signal.SIGINT, 60)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    text = err.decode()
     assert proc.returncode == 130, text
     assert "Traceback" not in text, text
     lines = [ln for ln in text.splitlines() if ln.startswith("chainsat:")]
     assert len(lines) == 1 and "interrupted" in lines[0], text
     assert took < 15.0, took  # about a second unloaded: a hang guard
     assert not list(tmp_path.glob(".*.part")) and not list(tmp_path.glob("*.part"))
-    time.sleep(0.5)
-    assert [p for p in children if Path(f"/proc/{p}").exists()
-            and "zombie" not in Path(f"/proc/{p}/status").read_text().lower()] == []
+    assert _alive(children) == []
